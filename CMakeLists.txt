@@ -1,0 +1,71 @@
+cmake_minimum_required(VERSION 3.25)
+# C is required: Debian's VTK (pulled in by PCL's CMake config) needs MPI::MPI_C at generate time.
+project(fvg VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  # Set before find_package(CGAL), which otherwise warns about a non-Release build.
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+
+option(FVG_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(FVG_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(FVG_TSAN "Build with ThreadSanitizer" OFF)
+
+# Never -march=native: Debian's PCL is built with 16-byte Eigen alignment (see docs/build.md).
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+if(FVG_TSAN)
+  add_compile_options(-fsanitize=thread -g -O1)
+  add_link_options(-fsanitize=thread)
+endif()
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+  set(CMAKE_C_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Boost 1.74 REQUIRED)
+find_package(TBB REQUIRED)
+find_package(Threads REQUIRED)
+find_package(nlohmann_json 3.11 REQUIRED)
+find_package(CLI11 2 REQUIRED)
+find_package(CGAL 5.5 REQUIRED)
+find_package(Ceres 2.1 REQUIRED)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs features2d calib3d)
+find_package(PCL 1.13 REQUIRED COMPONENTS common features kdtree search)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
+find_library(QHULL_R_LIB qhull_r REQUIRED)
+find_path(QHULL_INCLUDE_DIR libqhull_r/libqhull_r.h REQUIRED)
+
+include(cmake/FvgHelpers.cmake)
+
+if(FVG_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+endif()
+if(FVG_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+endif()
+
+# Source of the shared datasets used by tests (read-only; tests skip when it is absent).
+set(FVG_SHARED_DATASETS "${CMAKE_SOURCE_DIR}/../shared/datasets" CACHE PATH "Shared real datasets")
+set(FVG_SOURCE_DATASETS "${CMAKE_SOURCE_DIR}/datasets")
+
+# One library per stage or concern; each folder is optional so the tree builds while it grows.
+foreach(lib core io import sim silhouette recon hull eval hand grasp calib pipeline figures app)
+  if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/libs/${lib}/CMakeLists.txt")
+    add_subdirectory(libs/${lib})
+  endif()
+endforeach()
+add_subdirectory(apps)
+if(FVG_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,19 @@
+#pragma once
+// One exception type for every user-facing failure: the message names the file (and line)
+// and what is wrong, so an app can print it as its one-line reason and exit non-zero.
+#include <stdexcept>
+#include <string>
+
+namespace fvg {
+
+class Error : public std::runtime_error {
+ public:
+  explicit Error(const std::string& message) : std::runtime_error(message) {}
+};
+
+// Throws fvg::Error(message) when `condition` is false.
+inline void Require(bool condition, const std::string& message) {
+  if (!condition) throw Error(message);
+}
+
+}  // namespace fvg

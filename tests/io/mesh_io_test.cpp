@@ -1,0 +1,123 @@
+#include <gtest/gtest.h>
+
+#include "fvg/core/error.h"
+#include "fvg/core/fs.h"
+#include "fvg/io/mesh_io.h"
+#include "fvg_test.h"
+
+namespace fvg {
+namespace {
+
+// Unit cube [0,1]^3 with outward counter-clockwise triangles: volume 1, area 6.
+TriangleMesh UnitCube() {
+  TriangleMesh m;
+  for (int i = 0; i < 8; ++i) m.vertices.emplace_back(i & 1, (i >> 1) & 1, (i >> 2) & 1);
+  const int quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+  for (const auto& q : quads) {
+    m.faces.push_back({q[0], q[1], q[2]});
+    m.faces.push_back({q[0], q[2], q[3]});
+  }
+  return m;
+}
+
+TEST(MeshIo, CubeMeasures) {
+  const TriangleMesh cube = UnitCube();
+  EXPECT_NEAR(cube.SignedVolume(), 1.0, 1e-15);
+  EXPECT_NEAR(cube.SurfaceArea(), 6.0, 1e-15);
+  EXPECT_TRUE(cube.IsClosed());
+  TriangleMesh open = cube;
+  open.faces.pop_back();
+  EXPECT_FALSE(open.IsClosed());
+  EXPECT_EQ(open.CountNonManifoldOrBoundaryEdges(), 3u);
+}
+
+TEST(MeshIo, RoundTripEveryFormat) {
+  testing::TempDir tmp;
+  const TriangleMesh cube = UnitCube();
+  for (const char* ext : {".ply", ".obj", ".off", ".stl"}) {
+    const auto path = tmp.path() / (std::string("cube") + ext);
+    WriteMesh(path, cube);
+    const TriangleMesh back = ReadMesh(path);
+    EXPECT_EQ(back.faces.size(), 12u) << ext;
+    EXPECT_NEAR(back.SignedVolume(), 1.0, 1e-6) << ext;
+    if (std::string(ext) != ".stl") {  // STL stores triangle soup: vertices are re-merged or not
+      EXPECT_EQ(back.vertices.size(), 8u) << ext;
+      EXPECT_TRUE(back.IsClosed()) << ext;
+    }
+  }
+}
+
+TEST(MeshIo, ReadsQuadsAndRejectsBadFiles) {
+  testing::TempDir tmp;
+  WriteFileAtomic(tmp.path() / "quad.off", "OFF\n4 1 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n4 0 1 2 3\n");
+  const TriangleMesh quad = ReadMesh(tmp.path() / "quad.off");
+  EXPECT_EQ(quad.faces.size(), 2u);
+  EXPECT_NEAR(quad.SurfaceArea(), 1.0, 1e-15);
+  WriteFileAtomic(tmp.path() / "bad.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n");
+  EXPECT_THROW(ReadMesh(tmp.path() / "bad.off"), Error);
+  EXPECT_THROW(ReadMesh(tmp.path() / "none.obj"), Error);
+  WriteFileAtomic(tmp.path() / "x.xyz", "0 0 0\n");
+  EXPECT_THROW(ReadMesh(tmp.path() / "x.xyz"), Error);
+}
+
+TEST(MeshIo, ReadsYcbMug) {
+  FVG_REQUIRE_SHARED("meshes/ycb/025_mug/mug_visual.obj");
+  const TriangleMesh mug = ReadMesh(testing::SharedDatasets() / "meshes/ycb/025_mug/mug_visual.obj");
+  EXPECT_GT(mug.vertices.size(), 8000u);
+  EXPECT_GT(mug.faces.size(), 15000u);
+  // The dataset README: re-centred, bottom at z = 0, metres (a mug is ~10 cm tall).
+  EXPECT_NEAR(mug.BoundingMin().z(), 0.0, 1e-3);
+  EXPECT_GT(mug.BoundingMax().z(), 0.05);
+  EXPECT_LT(mug.BoundingMax().z(), 0.2);
+}
+
+TEST(PointCloudPly, BinaryRoundTripWithProperties) {
+  testing::TempDir tmp;
+  PointCloud cloud;
+  for (int i = 0; i < 5; ++i) {
+    cloud.points.emplace_back(i, 2.0 * i, -0.5 * i);
+    cloud.normals.push_back(Eigen::Vector3d(1, i, 0).normalized());
+    cloud.int_properties["grid_index"].push_back(100 + i);
+    cloud.double_properties["confidence"].push_back(0.1 * i);
+  }
+  WritePointCloudPly(tmp.path() / "c.ply", cloud);
+  const PointCloud back = ReadPointCloudPly(tmp.path() / "c.ply");
+  ASSERT_EQ(back.size(), 5u);
+  ASSERT_TRUE(back.HasNormals());
+  for (int i = 0; i < 5; ++i) {
+    EXPECT_EQ(back.points[i], cloud.points[i]);
+    EXPECT_EQ(back.normals[i], cloud.normals[i]);
+    EXPECT_EQ(back.int_properties.at("grid_index")[i], 100 + i);
+    EXPECT_EQ(back.double_properties.at("confidence")[i], 0.1 * i);
+  }
+}
+
+TEST(PointCloudPly, ReadsAsciiWithFacesAndReportsTruncation) {
+  testing::TempDir tmp;
+  WriteFileAtomic(tmp.path() / "a.ply",
+                  "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\n"
+                  "property float z\nproperty uchar state\nelement face 0\nproperty list uchar int vertex_indices\n"
+                  "end_header\n1 2 3 2\n4 5 6 3\n");
+  const PointCloud a = ReadPointCloudPly(tmp.path() / "a.ply");
+  ASSERT_EQ(a.size(), 2u);
+  EXPECT_EQ(a.points[1], Eigen::Vector3d(4, 5, 6));
+  EXPECT_EQ(a.int_properties.at("state")[1], 3);
+  EXPECT_FALSE(a.HasNormals());
+  WriteFileAtomic(tmp.path() / "t.ply",
+                  "ply\nformat binary_little_endian 1.0\nelement vertex 10\nproperty double x\n"
+                  "property double y\nproperty double z\nend_header\nabc");
+  EXPECT_THROW(ReadPointCloudPly(tmp.path() / "t.ply"), Error);
+}
+
+TEST(PolylinesPly, WritesVerticesAndEdges) {
+  testing::TempDir tmp;
+  WritePolylinesPly(tmp.path() / "p.ply", {{{0, 0, 0}, {1, 0, 0}, {1, 1, 0}}, {{0, 0, 1}, {0, 0, 2}}});
+  const PointCloud back = ReadPointCloudPly(tmp.path() / "p.ply");
+  ASSERT_EQ(back.size(), 5u);
+  EXPECT_EQ(back.int_properties.at("polyline")[4], 1);
+  const std::string text = ReadFile(tmp.path() / "p.ply");
+  EXPECT_NE(text.find("element edge 3"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace fvg
