@@ -176,7 +176,8 @@ void DecomposeProjectionMatrix(const Eigen::Matrix<double, 3, 4>& P, Eigen::Matr
   k /= k(2, 2);
   const Eigen::Vector3d t = k.inverse() * P.col(3) / scale;
   std::string why;
-  Require(IsRotationMatrix(rot, 1e-6, &why), "projection matrix decomposition: " + why);
+  // (not Require(check(&why), msg + why): argument evaluation order would leave `why` empty)
+  if (!IsRotationMatrix(rot, 1e-6, &why)) throw Error("projection matrix decomposition: " + why);
   *K = k;
   *cam_from_world = Rigid3d(Eigen::Quaterniond(rot).normalized(), t);
 }
