@@ -1,0 +1,221 @@
+// fvg-refine-poses: refines the given camera poses of a dataset with image features and a Ceres
+// bundle adjustment (SPEC stage 4) and writes a dataset folder with the refined poses.
+// Images, masks and the ground-truth mesh are hard-linked (or copied) into the output; every
+// file is written atomically and dataset.json last, so a folder with a dataset.json is whole.
+#include <filesystem>
+#include <set>
+#include <string>
+
+#include "fvg/app/app.h"
+#include "fvg/calib/pose_errors.h"
+#include "fvg/calib/pose_refinement.h"
+#include "fvg/core/error.h"
+#include "fvg/core/fs.h"
+#include "fvg/io/dataset.h"
+#include "fvg/io/mesh_io.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// Hard link (cheap, same file system) or copy, through a temporary name and a rename.
+void LinkOrCopyAtomic(const fs::path& from, const fs::path& to, bool copy_only) {
+  fvg::Require(fs::exists(from), from.string() + ": file does not exist");
+  fvg::EnsureDirectory(to.parent_path());
+  const fs::path tmp = to.parent_path() / ("." + to.filename().string() + ".tmp-link");
+  std::error_code ec;
+  fs::remove(tmp, ec);
+  bool done = false;
+  if (!copy_only) {
+    fs::create_hard_link(from, tmp, ec);
+    done = !ec;
+  }
+  if (!done) {
+    fs::copy_file(from, tmp, fs::copy_options::overwrite_existing, ec);
+    fvg::Require(!ec, to.string() + ": cannot copy " + from.string() + ": " + ec.message());
+  }
+  fs::rename(tmp, to, ec);
+  if (ec) {
+    fs::remove(tmp);
+    throw fvg::Error(to.string() + ": cannot write: " + ec.message());
+  }
+}
+
+// A relative path that stays inside the dataset folder (no "..", not absolute).
+bool IsInsideRelative(const std::string& relative) {
+  const fs::path p(relative);
+  if (p.is_absolute() || relative.empty()) return false;
+  for (const auto& part : p) {
+    if (part == "..") return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  fs::path dataset_dir, out;
+  fvg::PoseRefinementOptions options;
+  std::string detector = "sift", loss = fvg::RobustLossName(options.bundle.loss), align;
+  double prior_translation_mm = options.bundle.prior_center_sigma_m * 1e3;
+  double expected_translation_mm = options.matching.expected_translation_error_m * 1e3;
+  double table_inlier_mm = options.table_inlier_m * 1e3;
+  bool no_table = false, copy_only = false, keep_input = false, write_points = false, use_true = false;
+
+  auto configure = [&](CLI::App& app) {
+    app.add_option("--dataset", dataset_dir, "Input dataset folder (or its dataset.json)")->required();
+    app.add_option("--out", out, "Output dataset folder (refined poses)")->required();
+    app.add_option("--detector", detector, "Features: sift or orb")->capture_default_str();
+    app.add_option("--max-features", options.features.max_features_per_view, "Features per view")
+        ->capture_default_str();
+    app.add_option("--sift-contrast", options.features.sift_contrast_threshold,
+                   "SIFT contrast threshold (lower: more features on faint texture)")->capture_default_str();
+    app.add_option("--ratio", options.matching.ratio, "Lowe ratio test")->capture_default_str();
+    app.add_option("--expected-rotation-error-deg", options.matching.expected_rotation_error_deg,
+                   "Bound on the given poses' rotation error (epipolar pre-filter)")->capture_default_str();
+    app.add_option("--expected-translation-error-mm", expected_translation_mm,
+                   "Bound on the given poses' position error (epipolar pre-filter)")->capture_default_str();
+    app.add_option("--pixel-sigma", options.bundle.pixel_sigma, "Keypoint standard deviation (px)")
+        ->capture_default_str();
+    app.add_option("--loss", loss, "Robust loss: huber, cauchy or none")->capture_default_str();
+    app.add_option("--loss-scale", options.bundle.loss_scale, "Robust loss scale (in pixel sigmas)")
+        ->capture_default_str();
+    app.add_option("--prior-rotation-deg", options.bundle.prior_rotation_sigma_deg,
+                   "Prior stiffness: rotation standard deviation of each given pose (deg)")->capture_default_str();
+    app.add_option("--prior-translation-mm", prior_translation_mm,
+                   "Prior stiffness: camera-centre standard deviation of each given pose (mm)")
+        ->capture_default_str();
+    app.add_option("--outlier-px", options.outlier_threshold_px, "Observation outlier threshold (px)")
+        ->capture_default_str();
+    app.add_option("--initial-outlier-px", options.initial_outlier_threshold_px,
+                   "Outlier threshold after the first round (px)")->capture_default_str();
+    app.add_option("--min-tracks", options.min_tracks, "Fewer usable tracks keep the input poses")
+        ->capture_default_str();
+    app.add_option("--min-improvement", options.min_rms_improvement,
+                   "Keep the input unless the reprojection RMS drops by this fraction")->capture_default_str();
+    app.add_option("--table-inlier-mm", table_inlier_mm, "Table-plane inlier tolerance (mm)")->capture_default_str();
+    app.add_flag("--no-table-plane", no_table, "Do not anchor tilt and height with the table plane z = 0");
+    app.add_option("--threads", options.bundle.num_threads, "Ceres threads")->capture_default_str();
+    app.add_flag("--copy", copy_only, "Copy images and masks instead of hard-linking them");
+    app.add_flag("--points", write_points, "Also write points.ply (triangulated tracks; table flag)");
+    app.add_flag("--keep-input", keep_input, "Skip refinement: write the given poses (with --align-to-truth)");
+    app.add_flag("--use-true-poses", use_true,
+                 "MEASUREMENT ONLY: skip refinement and write cam_from_world_true as the poses");
+    app.add_option("--align-to-truth", align,
+                   "MEASUREMENT ONLY: write the poses after their best 'rigid' or 'similarity' alignment "
+                   "to cam_from_world_true (removes the shared offset images cannot see)");
+  };
+
+  auto run = [&] {
+    options.features.detector = fvg::ParseFeatureDetector(detector);
+    options.bundle.loss = fvg::ParseRobustLoss(loss);
+    options.bundle.prior_center_sigma_m = prior_translation_mm * 1e-3;
+    options.matching.expected_translation_error_m = expected_translation_mm * 1e-3;
+    options.table_inlier_m = table_inlier_mm * 1e-3;
+    options.use_table_plane = !no_table;
+    std::string why;
+    fvg::Require(options.Check(&why), "options: " + why);
+    fvg::Require(align.empty() || align == "rigid" || align == "similarity",
+                 "--align-to-truth must be rigid or similarity, not '" + align + "'");
+
+    const fvg::Dataset input = fvg::ReadDataset(dataset_dir, true);
+    const fs::path out_abs = fs::weakly_canonical(fs::absolute(out));
+    fvg::Require(out_abs != fs::weakly_canonical(fs::absolute(input.root)),
+                 out.string() + ": the output folder must differ from the input dataset folder");
+    fvg::PrepareOutputDir(out);
+
+    std::vector<fvg::Rigid3d> given, refined;
+    for (const auto& v : input.views) given.push_back(v.cam_from_world);
+    fvg::Json summary_json;
+    fvg::PoseRefinementResult result;
+    if (use_true) {
+      for (std::size_t i = 0; i < input.views.size(); ++i) {
+        fvg::Require(input.views[i].cam_from_world_true.has_value(),
+                     "--use-true-poses: view " + input.views[i].name + " has no cam_from_world_true");
+        refined.push_back(*input.views[i].cam_from_world_true);
+      }
+      summary_json["status"] = "true_poses_by_request";
+      summary_json["message"] = "--use-true-poses: poses are the ground truth";
+    } else if (keep_input) {
+      refined = given;
+      summary_json["status"] = "kept_input_by_request";
+      summary_json["message"] = "--keep-input: no refinement";
+    } else {
+      result = fvg::RefineDatasetPoses(input, options);
+      refined = result.cam_from_world;
+      summary_json = result.summary.ToJson();
+    }
+    fvg::LogInfo(summary_json.value("message", std::string()));
+
+    // Errors against the truth when the dataset has it (synthetic data).
+    bool has_truth = true;
+    std::vector<fvg::Rigid3d> truth;
+    for (const auto& v : input.views) {
+      if (!v.cam_from_world_true) has_truth = false;
+      else truth.push_back(*v.cam_from_world_true);
+    }
+    if (has_truth) {
+      const fvg::PoseComparison before = fvg::ComparePoses(given, truth);
+      const fvg::PoseComparison after = fvg::ComparePoses(refined, truth);
+      summary_json["pose_errors"] = fvg::Json{{"given", before.ToJson()}, {"refined", after.ToJson()}};
+      if (!align.empty()) {
+        refined = fvg::ApplySharedOffset(refined, align == "rigid" ? after.rigid_offset : after.similarity_offset);
+        summary_json["aligned_to_truth"] = align;
+      }
+    } else {
+      fvg::Require(align.empty(), "--align-to-truth needs cam_from_world_true in every view");
+    }
+
+    // Files first (linked or copied), dataset.json last.
+    fvg::Dataset output = input;
+    output.root = out;
+    std::set<std::string> files;
+    for (const auto& v : input.views) {
+      files.insert(v.image);
+      if (!v.mask.empty()) files.insert(v.mask);
+      for (const char* key : {"mask_true", "depth"}) {
+        if (v.extra.contains(key) && v.extra[key].is_string()) files.insert(v.extra[key].get<std::string>());
+      }
+    }
+    if (!input.ground_truth_mesh.empty()) files.insert(input.ground_truth_mesh);
+    for (const std::string& rel : files) {
+      fvg::Require(IsInsideRelative(rel), input.root.string() + "/dataset.json: path '" + rel +
+                                              "' leaves the dataset folder; cannot copy it");
+      if (!fs::exists(input.root / rel)) continue;  // optional extras only (images are checked)
+      LinkOrCopyAtomic(input.root / rel, out / rel, copy_only);
+    }
+    for (std::size_t i = 0; i < output.views.size(); ++i) {
+      output.views[i].extra["cam_from_world_given"] = fvg::ToJson(given[i]);
+      output.views[i].cam_from_world = refined[i];
+    }
+    output.extra["pose_refinement"] = fvg::Json{{"status", summary_json.value("status", std::string())},
+                                                {"message", summary_json.value("message", std::string())}};
+    if (!align.empty()) output.extra["pose_refinement"]["aligned_to_truth"] = align;
+
+    if (write_points && !result.points.empty()) {
+      fvg::PointCloud cloud;
+      cloud.points = result.points;
+      std::vector<int> table;
+      for (const bool t : result.point_on_table) table.push_back(t ? 1 : 0);
+      cloud.int_properties["on_table"] = table;
+      fvg::WritePointCloudPly(out / "points.ply", cloud);
+    }
+    summary_json["options"] = fvg::Json{
+        {"detector", detector},
+        {"max_features", options.features.max_features_per_view},
+        {"pixel_sigma", options.bundle.pixel_sigma},
+        {"loss", loss},
+        {"loss_scale", options.bundle.loss_scale},
+        {"prior_rotation_sigma_deg", options.bundle.prior_rotation_sigma_deg},
+        {"prior_center_sigma_m", options.bundle.prior_center_sigma_m},
+        {"table_plane", options.use_table_plane},
+        {"min_rms_improvement", options.min_rms_improvement}};
+    summary_json["dataset"] = (out / "dataset.json").string();
+    summary_json["input"] = (input.root / "dataset.json").string();
+    fvg::WriteSummary(out, "fvg-refine-poses", summary_json);
+    fvg::WriteDatasetJson(output);
+  };
+  return fvg::RunApp("fvg-refine-poses",
+                     "Refine a dataset's camera poses with image features and bundle adjustment (Ceres)",
+                     argc, argv, configure, run);
+}

@@ -1,0 +1,79 @@
+#pragma once
+// Bundle adjustment of camera poses and scene points with Ceres (Ceres itself is confined to
+// bundle_adjustment.cpp). The cost is
+//   sum_obs  rho( |reprojection error|^2 / pixel_sigma^2 )            (Huber or Cauchy)
+// + sum_views |2 vec(q_prior^-1 q)|^2 / rotation_sigma^2 + |C - C_prior|^2 / center_sigma^2
+// with one prior per pose (rotation and camera centre C, the robot's quantities) keeping it
+// near the given one. Points marked `on_table` have z = 0 exactly (2 parameters x, y): the
+// known table plane fixes the tilt and height of the shared (gauge) transform. Yaw, x, y and
+// scale of that transform are invisible in the images; only the priors hold them.
+// Rotations live on ceres::EigenQuaternionManifold.
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "fvg/core/camera.h"
+#include "fvg/core/json.h"
+
+namespace fvg {
+
+enum class RobustLoss { kNone, kHuber, kCauchy };
+RobustLoss ParseRobustLoss(const std::string& name);  // "none", "huber", "cauchy"
+std::string RobustLossName(RobustLoss loss);
+
+struct BundleOptions {
+  double pixel_sigma = 1.0;             // standard deviation of a keypoint position (px)
+  RobustLoss loss = RobustLoss::kCauchy;
+  double loss_scale = 1.0;              // in units of pixel_sigma
+  // Prior stiffness: standard deviation of each given pose about the truth.
+  double prior_rotation_sigma_deg = 1.0;
+  double prior_center_sigma_m = 0.01;
+  bool refine_poses = true;             // false: structure only (poses held at the input)
+  int max_iterations = 100;
+  double function_tolerance = 1e-10;
+  double gradient_tolerance = 1e-12;
+  double parameter_tolerance = 1e-10;
+  int num_threads = 1;
+
+  bool Check(std::string* why = nullptr) const;
+};
+
+struct BundleObservation {
+  int view = 0;
+  int point = 0;
+  Eigen::Vector2d pixel = Eigen::Vector2d::Zero();
+};
+
+struct BundleProblem {
+  std::vector<Camera> cameras;                 // in: initial poses; out: refined
+  std::vector<Rigid3d> prior_cam_from_world;   // one per camera (usually the given poses)
+  std::vector<bool> camera_fixed;              // empty or one per camera: held constant
+  std::vector<Eigen::Vector3d> points;         // in: initial; out: refined
+  std::vector<bool> on_table;                  // empty or one per point: z = 0 constraint
+  std::vector<BundleObservation> observations;
+};
+
+struct BundleSummary {
+  bool solved = false;          // Ceres ran and returned a usable solution
+  std::string termination;      // CONVERGENCE, NO_CONVERGENCE, FAILURE, USER_SUCCESS, ...
+  std::string message;          // Ceres' message
+  std::string brief_report;     // ceres::Solver::Summary::BriefReport()
+  int iterations = 0;
+  double initial_cost = 0.0;
+  double final_cost = 0.0;
+  double time_ms = 0.0;
+  int num_residual_blocks = 0;
+  int num_parameters = 0;
+  Json ToJson() const;
+};
+
+// Solves in place. Throws fvg::Error on an inconsistent problem (indices out of range, NaN,
+// a point behind a camera at the start).
+BundleSummary BundleAdjust(const BundleOptions& options, BundleProblem* problem);
+
+// Per-observation reprojection errors (pixels; approximates the distorted-image error by the
+// focal length times the normalised-plane error), in problem.observations order. Points with
+// on_table have their z treated as 0. Behind-camera observations get +infinity.
+std::vector<double> ReprojectionErrors(const BundleProblem& problem);
+
+}  // namespace fvg

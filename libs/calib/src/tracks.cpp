@@ -1,0 +1,225 @@
+#include "fvg/calib/tracks.h"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <numeric>
+#include <opencv2/imgproc.hpp>
+
+#include "fvg/core/error.h"
+
+namespace fvg {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+class UnionFind {
+ public:
+  explicit UnionFind(std::size_t n) : parent_(n) { std::iota(parent_.begin(), parent_.end(), 0); }
+  std::size_t Find(std::size_t x) {
+    while (parent_[x] != x) {
+      parent_[x] = parent_[parent_[x]];  // path halving
+      x = parent_[x];
+    }
+    return x;
+  }
+  void Union(std::size_t a, std::size_t b) {
+    a = Find(a);
+    b = Find(b);
+    if (a != b) parent_[std::max(a, b)] = std::min(a, b);
+  }
+
+ private:
+  std::vector<std::size_t> parent_;
+};
+
+}  // namespace
+
+std::vector<Track> BuildTracks(const std::vector<ViewFeatures>& features,
+                               const std::vector<PairMatches>& matches, int min_views,
+                               TrackBuildStats* stats) {
+  std::vector<std::size_t> offset(features.size() + 1, 0);
+  for (std::size_t i = 0; i < features.size(); ++i) offset[i + 1] = offset[i] + features[i].size();
+  UnionFind sets(offset.back());
+  std::vector<bool> matched(offset.back(), false);
+  for (const PairMatches& pair : matches) {
+    Require(pair.view_a >= 0 && pair.view_b >= 0 &&
+                pair.view_a < static_cast<int>(features.size()) &&
+                pair.view_b < static_cast<int>(features.size()),
+            "tracks: a match names a view that does not exist");
+    for (const auto& [ia, ib] : pair.matches) {
+      Require(ia >= 0 && ib >= 0 && ia < static_cast<int>(features[pair.view_a].size()) &&
+                  ib < static_cast<int>(features[pair.view_b].size()),
+              "tracks: a match names a keypoint that does not exist");
+      const std::size_t na = offset[pair.view_a] + ia;
+      const std::size_t nb = offset[pair.view_b] + ib;
+      sets.Union(na, nb);
+      matched[na] = matched[nb] = true;
+    }
+  }
+
+  std::map<std::size_t, Track> components;
+  for (std::size_t view = 0; view < features.size(); ++view) {
+    for (std::size_t k = 0; k < features[view].size(); ++k) {
+      const std::size_t node = offset[view] + k;
+      if (!matched[node]) continue;
+      components[sets.Find(node)].observations.push_back(
+          {static_cast<int>(view), static_cast<int>(k), features[view].keypoints[k]});
+    }
+  }
+
+  TrackBuildStats local;
+  std::vector<Track> tracks;
+  for (auto& [root, track] : components) {
+    ++local.components;
+    // Observations were appended view by view, so duplicates of a view are adjacent.
+    bool conflict = false;
+    for (std::size_t k = 1; k < track.observations.size(); ++k) {
+      if (track.observations[k].view == track.observations[k - 1].view) conflict = true;
+    }
+    if (conflict) {
+      ++local.conflicting;  // an ambiguous chain of matches: safer to drop than to guess
+      continue;
+    }
+    if (static_cast<int>(track.observations.size()) < min_views) {
+      ++local.too_short;
+      continue;
+    }
+    tracks.push_back(std::move(track));
+  }
+  local.kept = static_cast<int>(tracks.size());
+  if (stats) *stats = local;
+  return tracks;
+}
+
+void LabelTracksWithMasks(const std::vector<cv::Mat>& masks, double margin_px,
+                          std::vector<Track>* tracks) {
+  // Distance of every background pixel to the object, per view with a mask.
+  std::vector<cv::Mat> distance(masks.size());
+  for (std::size_t i = 0; i < masks.size(); ++i) {
+    if (masks[i].empty()) continue;
+    cv::Mat background = masks[i] == 0;  // 255 where not object
+    cv::distanceTransform(background, distance[i], cv::DIST_L2, 3);
+  }
+  for (Track& track : *tracks) {
+    int inside = 0, far_outside = 0, seen = 0;
+    for (const TrackObservation& obs : track.observations) {
+      if (obs.view < 0 || obs.view >= static_cast<int>(masks.size()) || distance[obs.view].empty()) continue;
+      const cv::Mat& d = distance[obs.view];
+      const int u = static_cast<int>(std::lround(obs.pixel.x()));
+      const int v = static_cast<int>(std::lround(obs.pixel.y()));
+      if (u < 0 || v < 0 || u >= d.cols || v >= d.rows) continue;
+      ++seen;
+      const float dist = d.at<float>(v, u);
+      if (dist == 0.0f) {
+        ++inside;
+      } else if (dist > margin_px) {
+        ++far_outside;
+      }
+    }
+    if (seen == 0) {
+      track.label = TrackLabel::kUnknown;
+    } else if (far_outside == seen) {
+      track.label = TrackLabel::kBackground;
+    } else if (2 * inside > seen) {
+      track.label = TrackLabel::kObject;
+    } else {
+      track.label = TrackLabel::kUnknown;
+    }
+  }
+}
+
+std::optional<TriangulatedPoint> TriangulateTrack(const Track& track, const std::vector<Camera>& cameras,
+                                                  const TriangulationOptions& options) {
+  const std::size_t m = track.observations.size();
+  if (m < 2) return std::nullopt;
+  std::vector<Eigen::Vector2d> normalized(m);
+  std::vector<const Camera*> cams(m);
+  for (std::size_t k = 0; k < m; ++k) {
+    const TrackObservation& obs = track.observations[k];
+    Require(obs.view >= 0 && obs.view < static_cast<int>(cameras.size()),
+            "triangulation: observation of view " + std::to_string(obs.view) + " which does not exist");
+    cams[k] = &cameras[obs.view];
+    normalized[k] = cams[k]->intrinsics.NormalizedFromImage(obs.pixel);
+  }
+
+  // Widest angle between the viewing rays.
+  std::vector<Eigen::Vector3d> directions(m);
+  for (std::size_t k = 0; k < m; ++k) {
+    directions[k] = cams[k]->cam_from_world.rotation.conjugate() *
+                    Eigen::Vector3d(normalized[k].x(), normalized[k].y(), 1.0).normalized();
+  }
+  double max_angle = 0.0;
+  for (std::size_t a = 0; a < m; ++a) {
+    for (std::size_t b = a + 1; b < m; ++b) {
+      max_angle = std::max(max_angle, std::acos(std::clamp(directions[a].dot(directions[b]), -1.0, 1.0)));
+    }
+  }
+  if (max_angle * 180.0 / kPi < options.min_triangulation_angle_deg) return std::nullopt;
+
+  // DLT: each view gives x * P3 - P1 = 0 and y * P3 - P2 = 0 (normalised P = [R | t]).
+  Eigen::MatrixXd A(2 * m, 4);
+  for (std::size_t k = 0; k < m; ++k) {
+    const Eigen::Matrix<double, 3, 4> P = cams[k]->cam_from_world.Matrix3x4();
+    A.row(2 * k) = normalized[k].x() * P.row(2) - P.row(0);
+    A.row(2 * k + 1) = normalized[k].y() * P.row(2) - P.row(1);
+  }
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeFullV);
+  const Eigen::Vector4d h = svd.matrixV().col(3);
+  if (std::abs(h[3]) < 1e-12) return std::nullopt;
+  Eigen::Vector3d x = h.head<3>() / h[3];
+
+  // Gauss-Newton on the normalised-plane reprojection error (scaled by the focal length).
+  auto residuals = [&](const Eigen::Vector3d& point, Eigen::VectorXd* r, Eigen::MatrixXd* J) {
+    r->resize(2 * m);
+    if (J) J->resize(2 * m, 3);
+    for (std::size_t k = 0; k < m; ++k) {
+      const Eigen::Matrix3d R = cams[k]->cam_from_world.RotationMatrix();
+      const Eigen::Vector3d p = R * point + cams[k]->cam_from_world.translation;
+      const double fx = cams[k]->intrinsics.fx, fy = cams[k]->intrinsics.fy;
+      (*r)[2 * k] = fx * (p.x() / p.z() - normalized[k].x());
+      (*r)[2 * k + 1] = fy * (p.y() / p.z() - normalized[k].y());
+      if (J) {
+        Eigen::Matrix<double, 2, 3> dproj;
+        dproj << 1.0 / p.z(), 0, -p.x() / (p.z() * p.z()), 0, 1.0 / p.z(), -p.y() / (p.z() * p.z());
+        dproj.row(0) *= fx;
+        dproj.row(1) *= fy;
+        J->block<2, 3>(2 * k, 0) = dproj * R;
+      }
+    }
+  };
+  auto all_in_front = [&](const Eigen::Vector3d& point) {
+    for (std::size_t k = 0; k < m; ++k) {
+      if (!(cams[k]->Depth(point) > 1e-6)) return false;
+    }
+    return true;
+  };
+  if (!x.allFinite() || !all_in_front(x)) return std::nullopt;
+  Eigen::VectorXd r;
+  Eigen::MatrixXd J;
+  for (int it = 0; it < options.gauss_newton_iterations; ++it) {
+    residuals(x, &r, &J);
+    const Eigen::Vector3d step = (J.transpose() * J).ldlt().solve(-J.transpose() * r);
+    if (!step.allFinite()) break;
+    const Eigen::Vector3d candidate = x + step;
+    if (!all_in_front(candidate)) break;
+    Eigen::VectorXd r_new;
+    residuals(candidate, &r_new, nullptr);
+    if (r_new.squaredNorm() > r.squaredNorm()) break;
+    x = candidate;
+    if (step.norm() < 1e-10) break;
+  }
+  residuals(x, &r, nullptr);
+  double max_error = 0.0;
+  for (std::size_t k = 0; k < m; ++k) max_error = std::max(max_error, r.segment<2>(2 * k).norm());
+  if (max_error > options.max_reprojection_error_px) return std::nullopt;
+
+  TriangulatedPoint out;
+  out.point = x;
+  out.max_angle_deg = max_angle * 180.0 / kPi;
+  out.rms_error_px = std::sqrt(r.squaredNorm() / static_cast<double>(m));
+  return out;
+}
+
+}  // namespace fvg
