@@ -114,7 +114,7 @@ int main(int argc, char** argv) {
     options.table_inlier_m = table_inlier_mm * 1e-3;
     options.use_table_plane = !no_table;
     std::string why;
-    fvg::Require(options.Check(&why), "options: " + why);
+    fvg::Require(options.Check(&why), "options: ", why);
     fvg::Require(align.empty() || align == "rigid" || align == "similarity",
                  "--align-to-truth must be rigid or similarity, not '" + align + "'");
 

@@ -107,9 +107,9 @@ void ValidateProblem(const BundleProblem& problem) {
   for (std::size_t i = 0; i < num_cameras; ++i) {
     std::string why;
     Require(problem.cameras[i].IsValid(&why),
-            "bundle adjustment: camera " + std::to_string(i) + ": " + why);
+            "bundle adjustment: camera " + std::to_string(i) + ": ", why);
     Require(problem.prior_cam_from_world[i].IsValid(&why),
-            "bundle adjustment: prior pose " + std::to_string(i) + ": " + why);
+            "bundle adjustment: prior pose " + std::to_string(i) + ": ", why);
   }
   for (std::size_t j = 0; j < problem.points.size(); ++j) {
     Require(Finite(problem.points[j]), "bundle adjustment: point " + std::to_string(j) + " is not finite");
@@ -189,7 +189,7 @@ std::vector<double> ReprojectionErrors(const BundleProblem& problem) {
 
 BundleSummary BundleAdjust(const BundleOptions& options, BundleProblem* problem) {
   std::string why;
-  Require(options.Check(&why), "bundle adjustment options: " + why);
+  Require(options.Check(&why), "bundle adjustment options: ", why);
   Require(problem != nullptr, "bundle adjustment: no problem");
   ValidateProblem(*problem);
   for (const double e : ReprojectionErrors(*problem)) {

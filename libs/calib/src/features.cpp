@@ -129,7 +129,7 @@ double EpipolarThresholdPx(const MatchOptions& options, double focal_px) {
 
 ViewFeatures DetectFeatures(const cv::Mat& image, const FeatureOptions& options) {
   std::string why;
-  Require(options.Check(&why), "feature options: " + why);
+  Require(options.Check(&why), "feature options: ", why);
   Require(!image.empty(), "feature detection: empty image");
   cv::Mat grey;
   if (image.channels() == 3) {
@@ -192,7 +192,7 @@ std::vector<PairMatches> MatchAllPairs(const std::vector<ViewFeatures>& features
                                        const std::vector<Camera>& given_cameras,
                                        const MatchOptions& options) {
   std::string why;
-  Require(options.Check(&why), "match options: " + why);
+  Require(options.Check(&why), "match options: ", why);
   Require(features.size() == given_cameras.size(), "matching: one feature set per camera is required");
   const int n = static_cast<int>(features.size());
   std::vector<PairMatches> result;

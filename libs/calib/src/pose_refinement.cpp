@@ -113,9 +113,9 @@ void ValidateCameras(const std::vector<Camera>& cameras) {
   for (std::size_t i = 0; i < cameras.size(); ++i) {
     std::string why;
     Require(cameras[i].intrinsics.IsValid(&why),
-            "pose refinement: view " + std::to_string(i) + ": invalid camera: " + why);
+            "pose refinement: view " + std::to_string(i) + ": invalid camera: ", why);
     Require(cameras[i].cam_from_world.IsValid(&why),
-            "pose refinement: view " + std::to_string(i) + ": invalid given pose: " + why);
+            "pose refinement: view " + std::to_string(i) + ": invalid given pose: ", why);
   }
 }
 
@@ -248,7 +248,7 @@ PoseRefinementResult RefinePosesFromTracks(const std::vector<Camera>& given_came
                                            const PoseRefinementOptions& options) {
   const Stopwatch watch;
   std::string why;
-  Require(options.Check(&why), "pose refinement options: " + why);
+  Require(options.Check(&why), "pose refinement options: ", why);
   ValidateCameras(given_cameras);
   const std::size_t num_views = given_cameras.size();
   for (std::size_t t = 0; t < tracks.size(); ++t) {

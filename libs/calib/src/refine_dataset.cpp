@@ -12,7 +12,7 @@ PoseRefinementResult RefinePoses(const std::vector<Camera>& given_cameras, const
                                  const std::vector<cv::Mat>& masks, const PoseRefinementOptions& options) {
   const Stopwatch watch;
   std::string why;
-  Require(options.Check(&why), "pose refinement options: " + why);
+  Require(options.Check(&why), "pose refinement options: ", why);
   Require(images.size() == given_cameras.size(),
           "pose refinement: " + std::to_string(images.size()) + " images for " +
               std::to_string(given_cameras.size()) + " cameras");
@@ -72,8 +72,8 @@ PoseRefinementResult RefineDatasetPoses(const Dataset& dataset, const PoseRefine
     const DatasetView& view = dataset.views[i];
     const std::string view_where = where + ": views[" + std::to_string(i) + "] (" + view.name + ")";
     std::string why;
-    Require(view.camera.IsValid(&why), view_where + ": invalid camera: " + why);
-    Require(view.cam_from_world.IsValid(&why), view_where + ": invalid cam_from_world: " + why);
+    Require(view.camera.IsValid(&why), view_where + ": invalid camera: ", why);
+    Require(view.cam_from_world.IsValid(&why), view_where + ": invalid cam_from_world: ", why);
     Require(!view.image.empty(), view_where + ": the view has no image (pose refinement needs every image)");
     Require(std::filesystem::exists(dataset.ImagePath(i)),
             view_where + ": image " + dataset.ImagePath(i).string() + " does not exist");

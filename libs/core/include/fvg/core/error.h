@@ -16,4 +16,12 @@ inline void Require(bool condition, const std::string& message) {
   if (!condition) throw Error(message);
 }
 
+// For checks that explain themselves through a `why` out-parameter:
+//   Require(options.Check(&why), "centring: ", why);
+// The message is built here, after the check ran. (Writing `"centring: " + why` at the call site
+// may concatenate before Check() fills `why`: argument evaluation order is unspecified.)
+inline void Require(bool condition, const std::string& context, const std::string& why) {
+  if (!condition) throw Error(context + why);
+}
+
 }  // namespace fvg
