@@ -1,0 +1,71 @@
+#pragma once
+// Grasp quality of point contacts (SPEC stage 8): the paper's discretised Mirtich-Canny
+// indices (CEI, EEGI, the outer triangle / circumscribing prism) and, beyond the paper, the
+// Ferrari-Canny epsilon (L1) quality with friction cones and force closure (qhull).
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+namespace fvg {
+
+// Geometry of a grasp of n >= 3 point contacts with outward unit normals.
+struct GraspGeometry {
+  bool degenerate = true;            // contacts (nearly) collinear: no grip plane
+  Eigen::Vector3d plane_normal = Eigen::Vector3d::Zero();  // grip plane (unit); 3 contacts: through them,
+                                                           // n > 3: least-squares plane
+  Eigen::Vector3d plane_point = Eigen::Vector3d::Zero();   // centroid of the contacts
+  // CEI: mean over contacts of |alpha_j - 90 deg|, alpha_j = angle(normal_j, plane normal).
+  double cei_deg = 0.0;
+  // EEGI, 3 contacts: mean over the three pairs of |beta - 120 deg|, beta = angle between the
+  // two normals projected on the grip plane. n contacts: mean over the n gaps between
+  // consecutive projected normals (sorted by angle) of |gap - 360/n| (equal to the former for
+  // three normals that are not all within a half-plane).
+  double eegi_deg = 0.0;
+  // Outer polygon: the intersection, in the grip plane, of the half-planes bounded by the lines
+  // through each contact perpendicular to its projected normal, on the side opposite the normal.
+  // For three spread normals it is the paper's outer triangle (the prism's cross-section).
+  bool prism_bounded = false;
+  double prism_area = 0.0;                        // m^2; 0 when degenerate or unbounded
+  std::vector<Eigen::Vector3d> prism_vertices;    // world, counter-clockwise about plane_normal
+};
+
+// Collinearity tolerance: the grip plane is undefined when the triangle's area is below
+// `collinear_tolerance` times the squared longest side.
+GraspGeometry EvaluateGraspGeometry(const std::vector<Eigen::Vector3d>& positions,
+                                    const std::vector<Eigen::Vector3d>& normals,
+                                    double collinear_tolerance = 1e-6);
+
+struct WrenchQualityOptions {
+  double friction = 0.5;       // Coulomb coefficient mu (> 0 for force closure)
+  int cone_edges = 8;          // edges of the polyhedral friction cone (>= 3)
+  // Torque scale: torques are divided by this length (metres); <= 0 means the largest distance
+  // from the torque origin to a contact (makes epsilon independent of the object's size).
+  double torque_scale = 0.0;
+  // Reference "up" for the first cone edge (see docs/planner.md): edge k of contact j is
+  // -n_j + mu (cos(2 pi k/m) t1 + sin(2 pi k/m) t2), t1 = the component of `up` orthogonal to
+  // n_j, normalised (the x axis when n_j is parallel to up), t2 = n_j x t1.
+  Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
+  bool Check(std::string* why = nullptr) const;
+};
+
+struct WrenchQuality {
+  bool force_closure = false;   // origin strictly inside the convex hull of the wrenches
+  double epsilon_l1 = 0.0;      // radius of the largest origin-centred ball inside the hull (0 if none)
+  int hull_facets = 0;
+  std::string message;          // why the hull could not be computed, if so
+};
+
+// Ferrari-Canny L1 quality: the convex hull (qhull) of the union of the contacts' primitive
+// wrenches w = (f, (p - origin) x f / torque_scale), each edge with unit normal component
+// (so the hull is the set of wrenches reachable with normal forces summing to at most 1).
+WrenchQuality EvaluateWrenchQuality(const std::vector<Eigen::Vector3d>& positions,
+                                    const std::vector<Eigen::Vector3d>& normals,
+                                    const Eigen::Vector3d& torque_origin,
+                                    const WrenchQualityOptions& options = {});
+
+// The primitive wrenches (6 x (n * cone_edges)), exposed for tests and figures.
+Eigen::MatrixXd PrimitiveWrenches(const std::vector<Eigen::Vector3d>& positions,
+                                  const std::vector<Eigen::Vector3d>& normals,
+                                  const Eigen::Vector3d& torque_origin, const WrenchQualityOptions& options);
+
+}  // namespace fvg

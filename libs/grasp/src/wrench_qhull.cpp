@@ -1,0 +1,102 @@
+// Ferrari-Canny epsilon (L1) with qhull (reentrant libqhull_r): kept in one file.
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <vector>
+
+#include "fvg/core/error.h"
+#include "fvg/grasp/quality.h"
+
+extern "C" {
+#include <libqhull_r/qhull_ra.h>
+}
+
+namespace fvg {
+
+bool WrenchQualityOptions::Check(std::string* why) const {
+  auto fail = [&](const char* m) { if (why) *why = m; return false; };
+  if (!(friction >= 0.0) || !std::isfinite(friction)) return fail("friction coefficient must be >= 0");
+  if (cone_edges < 3) return fail("friction cones need at least 3 edges");
+  if (!std::isfinite(torque_scale)) return fail("torque scale must be finite");
+  if (!(up.norm() > 0.0)) return fail("cone reference 'up' must be non-zero");
+  return true;
+}
+
+Eigen::MatrixXd PrimitiveWrenches(const std::vector<Eigen::Vector3d>& positions,
+                                  const std::vector<Eigen::Vector3d>& normals,
+                                  const Eigen::Vector3d& torque_origin, const WrenchQualityOptions& options) {
+  Require(positions.size() == normals.size() && !positions.empty(), "PrimitiveWrenches: one normal per contact");
+  double scale = options.torque_scale;
+  if (scale <= 0.0) {
+    scale = 0.0;
+    for (const auto& p : positions) scale = std::max(scale, (p - torque_origin).norm());
+    if (scale <= 0.0) scale = 1.0;
+  }
+  const int m = options.cone_edges;
+  Eigen::MatrixXd wrenches(6, static_cast<int>(positions.size()) * m);
+  const Eigen::Vector3d up = options.up.normalized();
+  for (std::size_t j = 0; j < positions.size(); ++j) {
+    const Eigen::Vector3d n = normals[j].normalized();
+    Eigen::Vector3d t1 = up - up.dot(n) * n;
+    if (t1.norm() < 1e-9) t1 = Eigen::Vector3d::UnitX() - n.x() * n;
+    t1.normalize();
+    const Eigen::Vector3d t2 = n.cross(t1);
+    const Eigen::Vector3d r = positions[j] - torque_origin;
+    for (int k = 0; k < m; ++k) {
+      const double theta = 2.0 * M_PI * k / m;
+      // Force pushes into the object (against the outward normal), unit normal component.
+      const Eigen::Vector3d f = -n + options.friction * (std::cos(theta) * t1 + std::sin(theta) * t2);
+      wrenches.col(static_cast<int>(j) * m + k).head<3>() = f;
+      wrenches.col(static_cast<int>(j) * m + k).tail<3>() = r.cross(f) / scale;
+    }
+  }
+  return wrenches;
+}
+
+WrenchQuality EvaluateWrenchQuality(const std::vector<Eigen::Vector3d>& positions,
+                                    const std::vector<Eigen::Vector3d>& normals,
+                                    const Eigen::Vector3d& torque_origin, const WrenchQualityOptions& options) {
+  std::string why;
+  Require(options.Check(&why), "wrench quality: " + why);
+  WrenchQuality quality;
+  const Eigen::MatrixXd wrenches = PrimitiveWrenches(positions, normals, torque_origin, options);
+  const int count = static_cast<int>(wrenches.cols());
+  if (count < 7) {
+    quality.message = "fewer than 7 primitive wrenches cannot enclose the origin in 6-D";
+    return quality;
+  }
+  std::vector<coordT> points(static_cast<std::size_t>(6) * count);
+  for (int c = 0; c < count; ++c)
+    for (int r = 0; r < 6; ++r) points[static_cast<std::size_t>(c) * 6 + r] = wrenches(r, c);
+
+  qhT qh_storage;
+  qhT* qh = &qh_storage;
+  FILE* sink = std::fopen("/dev/null", "w");  // qhull reports errors there, we report our own
+  qh_zero(qh, sink);
+  char command[] = "qhull Qt";
+  const int exit_code = qh_new_qhull(qh, 6, count, points.data(), False, command, nullptr, sink);
+  if (exit_code != 0) {
+    quality.message = "qhull could not build a 6-D hull (wrenches span fewer than 6 dimensions)";
+  } else {
+    double epsilon = std::numeric_limits<double>::infinity();
+    bool inside = true;
+    facetT* facet;
+    FORALLfacets {
+      ++quality.hull_facets;
+      // Hyperplane normal . x + offset = 0, outward normal: the origin's distance is -offset.
+      const double distance = -facet->offset;
+      if (!(distance > 1e-12)) inside = false;
+      epsilon = std::min(epsilon, distance);
+    }
+    quality.force_closure = inside && quality.hull_facets > 0;
+    quality.epsilon_l1 = quality.force_closure ? epsilon : 0.0;
+    if (!quality.force_closure) quality.message = "the origin is not strictly inside the wrench hull";
+  }
+  qh_freeqhull(qh, !qh_ALL);
+  int curlong = 0, totlong = 0;
+  qh_memfreeshort(qh, &curlong, &totlong);
+  if (sink) std::fclose(sink);
+  return quality;
+}
+
+}  // namespace fvg

@@ -1,0 +1,105 @@
+// Planning time per snapshot and in total (SPEC stage 8), plus the pieces: CLIK, PCL normals,
+// epsilon (qhull), the global search. Surfaces: the smooth prism / sphere sampled on the
+// cube-sphere grid, a compression replay of 30 snapshots.
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+
+#include "fvg/grasp/global_search.h"
+#include "fvg/grasp/normals.h"
+#include "fvg/grasp/planner.h"
+#include "fvg/grasp/synthetic.h"
+
+namespace fvg {
+namespace {
+
+AnalyticShape Prism() { return AnalyticShape::SmoothPrism(Eigen::Vector3d(0, 0, 0.06), 0.04, 0.02, 0.06); }
+
+// range(0) = grid resolution N (ns = 6 N^2): 16 -> 1536, 23 -> 3174, 32 -> 6144.
+void BM_PlanCompressionReplay(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const auto sequence = MakeCompressionSequence(SampleShapeSnapshot(Prism(), MakeSphereGridTopology(n)),
+                                                1.15 * Prism().MaxRadius(), 30);
+  double per_step_mean = 0, per_step_max = 0, total = 0;
+  int snapshots = 0;
+  for (auto _ : state) {
+    LocalGraspPlanner planner(MakeTriFingerHand());
+    planner.Initialize(sequence.front());
+    for (const auto& s : sequence) {
+      planner.Update(s);
+      if (planner.Finished()) break;
+    }
+    const auto& r = planner.Result();
+    snapshots = r.snapshots;
+    total = r.total_time_ms;
+    per_step_max = *std::max_element(r.step_time_ms.begin(), r.step_time_ms.end());
+    per_step_mean = 0;
+    for (double t : r.step_time_ms) per_step_mean += t;
+    per_step_mean /= r.step_time_ms.size();
+    benchmark::DoNotOptimize(r.grasp.geometry.prism_area);
+  }
+  state.counters["ns"] = 6.0 * n * n;
+  state.counters["snapshots"] = snapshots;
+  state.counters["ms_per_snapshot_mean"] = per_step_mean;
+  state.counters["ms_per_snapshot_max"] = per_step_max;
+  state.counters["ms_total"] = total;
+}
+BENCHMARK(BM_PlanCompressionReplay)->Arg(16)->Arg(23)->Arg(32)->Unit(benchmark::kMillisecond);
+
+void BM_ClikSolve(benchmark::State& state) {
+  const HandModel hand = MakeTriFingerHand();
+  const Rigid3d palm = PalmPoseAt(Eigen::Vector3d(0, 0, 0.06), 0.0, 0.11);
+  const Eigen::Vector3d target = FingertipPosition(hand.fingers[0], palm, Eigen::Vector3d(0.1, -0.5, 1.2));
+  const Eigen::VectorXd seed = Eigen::Vector3d(0.05, -0.45, 1.1);  // a neighbour's solution
+  int iterations = 0;
+  for (auto _ : state) {
+    const IkResult r = SolveFingerIk(hand.fingers[0], palm, target, seed);
+    iterations = r.iterations;
+    benchmark::DoNotOptimize(r.joints);
+  }
+  state.counters["clik_iterations"] = iterations;
+}
+BENCHMARK(BM_ClikSolve)->Unit(benchmark::kMicrosecond);
+
+void BM_PclNormalsWholeSurface(benchmark::State& state) {
+  const SurfaceSnapshot s = SampleShapeSnapshot(Prism(), MakeSphereGridTopology(static_cast<int>(state.range(0))));
+  for (auto _ : state) benchmark::DoNotOptimize(EstimateOutwardNormals(s.positions, s.topology->directions));
+  state.counters["ns"] = static_cast<double>(s.positions.size());
+}
+BENCHMARK(BM_PclNormalsWholeSurface)->Arg(32)->Unit(benchmark::kMillisecond);
+
+void BM_EpsilonL1(benchmark::State& state) {
+  std::vector<Eigen::Vector3d> p, n;
+  for (int k = 0; k < 3; ++k) {
+    const double a = k * 2 * M_PI / 3;
+    n.emplace_back(std::cos(a), std::sin(a), 0.1 * k);
+    n.back().normalize();
+    p.push_back(0.05 * n.back());
+  }
+  WrenchQualityOptions options;
+  options.cone_edges = static_cast<int>(state.range(0));
+  for (auto _ : state) benchmark::DoNotOptimize(EvaluateWrenchQuality(p, n, Eigen::Vector3d::Zero(), options));
+}
+BENCHMARK(BM_EpsilonL1)->Arg(4)->Arg(8)->Arg(16)->Unit(benchmark::kMicrosecond);
+
+void BM_GlobalSearch(benchmark::State& state) {
+  const SurfaceSnapshot s = SampleShapeSnapshot(Prism(), MakeSphereGridTopology(static_cast<int>(state.range(0))));
+  const auto sequence = MakeCompressionSequence(s, 1.15 * Prism().MaxRadius(), 1);
+  LocalGraspPlanner planner(MakeTriFingerHand());
+  planner.Initialize(sequence.front());
+  const Rigid3d palm = planner.Result().palm.world_from_palm;
+  long long triples = 0;
+  for (auto _ : state) {
+    const GlobalSearchResult r = GlobalGraspSearch(planner.hand(), palm, sequence.back(), planner.options());
+    triples = r.triples_evaluated;
+    benchmark::DoNotOptimize(r.best.score);
+  }
+  state.counters["ns"] = static_cast<double>(s.positions.size());
+  state.counters["triples"] = static_cast<double>(triples);
+}
+BENCHMARK(BM_GlobalSearch)->Arg(32)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+}  // namespace
+}  // namespace fvg
+
+BENCHMARK_MAIN();

@@ -1,0 +1,3 @@
+fvg_add_test(NAME grasp_test
+  SOURCES quality_test.cpp normals_test.cpp planner_test.cpp trajectory_test.cpp plan_app_test.cpp
+  DEPS fvg_grasp fvg_hand fvg_recon)
