@@ -1,0 +1,1 @@
+fvg_add_app(NAME fvg-silhouettes SOURCES main.cpp DEPS fvg_silhouette fvg_io)

@@ -1,0 +1,4 @@
+fvg_add_library(NAME fvg_recon
+  SOURCES src/visual_hull_test.cpp src/sphere_grid.cpp src/center.cpp src/sphere_compression.cpp
+          src/surface_io.cpp src/sphere_setup.cpp
+  DEPS fvg_core fvg_io fvg_silhouette Eigen3::Eigen opencv_core opencv_imgproc opencv_calib3d)

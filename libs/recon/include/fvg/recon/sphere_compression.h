@@ -1,0 +1,122 @@
+#pragma once
+// Reconstruction by sphere compression (SPEC stage 5, the paper's Section III).
+//
+// ns points on a cube-sphere grid of radius rs around the centre c move radially toward c.
+// A point is fixed when it has entered the visual hull; a point that reaches c without entering
+// is lost (c outside the object). Every Step() is one iteration: each moving point makes one
+// move. Two modes (docs/reconstruction.md):
+//  - kPaper: the paper as written. Coarse step = (distance to c) / steps, so large at first and
+//    shrinking; at the first entry the point goes back one step and continues with the fine step
+//    (tolerance_px pixel-equivalents); at the second entry it is fixed where it is (inside the
+//    hull, within tolerance_px of the surface along its ray).
+//  - kFast (default): steps that provably stay outside the hull, from the silhouettes' signed
+//    distance fields (the blocking view's safe step; all views scanned when it gets short), with
+//    steps of at least the fine length (2 * tolerance_px; up to twice that along grazing rays);
+//    when a step enters, the crossing is bracketed by the last outside and the first inside
+//    position and bisected until the bracket projects to at most 2 * tolerance_px pixels in
+//    every view; the point is fixed at the bracket's midpoint (within tolerance_px of the
+//    surface along its ray).
+// Both reach the first crossing of the ray (from outside) with the hull boundary, to
+// tolerance_px; hull parts thinner than a step along a ray can be stepped over (paper: its
+// coarse step; fast: its fine/probe step, a few pixels).
+#include <Eigen/Core>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "fvg/core/surface.h"
+#include "fvg/recon/visual_hull_test.h"
+
+namespace fvg {
+
+enum class CompressionMode { kPaper, kFast };
+// "sphere-paper"/"paper" -> kPaper, "sphere"/"fast" -> kFast; throws fvg::Error otherwise.
+CompressionMode ParseCompressionMode(const std::string& text);
+std::string ToString(CompressionMode mode);  // "sphere-paper" | "sphere"
+
+struct SphereCompressionOptions {
+  CompressionMode mode = CompressionMode::kFast;
+  int ns = 6000;               // requested point count; grid N = CubeSphereResolutionForCount(ns)
+  int grid_resolution = 0;     // > 0 overrides ns: N points per cube-face edge
+  int steps = 20;              // kPaper: coarse step = distance to the centre / steps
+  double tolerance_px = 0.5;   // final accuracy along each ray, in pixel-equivalents
+  int max_iterations = 100000; // safety stop (Summary says so)
+  bool compute_normals = true; // snapshots carry grid normals (fixed points; others: radial)
+
+  bool Check(std::string* why = nullptr) const;
+};
+
+enum class CompressionTermination {
+  kRunning,             // not finished yet
+  kAllFixedOrLost,      // normal end
+  kMaxIterations,       // stopped by options.max_iterations
+};
+std::string ToString(CompressionTermination termination);
+
+struct SphereCompressionSummary {
+  CompressionMode mode = CompressionMode::kFast;
+  int iterations = 0;
+  std::size_t points_total = 0;
+  std::size_t points_fixed = 0;
+  std::size_t points_lost = 0;
+  std::size_t points_moving = 0;       // still moving (incl. entered once) when it stopped
+  std::uint64_t projections_tested = 0;  // point-in-view projections
+  double time_ms = 0.0;                  // total in Step() calls (and the constructor)
+  CompressionTermination termination = CompressionTermination::kRunning;
+  std::string message;                   // why it stopped, human readable
+
+  bool Finished() const { return termination != CompressionTermination::kRunning; }
+};
+
+// Not thread-safe by itself: call Step() and Snapshot() from one thread (the reconstruction
+// thread) and hand the snapshots to others (e.g. through fvg::SnapshotChannel); snapshots are
+// immutable and safe to read anywhere. The VisualHullTest may be shared by several instances.
+class SphereCompression {
+ public:
+  // `hull` is shared (kept alive by the pointer). `radius` is the verified bounding-sphere radius.
+  // Throws fvg::Error on invalid options, a non-positive radius or a non-finite centre.
+  SphereCompression(std::shared_ptr<const VisualHullTest> hull, const Eigen::Vector3d& center,
+                    double radius, const SphereCompressionOptions& options = {});
+  ~SphereCompression();
+  SphereCompression(const SphereCompression&) = delete;
+  SphereCompression& operator=(const SphereCompression&) = delete;
+
+  // One iteration (every moving point moves once). Returns false when nothing is left to do
+  // (every point fixed or lost, or max_iterations reached); then the summary is final.
+  bool Step();
+  bool Done() const;
+
+  // Immutable snapshot of the current state (iteration, positions, states, normals when
+  // options.compute_normals); shares the topology. O(ns) copy; call it once per published step.
+  std::shared_ptr<const SurfaceSnapshot> Snapshot() const;
+
+  // Steps until done, calling `on_snapshot` with the initial sphere (iteration 0) and after
+  // every iteration (the last one has final = true). Returns the summary.
+  SphereCompressionSummary Run(
+      const std::function<void(std::shared_ptr<const SurfaceSnapshot>)>& on_snapshot = {});
+
+  const SphereCompressionSummary& Summary() const;
+  std::shared_ptr<const SurfaceTopology> Topology() const;
+  const Eigen::Vector3d& Center() const;
+  double Radius() const;
+  int Iteration() const;
+  // Current state without copying (valid until the next Step()).
+  const std::vector<Eigen::Vector3d>& Positions() const;
+  const std::vector<PointState>& States() const;
+  // Distance from the centre along each point's direction.
+  const std::vector<double>& Distances() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// Convenience: runs to the end and returns the final snapshot (normals per options).
+std::shared_ptr<const SurfaceSnapshot> CompressSphere(std::shared_ptr<const VisualHullTest> hull,
+                                                      const Eigen::Vector3d& center, double radius,
+                                                      const SphereCompressionOptions& options,
+                                                      SphereCompressionSummary* summary = nullptr);
+
+}  // namespace fvg

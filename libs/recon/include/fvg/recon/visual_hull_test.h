@@ -1,0 +1,135 @@
+#pragma once
+// Point-in-visual-hull queries: "does this world point project inside every silhouette?",
+// plus per-view signed distance fields that bound how far a point can move and stay outside a
+// silhouette (safe steps for sphere compression, voxel carving, ray casting).
+//
+// Silhouette boundary. Each view keeps two fields on the pixel grid (interpolated bilinearly
+// between pixel centres):
+//  - phi, a signed distance from cv::distanceTransform (exact Euclidean): at a background pixel
+//    (distance to the nearest object pixel) - 0.5, at an object pixel -((distance to the nearest
+//    background pixel) - 0.5). It is sqrt(2)-Lipschitz after interpolation and gives safe steps
+//    (the hot path keeps it in 1/16-pixel fixed point; SignedDistanceField() is the float one).
+//  - with kSubpixel (default) the silhouette is {q : B(q) >= 0.5}, B the mask blurred by a
+//    Gaussian of `boundary_sigma_px`: a sub-pixel estimate of a smooth outline from a binary
+//    mask (a binary mask locates an outline that runs along pixel rows only to +-0.5 px: measured
+//    worst error 0.38 px vs 0.61 px for nearest-pixel tests; with mask_is_coverage, anti-aliased
+//    masks give 0.07 px; features one pixel wide survive with sigma <= 0.75). Per view, margins m_out/m_in (about 2 px) are measured so
+//    that phi > m_out implies outside and phi < -m_in inside; SafeStep uses phi - m_out.
+//  - with kPixel the silhouette is {q : mask(round(q)) != 0} (the nearest pixel decides).
+// Distortion: when a camera has distortion, its mask is resampled once (nearest) into the ideal
+// pinhole image with the same K, so that every query is a plain pinhole projection and
+// projected 3D segments are straight 2D segments.
+//
+// Outside the image (see OutsideImagePolicy) and behind the camera: a point on or behind a
+// camera's image plane is outside that view's viewing cone, hence outside the hull (it cannot be
+// in the visual hull of that camera) -- except with kIgnoreView, which skips the view.
+#include <Eigen/Core>
+#include <cstdint>
+#include <memory>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "fvg/core/camera.h"
+
+namespace fvg {
+
+// What a pixel outside the image means for that view.
+enum class OutsideImagePolicy {
+  kInside,      // the view cannot see there: counts as inside its silhouette (never carves); a
+                // point no view sees is then inside the hull
+  kOutside,     // counts as outside (carves everything the camera does not see)
+  kIgnoreView,  // default: the view is skipped for that point (never carves), but a point that
+                // no view sees inside its image is outside (no evidence of the object there)
+};
+// "inside" | "outside" | "ignore"; throws fvg::Error otherwise.
+OutsideImagePolicy ParseOutsideImagePolicy(const std::string& text);
+std::string ToString(OutsideImagePolicy policy);
+
+enum class SilhouetteBoundary { kSubpixel, kPixel };
+
+struct VisualHullTestOptions {
+  OutsideImagePolicy outside_image = OutsideImagePolicy::kIgnoreView;
+  SilhouetteBoundary boundary = SilhouetteBoundary::kSubpixel;
+  double boundary_sigma_px = 0.7;  // kSubpixel: Gaussian blur of the mask before the 0.5 level
+  // false (SPEC): any non-zero mask pixel is object. true: grey levels are pixel coverage
+  // (anti-aliased masks, alpha mattes): object where coverage >= 0.5, and the sub-pixel
+  // boundary follows the coverage (binary masks know their outline only to about +-0.5 px
+  // where it runs along pixel rows or columns; coverage masks to about 0.1 px).
+  bool mask_is_coverage = false;
+  // Points behind a camera: outside (default, exact cone definition) unless kIgnoreView.
+  bool Check(std::string* why = nullptr) const;
+};
+
+// Result of testing one view.
+enum class ViewTest : std::uint8_t {
+  kInside = 0,        // projects inside the silhouette
+  kOutside = 1,       // projects outside the silhouette (inside the image)
+  kOutsideImage = 2,  // projects outside the image (the policy decides what it means)
+  kBehind = 3,        // on or behind the camera's image plane
+};
+
+class VisualHullTest {
+ public:
+  // `masks[i]`: CV_8UC1 (any non-zero = object) of cameras[i]'s size. Throws fvg::Error when
+  // the counts or sizes differ, a camera is invalid or there are no views.
+  VisualHullTest(std::vector<Camera> cameras, const std::vector<cv::Mat>& masks,
+                 const VisualHullTestOptions& options = {});
+  ~VisualHullTest();
+  VisualHullTest(const VisualHullTest&) = delete;
+  VisualHullTest& operator=(const VisualHullTest&) = delete;
+
+  std::size_t NumViews() const;
+  const Camera& camera(std::size_t view) const;
+  const VisualHullTestOptions& options() const;
+
+  // Inside the visual hull: inside (per the policy) every silhouette. Tests views in an order
+  // that rejects early; adds the number of views projected to *projections when given.
+  bool Contains(const Eigen::Vector3d& point_world, std::uint64_t* projections = nullptr) const;
+  // Batch form (voxel carving etc.): inside[i] = Contains(points[i]). Single thread.
+  void ContainsBatch(const std::vector<Eigen::Vector3d>& points, std::vector<std::uint8_t>* inside,
+                     std::uint64_t* projections = nullptr) const;
+  // Number of views whose silhouette holds the point (views with kOutsideImage count per policy).
+  int CountViewsContaining(const Eigen::Vector3d& point_world) const;
+
+  // One view: classification of a world point and, with `phi` given, the signed distance
+  // (pixels, negative inside) at its projection (0 when kOutsideImage/kBehind).
+  ViewTest TestView(std::size_t view, const Eigen::Vector3d& point_world, double* phi = nullptr) const;
+  // Whether a ViewTest counts as inside for the hull (applies the policy).
+  bool CountsAsInside(ViewTest result) const;
+
+  // Signed distance phi (pixels) at an image point of the (undistorted) view, bilinear; for
+  // pixels outside the image it follows the policy: kInside/kIgnoreView give -1, kOutside +1.
+  // Its zero level is the staircase boundary (see above), not the sub-pixel one.
+  double SignedDistancePx(std::size_t view, const Eigen::Vector2d& pixel) const;
+  // The field itself: CV_32F of size (h + 2) x (w + 2); element (y + 1, x + 1) is pixel (x, y);
+  // the one-pixel frame holds the policy's value outside the image.
+  const cv::Mat& SignedDistanceField(std::size_t view) const;
+  // The (undistorted) mask used for view `view`, CV_8UC1 0/255.
+  const cv::Mat& Mask(std::size_t view) const;
+
+  // Pinhole projection used internally: h = M * X + m gives (u*w, v*w, w) with w the depth.
+  const Eigen::Matrix3d& ProjectionRotation(std::size_t view) const;   // K * R
+  const Eigen::Vector3d& ProjectionOffset(std::size_t view) const;     // K * t
+
+  // Largest distance s >= 0 such that every point of the segment from `point_world` to
+  // `point_world + s * direction` (unit) is outside the silhouette of `view`; 0 when the point
+  // is not outside there (or not in front of the camera), +inf when the whole ray is outside.
+  // Exact for the segment's projection, conservative by the field's Lipschitz bound.
+  double SafeStep(std::size_t view, const Eigen::Vector3d& point_world,
+                  const Eigen::Vector3d& direction) const;
+  // max over views of SafeStep (a segment outside any one silhouette is outside the hull).
+  double SafeStepAll(const Eigen::Vector3d& point_world, const Eigen::Vector3d& direction,
+                     std::uint64_t* projections = nullptr) const;
+
+  // Image-space speed: the largest over views of |d pixel / d s| for moving the point along
+  // `direction` (pixels per metre). 1 / this is the "pixel-equivalent" length at the point.
+  double PixelsPerMetre(const Eigen::Vector3d& point_world, const Eigen::Vector3d& direction) const;
+
+ private:
+  friend struct HullAccess;  // internal fast paths (src/hull_internal.h)
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace fvg

@@ -1,0 +1,122 @@
+#include "fvg/recon/center.h"
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <sstream>
+
+#include "fvg/core/error.h"
+#include "fvg/recon/sphere_grid.h"
+
+namespace fvg {
+
+Eigen::Vector3d TriangulateCentroidRays(const std::vector<Camera>& cameras,
+                                        const std::vector<Eigen::Vector2d>& centroids, double* rms_ray_distance) {
+  Require(cameras.size() == centroids.size(), "centre: " + std::to_string(cameras.size()) + " cameras but " +
+                                                  std::to_string(centroids.size()) + " centroids");
+  Require(cameras.size() >= 2, "centre: least-squares triangulation needs at least two views (got " +
+                                   std::to_string(cameras.size()) + ")");
+  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d b = Eigen::Vector3d::Zero();
+  std::vector<Ray> rays;
+  for (std::size_t i = 0; i < cameras.size(); ++i) {
+    Require(centroids[i].allFinite(), "centre: centroid of view " + std::to_string(i) + " is not finite");
+    const Ray ray = cameras[i].ViewingRay(centroids[i]);
+    const Eigen::Matrix3d P = Eigen::Matrix3d::Identity() - ray.direction * ray.direction.transpose();
+    A += P;
+    b += P * ray.origin;
+    rays.push_back(ray);
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(A);
+  Require(eig.eigenvalues()(0) > 1e-6 * static_cast<double>(cameras.size()),
+          "centre: the centroid rays are (nearly) parallel; the centre is undetermined");
+  const Eigen::Vector3d x = A.ldlt().solve(b);
+  if (rms_ray_distance) {
+    double sum = 0;
+    for (const Ray& r : rays) sum += (x - r.origin).cross(r.direction).squaredNorm();
+    *rms_ray_distance = std::sqrt(sum / rays.size());
+  }
+  return x;
+}
+
+bool BoundingSphereOptions::Check(std::string* why) const {
+  auto fail = [&](const std::string& m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (!(margin >= 0.0)) return fail("margin must be >= 0");
+  if (!(grow_factor > 1.0)) return fail("grow_factor must be > 1");
+  if (max_grow_steps < 0) return fail("max_grow_steps must be >= 0");
+  if (verify_resolution < 2) return fail("verify_resolution must be >= 2");
+  return true;
+}
+
+int CountSpherePointsInsideHull(const VisualHullTest& hull, const Eigen::Vector3d& center, double radius,
+                                int grid_resolution) {
+  const SurfaceTopology grid = MakeCubeSphereTopology(grid_resolution);
+  int inside = 0;
+  for (const Eigen::Vector3d& u : grid.directions)
+    if (hull.Contains(center + radius * u)) ++inside;
+  return inside;
+}
+
+BoundingSphere EstimateBoundingSphere(const VisualHullTest& hull, const Eigen::Vector3d& center,
+                                      const std::vector<std::vector<Eigen::Vector2d>>& silhouette_contours,
+                                      const BoundingSphereOptions& options) {
+  std::string why;
+  Require(options.Check(&why), "bounding sphere options: " + why);
+  Require(center.allFinite(), "bounding sphere: centre is not finite");
+  Require(silhouette_contours.size() == hull.NumViews(),
+          "bounding sphere: " + std::to_string(silhouette_contours.size()) + " contour sets for " +
+              std::to_string(hull.NumViews()) + " views");
+  BoundingSphere s;
+  s.center = center;
+  s.nearest_camera_distance = std::numeric_limits<double>::infinity();
+  std::size_t nearest_view = 0;
+  for (std::size_t i = 0; i < hull.NumViews(); ++i) {
+    const Camera& cam = hull.camera(i);
+    const Eigen::Vector3d C = cam.Center();
+    const double D = (C - center).norm();
+    if (D < s.nearest_camera_distance) {
+      s.nearest_camera_distance = D;
+      nearest_view = i;
+    }
+    Require(cam.Depth(center) > 0.0, "bounding sphere: the centre is behind camera " + std::to_string(i));
+    // Distance from the centre to the viewing rays through the silhouette's boundary pixels:
+    // the silhouette cone's cross-section at the centre.
+    for (const Eigen::Vector2d& p : silhouette_contours[i]) {
+      const Ray ray = cam.ViewingRay(p);
+      s.extent_radius = std::max(s.extent_radius, (center - ray.origin).cross(ray.direction).norm());
+    }
+  }
+  Require(s.extent_radius > 0.0, "bounding sphere: no silhouette extent (every silhouette is empty)");
+  double radius = (1.0 + options.margin) * s.extent_radius;
+  auto check_cameras = [&](double r) {
+    if (r >= s.nearest_camera_distance) {
+      std::ostringstream os;
+      os << "bounding sphere: camera of view " << nearest_view << " is inside the sphere (distance "
+         << s.nearest_camera_distance << " m from the centre, radius " << r
+         << " m); move the camera away or check the silhouettes";
+      throw Error(os.str());
+    }
+  };
+  check_cameras(radius);
+  for (;;) {
+    const int inside = CountSpherePointsInsideHull(hull, center, radius, options.verify_resolution);
+    if (inside == 0) break;
+    Require(s.grow_steps < options.max_grow_steps,
+            "bounding sphere: " + std::to_string(inside) + " points of the sphere (radius " + std::to_string(radius) +
+                " m) are still inside the visual hull after " + std::to_string(s.grow_steps) +
+                " enlargements (silhouettes covering whole images?)");
+    radius *= options.grow_factor;
+    ++s.grow_steps;
+    check_cameras(radius);
+  }
+  s.radius = radius;
+  std::ostringstream os;
+  os << "extent radius " << s.extent_radius << " m, margin " << options.margin << ", grown " << s.grow_steps
+     << " times, verified on " << 6 * options.verify_resolution * options.verify_resolution << " points";
+  s.message = os.str();
+  return s;
+}
+
+}  // namespace fvg

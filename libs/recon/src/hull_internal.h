@@ -1,0 +1,123 @@
+#pragma once
+// Internal: the data behind VisualHullTest and the inlined hot paths that sphere compression
+// uses directly (no per-query virtual or pimpl indirection).
+#include <cmath>
+#include <limits>
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "fvg/recon/visual_hull_test.h"
+
+namespace fvg {
+
+struct HullView {
+  Camera camera;
+  int width = 0;
+  int height = 0;
+  Eigen::Matrix3d M;  // K R
+  Eigen::Vector3d m;  // K t
+  cv::Mat mask;       // CV_8UC1 0/255, undistorted
+  cv::Mat phi;        // CV_32F (h+2) x (w+2), frame = policy
+  // Hot path copy of phi, fixed point (1/16 px, clamped to +-2047 px): half the memory of the
+  // float field, so more of the 13 fields stays in cache.
+  std::vector<std::int16_t> phi_q;
+  const std::int16_t* phi_data = nullptr;
+  int phi_stride = 0;  // elements per row
+  cv::Mat blurred;     // CV_32F like phi: the mask (0/1) blurred, kSubpixel only
+  const float* blurred_data = nullptr;
+  int blurred_stride = 0;
+  double margin_out = 0.0;  // phi > margin_out: certainly outside (kSubpixel)
+  double margin_in = 0.0;   // phi < -margin_in: certainly inside (kSubpixel)
+};
+
+struct VisualHullTest::Impl {
+  VisualHullTestOptions options;
+  std::vector<HullView> views;
+  bool subpixel = true;
+
+  // Classifies a homogeneous image point h = M X + m (h.z = depth) in view v; *phi gets the
+  // signed distance (pixels) when the result is kInside/kOutside.
+  ViewTest Classify(const HullView& view, const Eigen::Vector3d& h, double* phi) const {
+    if (!(h.z() > 1e-12)) return ViewTest::kBehind;
+    const double inv = 1.0 / h.z();
+    const double u = h.x() * inv;
+    const double v = h.y() * inv;
+    if (!(u >= -0.5 && u < view.width - 0.5 && v >= -0.5 && v < view.height - 0.5))
+      return ViewTest::kOutsideImage;
+    const double x = u + 1.0;  // padded field coordinates
+    const double y = v + 1.0;
+    if (subpixel) {
+      const int x0 = static_cast<int>(x);  // x >= 0.5 so truncation is floor
+      const int y0 = static_cast<int>(y);
+      const double fx = x - x0;
+      const double fy = y - y0;
+      const std::ptrdiff_t offset = static_cast<std::ptrdiff_t>(y0) * view.phi_stride + x0;
+      const std::int16_t* row0 = view.phi_data + offset;
+      const std::int16_t* row1 = row0 + view.phi_stride;
+      const double a = row0[0] + fx * (row0[1] - row0[0]);
+      const double b = row1[0] + fx * (row1[1] - row1[0]);
+      const double value = (a + fy * (b - a)) * (1.0 / 16.0);
+      if (phi) *phi = value;
+      if (value > view.margin_out) return ViewTest::kOutside;
+      if (value < -view.margin_in) return ViewTest::kInside;
+      const float* b0 = view.blurred_data + static_cast<std::ptrdiff_t>(y0) * view.blurred_stride + x0;
+      const float* b1 = b0 + view.blurred_stride;
+      const double ba = b0[0] + fx * (b0[1] - b0[0]);
+      const double bb = b1[0] + fx * (b1[1] - b1[0]);
+      return ba + fy * (bb - ba) >= 0.5 ? ViewTest::kInside : ViewTest::kOutside;
+    }
+    const int xi = static_cast<int>(x + 0.5);
+    const int yi = static_cast<int>(y + 0.5);
+    const double value = view.phi_data[static_cast<std::ptrdiff_t>(yi) * view.phi_stride + xi] * (1.0 / 16.0);
+    if (phi) *phi = value;
+    return value <= 0.0 ? ViewTest::kInside : ViewTest::kOutside;
+  }
+
+  bool CountsAsInside(ViewTest t) const {
+    switch (t) {
+      case ViewTest::kInside: return true;
+      case ViewTest::kOutside: return false;
+      case ViewTest::kBehind: return options.outside_image == OutsideImagePolicy::kIgnoreView;
+      case ViewTest::kOutsideImage: return options.outside_image != OutsideImagePolicy::kOutside;
+    }
+    return false;
+  }
+
+  // How far (pixels) the projection of an outside point with field value phi may move and stay
+  // outside: bilinear phi is sqrt(2)-Lipschitz and phi > margin_out means outside (kSubpixel);
+  // with nearest-pixel tests both ends may round by up to sqrt(2)/2 each, while the exact
+  // distance field itself is 1-Lipschitz.
+  static double SafeImageDistance(const HullView& view, bool subpixel, double phi) {
+    constexpr double kInvSqrt2 = 0.70710678118654752;
+    // Fixed-point samples differ by at most 1 + 1/16 per pixel.
+    return subpixel ? (phi - view.margin_out) * kInvSqrt2 * (16.0 / 17.0) * (1.0 - 1e-9) : phi - 0.9143 - 1.0 / 16.0;
+  }
+  double SafeImageDistance(const HullView& view, double phi) const { return SafeImageDistance(view, subpixel, phi); }
+
+  // Safe distance along a homogeneous segment h0 + s h1 (s >= 0) for a projection allowed to
+  // move by d pixels: the largest s whose projection moved at most d.
+  static double SafeStepFromImageDistance(const Eigen::Vector3d& h0, const Eigen::Vector3d& h1, double d) {
+    if (!(d > 0.0)) return 0.0;
+    // pi(s) - pi(0) = s * q / (h0z (h0z + s h1z)), q = h1xy h0z - h0xy h1z
+    const double qx = h1.x() * h0.z() - h0.x() * h1.z();
+    const double qy = h1.y() * h0.z() - h0.y() * h1.z();
+    const double omega = std::sqrt(qx * qx + qy * qy) / h0.z();
+    const double denom = omega - d * h1.z();
+    if (!(denom > 0.0)) return std::numeric_limits<double>::infinity();
+    return d * h0.z() / denom;
+  }
+
+  // |d pi / ds| at s = 0 (pixels per unit of s).
+  static double ImageSpeed(const Eigen::Vector3d& h0, const Eigen::Vector3d& h1) {
+    const double qx = h1.x() * h0.z() - h0.x() * h1.z();
+    const double qy = h1.y() * h0.z() - h0.y() * h1.z();
+    return std::sqrt(qx * qx + qy * qy) / (h0.z() * h0.z());
+  }
+};
+
+struct HullAccess {
+  using Impl = VisualHullTest::Impl;
+  static const VisualHullTest::Impl& Get(const VisualHullTest& hull) { return *hull.impl_; }
+};
+
+}  // namespace fvg

@@ -1,0 +1,226 @@
+#include "fvg/recon/visual_hull_test.h"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "fvg/core/error.h"
+#include "hull_internal.h"
+
+namespace fvg {
+
+OutsideImagePolicy ParseOutsideImagePolicy(const std::string& text) {
+  if (text == "inside") return OutsideImagePolicy::kInside;
+  if (text == "outside") return OutsideImagePolicy::kOutside;
+  if (text == "ignore" || text == "ignore-view") return OutsideImagePolicy::kIgnoreView;
+  throw Error("unknown outside-image policy '" + text + "' (expected inside, outside or ignore)");
+}
+
+std::string ToString(OutsideImagePolicy policy) {
+  switch (policy) {
+    case OutsideImagePolicy::kInside: return "inside";
+    case OutsideImagePolicy::kOutside: return "outside";
+    case OutsideImagePolicy::kIgnoreView: return "ignore";
+  }
+  return "?";
+}
+
+bool VisualHullTestOptions::Check(std::string* why) const {
+  if (!(boundary_sigma_px >= 0.3 && boundary_sigma_px <= 5.0)) {
+    if (why) *why = "boundary_sigma_px must be in [0.3, 5]";
+    return false;
+  }
+  return true;
+}
+
+namespace {
+
+// Resamples a mask of a distorted camera into the ideal pinhole image with the same K.
+cv::Mat UndistortMask(const cv::Mat& mask, const CameraIntrinsics& c, std::uint8_t outside_value) {
+  cv::Mat K = (cv::Mat_<double>(3, 3) << c.fx, 0, c.cx, 0, c.fy, c.cy, 0, 0, 1);
+  cv::Mat D(1, static_cast<int>(c.distortion.size()), CV_64F);
+  for (std::size_t i = 0; i < c.distortion.size(); ++i) D.at<double>(0, static_cast<int>(i)) = c.distortion[i];
+  cv::Mat map_x, map_y;
+  cv::initUndistortRectifyMap(K, D, cv::Mat(), K, mask.size(), CV_32FC1, map_x, map_y);
+  cv::Mat out;
+  cv::remap(mask, out, map_x, map_y, cv::INTER_NEAREST, cv::BORDER_CONSTANT, cv::Scalar(outside_value));
+  return out;
+}
+
+}  // namespace
+
+VisualHullTest::VisualHullTest(std::vector<Camera> cameras, const std::vector<cv::Mat>& masks,
+                               const VisualHullTestOptions& options)
+    : impl_(std::make_unique<Impl>()) {
+  std::string why;
+  Require(options.Check(&why), "visual hull options: " + why);
+  Require(!cameras.empty(), "visual hull: no views");
+  Require(cameras.size() == masks.size(), "visual hull: " + std::to_string(cameras.size()) + " cameras but " +
+                                              std::to_string(masks.size()) + " masks");
+  impl_->options = options;
+  impl_->subpixel = options.boundary == SilhouetteBoundary::kSubpixel;
+  const bool frame_is_object = options.outside_image != OutsideImagePolicy::kOutside;
+  const std::uint8_t frame_value = frame_is_object ? 255 : 0;
+  impl_->views.resize(cameras.size());
+  for (std::size_t i = 0; i < cameras.size(); ++i) {
+    const Camera& cam = cameras[i];
+    Require(cam.IsValid(&why), "visual hull: camera " + std::to_string(i) + ": " + why);
+    const cv::Mat& in = masks[i];
+    Require(!in.empty() && in.type() == CV_8UC1, "visual hull: mask " + std::to_string(i) + " must be CV_8UC1");
+    Require(in.cols == cam.intrinsics.width && in.rows == cam.intrinsics.height,
+            "visual hull: mask " + std::to_string(i) + " is " + std::to_string(in.cols) + "x" +
+                std::to_string(in.rows) + " but its camera is " + std::to_string(cam.intrinsics.width) + "x" +
+                std::to_string(cam.intrinsics.height));
+    HullView& v = impl_->views[i];
+    v.camera = cam;
+    v.width = in.cols;
+    v.height = in.rows;
+    cv::Mat coverage = options.mask_is_coverage ? in.clone() : cv::Mat(in > 0);
+    if (cam.intrinsics.HasDistortion()) coverage = UndistortMask(coverage, cam.intrinsics, frame_value);
+    const cv::Mat binary = coverage >= 128;
+    v.mask = binary;
+    const Eigen::Matrix3d K = cam.intrinsics.K();
+    v.M = K * cam.cam_from_world.RotationMatrix();
+    v.m = K * cam.cam_from_world.translation;
+
+    cv::Mat padded;
+    cv::copyMakeBorder(binary, padded, 1, 1, 1, 1, cv::BORDER_CONSTANT, cv::Scalar(frame_value));
+    // distanceTransform: distance of every non-zero pixel to the nearest zero pixel (exact L2).
+    cv::Mat background = padded == 0;  // 255 on background
+    cv::Mat dist_to_object, dist_to_background;
+    cv::distanceTransform(background, dist_to_object, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
+    cv::distanceTransform(padded, dist_to_background, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
+    v.phi.create(padded.size(), CV_32F);
+    for (int y = 0; y < padded.rows; ++y) {
+      const std::uint8_t* p = padded.ptr<std::uint8_t>(y);
+      const float* dobj = dist_to_object.ptr<float>(y);
+      const float* dbg = dist_to_background.ptr<float>(y);
+      float* out = v.phi.ptr<float>(y);
+      for (int x = 0; x < padded.cols; ++x) out[x] = p[x] ? -(dbg[x] - 0.5f) : (dobj[x] - 0.5f);
+    }
+    v.phi_stride = v.phi.cols;
+    v.phi_q.resize(static_cast<std::size_t>(v.phi.rows) * v.phi.cols);
+    for (int y = 0; y < v.phi.rows; ++y) {
+      const float* ph = v.phi.ptr<float>(y);
+      for (int x = 0; x < v.phi.cols; ++x) {
+        const float q = std::clamp(std::round(ph[x] * 16.0f), -32752.0f, 32752.0f);
+        v.phi_q[static_cast<std::size_t>(y) * v.phi.cols + x] = static_cast<std::int16_t>(q);
+      }
+    }
+    v.phi_data = v.phi_q.data();
+    if (impl_->subpixel) {
+      cv::Mat unit, padded_coverage;
+      cv::copyMakeBorder(coverage, padded_coverage, 1, 1, 1, 1, cv::BORDER_CONSTANT, cv::Scalar(frame_value));
+      padded_coverage.convertTo(unit, CV_32F, 1.0 / 255.0);
+      cv::GaussianBlur(unit, v.blurred, cv::Size(0, 0), options.boundary_sigma_px, options.boundary_sigma_px,
+                       cv::BORDER_REPLICATE);
+      v.blurred_data = v.blurred.ptr<float>(0);
+      v.blurred_stride = static_cast<int>(v.blurred.step1());
+      // Margins: bilinear phi at q > m implies every corner's phi > m - sqrt(2) (phi is
+      // 1-Lipschitz on centres at most sqrt(2) apart), so m = sqrt(2) + the largest phi of a
+      // centre whose blurred class is "inside" while phi says outside (and vice versa).
+      double worst_out = 0.0, worst_in = 0.0;
+      // (on the fixed-point samples, whose neighbours differ by at most sqrt(2) + 1/16)
+      for (int y = 0; y < padded.rows; ++y) {
+        const std::int16_t* ph = v.phi_q.data() + static_cast<std::size_t>(y) * v.phi_stride;
+        const float* bl = v.blurred.ptr<float>(y);
+        for (int x = 0; x < padded.cols; ++x) {
+          if (bl[x] >= 0.5f) worst_out = std::max(worst_out, ph[x] / 16.0);
+          else worst_in = std::max(worst_in, -ph[x] / 16.0);
+        }
+      }
+      v.margin_out = worst_out + 1.41421357 + 1.0 / 16.0 + 1e-6;
+      v.margin_in = worst_in + 1.41421357 + 1.0 / 16.0 + 1e-6;
+    }
+  }
+}
+
+VisualHullTest::~VisualHullTest() = default;
+
+std::size_t VisualHullTest::NumViews() const { return impl_->views.size(); }
+const Camera& VisualHullTest::camera(std::size_t view) const { return impl_->views.at(view).camera; }
+const VisualHullTestOptions& VisualHullTest::options() const { return impl_->options; }
+
+bool VisualHullTest::Contains(const Eigen::Vector3d& point_world, std::uint64_t* projections) const {
+  std::uint64_t n = 0;
+  bool seen = false;
+  bool inside = true;
+  for (const HullView& v : impl_->views) {
+    ++n;
+    const ViewTest t = impl_->Classify(v, v.M * point_world + v.m, nullptr);
+    if (!impl_->CountsAsInside(t)) {
+      inside = false;
+      break;
+    }
+    seen = seen || t == ViewTest::kInside;
+  }
+  if (projections) *projections += n;
+  if (inside && !seen && impl_->options.outside_image == OutsideImagePolicy::kIgnoreView) return false;
+  return inside;
+}
+
+void VisualHullTest::ContainsBatch(const std::vector<Eigen::Vector3d>& points, std::vector<std::uint8_t>* inside,
+                                   std::uint64_t* projections) const {
+  inside->resize(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) (*inside)[i] = Contains(points[i], projections) ? 1 : 0;
+}
+
+int VisualHullTest::CountViewsContaining(const Eigen::Vector3d& point_world) const {
+  int count = 0;
+  for (const HullView& v : impl_->views)
+    if (impl_->CountsAsInside(impl_->Classify(v, v.M * point_world + v.m, nullptr))) ++count;
+  return count;
+}
+
+ViewTest VisualHullTest::TestView(std::size_t view, const Eigen::Vector3d& point_world, double* phi) const {
+  const HullView& v = impl_->views.at(view);
+  double value = 0.0;
+  const ViewTest t = impl_->Classify(v, v.M * point_world + v.m, &value);
+  if (phi) *phi = (t == ViewTest::kInside || t == ViewTest::kOutside) ? value : 0.0;
+  return t;
+}
+
+bool VisualHullTest::CountsAsInside(ViewTest result) const { return impl_->CountsAsInside(result); }
+
+double VisualHullTest::SignedDistancePx(std::size_t view, const Eigen::Vector2d& pixel) const {
+  const HullView& v = impl_->views.at(view);
+  double value = 0.0;
+  const ViewTest t = impl_->Classify(v, Eigen::Vector3d(pixel.x(), pixel.y(), 1.0), &value);
+  if (t == ViewTest::kOutsideImage) return impl_->options.outside_image == OutsideImagePolicy::kOutside ? 1.0 : -1.0;
+  return value;
+}
+
+const cv::Mat& VisualHullTest::SignedDistanceField(std::size_t view) const { return impl_->views.at(view).phi; }
+const cv::Mat& VisualHullTest::Mask(std::size_t view) const { return impl_->views.at(view).mask; }
+const Eigen::Matrix3d& VisualHullTest::ProjectionRotation(std::size_t view) const { return impl_->views.at(view).M; }
+const Eigen::Vector3d& VisualHullTest::ProjectionOffset(std::size_t view) const { return impl_->views.at(view).m; }
+
+double VisualHullTest::SafeStep(std::size_t view, const Eigen::Vector3d& point_world,
+                                const Eigen::Vector3d& direction) const {
+  const HullView& v = impl_->views.at(view);
+  const Eigen::Vector3d h0 = v.M * point_world + v.m;
+  double phi = 0.0;
+  if (impl_->Classify(v, h0, &phi) != ViewTest::kOutside) return 0.0;
+  return Impl::SafeStepFromImageDistance(h0, v.M * direction, impl_->SafeImageDistance(v, phi));
+}
+
+double VisualHullTest::SafeStepAll(const Eigen::Vector3d& point_world, const Eigen::Vector3d& direction,
+                                   std::uint64_t* projections) const {
+  double best = 0.0;
+  for (std::size_t i = 0; i < impl_->views.size(); ++i) best = std::max(best, SafeStep(i, point_world, direction));
+  if (projections) *projections += impl_->views.size();
+  return best;
+}
+
+double VisualHullTest::PixelsPerMetre(const Eigen::Vector3d& point_world, const Eigen::Vector3d& direction) const {
+  double best = 0.0;
+  for (const HullView& v : impl_->views) {
+    const Eigen::Vector3d h0 = v.M * point_world + v.m;
+    if (!(h0.z() > 1e-12)) continue;
+    best = std::max(best, Impl::ImageSpeed(h0, v.M * direction));
+  }
+  return best;
+}
+
+}  // namespace fvg

@@ -1,0 +1,80 @@
+// Sphere compression speed: 13 views of 640x480 (paper stations), an analytic ellipsoid with
+// binary masks, ns = 1500 / 3300 / 6000 / 24000, both methods in the same run, one thread.
+// Counters: iterations, projections (point-in-silhouette tests) per reconstruction, points
+// fixed, and the accuracy against the paper reference (mean and max |difference| along the
+// rays in pixel-equivalents).
+#include <benchmark/benchmark.h>
+
+#include <memory>
+
+#include "analytic_scene.h"
+#include "fvg/recon/sphere_compression.h"
+#include "fvg/recon/sphere_grid.h"
+#include "scene_fixture.h"
+
+namespace {
+
+using namespace fvg;
+
+const testing::AnalyticScene& Scene() {
+  static const testing::AnalyticScene scene = [] {
+    const Eigen::Matrix3d rot = Eigen::AngleAxisd(0.5, Eigen::Vector3d(1, 0.5, 0.2).normalized()).toRotationMatrix();
+    const testing::Ellipsoid e(Eigen::Vector3d(0.005, -0.003, 0.05),
+                               rot * Eigen::Vector3d(0.06, 0.04, 0.035).asDiagonal());
+    return testing::MakeScene(e.AsHit(), Eigen::Vector3d(0, 0, 0.05), 640, 480, 800, 0.5);
+  }();
+  return scene;
+}
+
+void Run(benchmark::State& state, CompressionMode mode, double tolerance_px) {
+  const auto& scene = Scene();
+  SphereCompressionOptions o;
+  o.mode = mode;
+  o.ns = static_cast<int>(state.range(0));
+  o.tolerance_px = tolerance_px;
+  o.compute_normals = false;
+  SphereCompressionSummary summary;
+  for (auto _ : state) {
+    SphereCompression sc(scene.hull, scene.sphere.center, scene.sphere.radius, o);
+    while (sc.Step()) {
+    }
+    summary = sc.Summary();
+    benchmark::DoNotOptimize(sc.Positions().data());
+  }
+  state.counters["points"] = static_cast<double>(summary.points_total);
+  state.counters["iterations"] = summary.iterations;
+  state.counters["projections"] = static_cast<double>(summary.projections_tested);
+  state.counters["fixed"] = static_cast<double>(summary.points_fixed);
+  state.counters["lost"] = static_cast<double>(summary.points_lost);
+  // Accuracy against the other method (same grid).
+  SphereCompressionOptions other = o;
+  other.mode = mode == CompressionMode::kFast ? CompressionMode::kPaper : CompressionMode::kFast;
+  SphereCompression a(scene.hull, scene.sphere.center, scene.sphere.radius, o);
+  SphereCompression b(scene.hull, scene.sphere.center, scene.sphere.radius, other);
+  a.Run();
+  b.Run();
+  double sum = 0, worst = 0;
+  const auto& dirs = a.Topology()->directions;
+  for (std::size_t i = 0; i < dirs.size(); ++i) {
+    const double d = std::abs(a.Distances()[i] - b.Distances()[i]) * scene.hull->PixelsPerMetre(a.Positions()[i], dirs[i]);
+    sum += d;
+    worst = std::max(worst, d);
+  }
+  state.counters["diff_mean_px"] = sum / dirs.size();
+  state.counters["diff_max_px"] = worst;
+}
+
+void BM_SphereFast(benchmark::State& state) { Run(state, CompressionMode::kFast, 0.5); }
+void BM_SpherePaper(benchmark::State& state) { Run(state, CompressionMode::kPaper, 0.5); }
+// Tighter tolerance: the paper's fine phase grows as 1 / tolerance, the fast one as log.
+void BM_SphereFastTol01(benchmark::State& state) { Run(state, CompressionMode::kFast, 0.1); }
+void BM_SpherePaperTol01(benchmark::State& state) { Run(state, CompressionMode::kPaper, 0.1); }
+
+BENCHMARK(BM_SphereFast)->Arg(1500)->Arg(3300)->Arg(6000)->Arg(24000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SpherePaper)->Arg(1500)->Arg(3300)->Arg(6000)->Arg(24000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SphereFastTol01)->Arg(6000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SpherePaperTol01)->Arg(6000)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,226 @@
+#include "fvg/recon/sphere_compression.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "analytic_scene.h"
+#include "fvg/core/error.h"
+#include "fvg/recon/sphere_grid.h"
+#include "scene_fixture.h"
+
+namespace fvg {
+namespace {
+
+using testing::AnalyticScene;
+using testing::MakeScene;
+
+// Pixel-equivalent deviation of a point from a sphere's visual hull boundary: per view the
+// angle between the point's ray and the tangent cone (exact), times the focal length; the
+// hull is the intersection of the cones, so the point's deviation is the largest of them
+// (negative: inside every cone, the binding cone's margin).
+double SphereHullDeviationPx(const std::vector<Camera>& cams, const Eigen::Vector3d& S, double R,
+                             const Eigen::Vector3d& p, const std::vector<bool>& use = {}) {
+  double worst = -1e9;
+  for (std::size_t v = 0; v < cams.size(); ++v) {
+    if (!use.empty() && !use[v]) continue;
+    const Eigen::Vector3d C = cams[v].Center();
+    const double alpha = std::asin(R / (S - C).norm());
+    const double theta = std::acos(std::clamp((p - C).normalized().dot((S - C).normalized()), -1.0, 1.0));
+    worst = std::max(worst, (theta - alpha) * testing::FocalPx(cams[v]));
+  }
+  return worst;
+}
+
+SphereCompressionOptions Options(CompressionMode mode, int n, double tol) {
+  SphereCompressionOptions o;
+  o.mode = mode;
+  o.grid_resolution = n;
+  o.tolerance_px = tol;
+  return o;
+}
+
+class SphereScene : public ::testing::TestWithParam<CompressionMode> {};
+
+TEST_P(SphereScene, EveryPointFixedOnTheVisualHull) {
+  const Eigen::Vector3d S(0.006, -0.004, 0.05);
+  const double R = 0.05;
+  // Anti-aliased (coverage) masks: the outline is known to ~0.07 px, so the test measures the
+  // method's own tolerance (0.25 px) against the exact visual hull.
+  const AnalyticScene scene =
+      MakeScene(testing::MakeSphere(S, R).AsHit(), Eigen::Vector3d(0, 0, 0.05), 320, 240, 400, 0.5, true);
+  SphereCompression sc(scene.hull, scene.sphere.center, scene.sphere.radius, Options(GetParam(), 16, 0.25));
+  int snapshots = 0;
+  int last_iteration = -1;
+  const SphereCompressionSummary summary = sc.Run([&](std::shared_ptr<const SurfaceSnapshot> s) {
+    ++snapshots;
+    EXPECT_GE(s->iteration, last_iteration);
+    last_iteration = s->iteration;
+    EXPECT_EQ(s->topology.get(), sc.Topology().get());  // shared, not copied
+  });
+  EXPECT_EQ(summary.termination, CompressionTermination::kAllFixedOrLost) << summary.message;
+  EXPECT_EQ(summary.points_lost, 0u);
+  EXPECT_EQ(summary.points_fixed, summary.points_total);
+  EXPECT_EQ(summary.points_total, 6u * 16 * 16);
+  EXPECT_GE(snapshots, summary.iterations + 1);
+  const auto final = sc.Snapshot();
+  EXPECT_TRUE(final->final);
+  double worst = 0;
+  for (std::size_t i = 0; i < final->positions.size(); ++i) {
+    const double dev = SphereHullDeviationPx(scene.cameras, S, R, final->positions[i]);
+    worst = std::max(worst, std::abs(dev));
+    EXPECT_LE(std::abs(dev), 0.5) << "point " << i;
+    // Grid normals on a (near-)sphere point roughly outward from the object's centre.
+    EXPECT_GT(final->normals[i].dot((final->positions[i] - S).normalized()), 0.8) << "point " << i;
+  }
+  RecordProperty("worst_deviation_px", std::to_string(worst));
+}
+
+TEST_P(SphereScene, EllipsoidPointsOnTheVisualHull) {
+  const Eigen::Matrix3d rot = Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, 2, 0.5).normalized()).toRotationMatrix();
+  const testing::Ellipsoid e(Eigen::Vector3d(0, 0.005, 0.045), rot * Eigen::Vector3d(0.06, 0.04, 0.03).asDiagonal());
+  const AnalyticScene scene = MakeScene(e.AsHit(), Eigen::Vector3d(0, 0, 0.05), 320, 240, 400, 0.5, true);
+  SphereCompression sc(scene.hull, scene.sphere.center, scene.sphere.radius, Options(GetParam(), 8, 0.25));
+  const auto summary = sc.Run();
+  EXPECT_EQ(summary.points_lost, 0u);
+  EXPECT_EQ(summary.points_fixed, summary.points_total);
+  const auto final = sc.Snapshot();
+  const auto hit = e.AsHit();
+  for (std::size_t i = 0; i < final->positions.size(); ++i) {
+    double worst = -1e9;
+    for (const Camera& cam : scene.cameras) {
+      const Eigen::Vector3d C = cam.Center();
+      const double angle = testing::SignedConeAngle(hit, C, (final->positions[i] - C).normalized(), 4.0 / 400);
+      worst = std::max(worst, angle * testing::FocalPx(cam));
+    }
+    EXPECT_LE(std::abs(worst), 0.5) << "point " << i;
+  }
+}
+
+TEST_P(SphereScene, BinaryMasksWithinTheirQuantisation) {
+  // Binary masks (what fvg-silhouettes writes): the outline is uncertain by up to ~0.5 px where
+  // it runs along pixel rows; the points stay within tolerance + that.
+  const Eigen::Vector3d S(0.0, 0.003, 0.05);
+  const double R = 0.05;
+  const AnalyticScene scene = MakeScene(testing::MakeSphere(S, R).AsHit(), Eigen::Vector3d(0, 0, 0.05));
+  SphereCompression sc(scene.hull, scene.sphere.center, scene.sphere.radius, Options(GetParam(), 12, 0.25));
+  const auto summary = sc.Run();
+  EXPECT_EQ(summary.points_fixed, summary.points_total);
+  for (const auto& p : sc.Positions()) EXPECT_LE(std::abs(SphereHullDeviationPx(scene.cameras, S, R, p)), 0.75);
+}
+
+INSTANTIATE_TEST_SUITE_P(Modes, SphereScene, ::testing::Values(CompressionMode::kFast, CompressionMode::kPaper),
+                         [](const auto& info) { return info.param == CompressionMode::kFast ? "fast" : "paper"; });
+
+TEST(SphereCompression, BothMethodsAgreePointByPoint) {
+  const Eigen::Matrix3d rot = Eigen::AngleAxisd(0.7, Eigen::Vector3d(0.3, 1, 0.2).normalized()).toRotationMatrix();
+  const testing::Ellipsoid e(Eigen::Vector3d(0.004, 0, 0.05), rot * Eigen::Vector3d(0.055, 0.035, 0.04).asDiagonal());
+  const AnalyticScene scene = MakeScene(e.AsHit(), Eigen::Vector3d(0, 0, 0.05), 320, 240, 400, 0.5, true);
+  const double tol = 0.3;
+  SphereCompression fast(scene.hull, scene.sphere.center, scene.sphere.radius, Options(CompressionMode::kFast, 16, tol));
+  SphereCompression paper(scene.hull, scene.sphere.center, scene.sphere.radius,
+                          Options(CompressionMode::kPaper, 16, tol));
+  fast.Run();
+  paper.Run();
+  ASSERT_EQ(fast.Summary().points_fixed, fast.Summary().points_total);
+  ASSERT_EQ(paper.Summary().points_fixed, paper.Summary().points_total);
+  const auto& dirs = fast.Topology()->directions;
+  for (std::size_t i = 0; i < dirs.size(); ++i) {
+    const double ppm = scene.hull->PixelsPerMetre(fast.Positions()[i], dirs[i]);
+    // Each is within tol of the ray's first crossing (in the largest image speed along the ray).
+    EXPECT_LE(std::abs(fast.Distances()[i] - paper.Distances()[i]) * ppm, 2 * tol * 1.1) << "point " << i;
+  }
+}
+
+TEST(SphereCompression, TorusLosesPointsThroughItsHoleAndEnds) {
+  // Mug/bowl-like: the centre of mass lies in the cavity (the hole), outside the material.
+  const testing::Torus torus{Eigen::Vector3d(0, 0, 0.03), 0.045, 0.015};
+  const AnalyticScene scene = MakeScene(torus.AsHit(), Eigen::Vector3d(0, 0, 0.03), 240, 180, 300);
+  EXPECT_GT(torus.DistanceToCore(scene.center), torus.r);
+  for (CompressionMode mode : {CompressionMode::kFast, CompressionMode::kPaper}) {
+    SphereCompression sc(scene.hull, scene.sphere.center, scene.sphere.radius, Options(mode, 12, 0.5));
+    const auto summary = sc.Run();
+    EXPECT_EQ(summary.termination, CompressionTermination::kAllFixedOrLost) << ToString(mode);
+    EXPECT_GT(summary.points_lost, 0u) << ToString(mode);
+    // Only directions within ~20 degrees of the torus plane meet the tube itself; the visual
+    // hull is larger, so about 3/4 of the points are fixed.
+    EXPECT_GT(summary.points_fixed, summary.points_total / 3) << ToString(mode);
+    EXPECT_EQ(summary.points_fixed + summary.points_lost, summary.points_total);
+    // Lost points are those whose ray runs through the hole: along the axis from above/below.
+    const auto& dirs = sc.Topology()->directions;
+    for (std::size_t i = 0; i < dirs.size(); ++i) {
+      if (std::abs(dirs[i].z()) > 0.995) {
+        EXPECT_EQ(sc.States()[i], PointState::kLost) << ToString(mode) << " point " << i;
+      }
+      if (std::abs(dirs[i].z()) < 0.1) {
+        EXPECT_EQ(sc.States()[i], PointState::kFixed) << ToString(mode) << " point " << i;
+      }
+    }
+  }
+}
+
+TEST(SphereCompression, EmptySilhouetteLosesEveryPointAndEnds) {
+  const Eigen::Vector3d S(0, 0, 0.05);
+  AnalyticScene scene = MakeScene(testing::MakeSphere(S, 0.05).AsHit(), S, 160, 120, 200);
+  std::vector<cv::Mat> masks = scene.masks;
+  masks[4].setTo(0);
+  auto hull = std::make_shared<VisualHullTest>(scene.cameras, masks);
+  for (CompressionMode mode : {CompressionMode::kFast, CompressionMode::kPaper}) {
+    SphereCompression sc(hull, scene.sphere.center, scene.sphere.radius, Options(mode, 6, 0.5));
+    const auto summary = sc.Run();
+    EXPECT_EQ(summary.termination, CompressionTermination::kAllFixedOrLost);
+    EXPECT_EQ(summary.points_lost, summary.points_total) << ToString(mode);
+  }
+}
+
+TEST(SphereCompression, FullSilhouetteCarvesNothingButTheOthersStillDo) {
+  const Eigen::Vector3d S(0, 0, 0.05);
+  AnalyticScene scene = MakeScene(testing::MakeSphere(S, 0.05).AsHit(), S, 320, 240, 400, 0.5, true);
+  std::vector<cv::Mat> masks = scene.masks;
+  masks[2].setTo(255);
+  VisualHullTestOptions coverage;
+  coverage.mask_is_coverage = true;
+  auto hull = std::make_shared<VisualHullTest>(scene.cameras, masks, coverage);
+  std::vector<bool> use(scene.cameras.size(), true);
+  use[2] = false;
+  for (CompressionMode mode : {CompressionMode::kFast, CompressionMode::kPaper}) {
+    SphereCompression sc(hull, scene.sphere.center, scene.sphere.radius, Options(mode, 8, 0.25));
+    const auto summary = sc.Run();
+    EXPECT_EQ(summary.points_fixed, summary.points_total) << ToString(mode);
+    for (const auto& p : sc.Positions()) EXPECT_LE(std::abs(SphereHullDeviationPx(scene.cameras, S, 0.05, p, use)), 0.5);
+  }
+}
+
+TEST(SphereCompression, StepsOneIterationAtATimeAndStopsAtMaxIterations) {
+  const Eigen::Vector3d S(0, 0, 0.05);
+  AnalyticScene scene = MakeScene(testing::MakeSphere(S, 0.05).AsHit(), S, 160, 120, 200);
+  SphereCompressionOptions o = Options(CompressionMode::kPaper, 6, 0.5);
+  o.max_iterations = 3;
+  SphereCompression sc(scene.hull, scene.sphere.center, scene.sphere.radius, o);
+  const auto initial = sc.Snapshot();
+  EXPECT_EQ(initial->iteration, 0);
+  for (const auto& p : initial->positions) EXPECT_NEAR((p - scene.sphere.center).norm(), scene.sphere.radius, 1e-12);
+  EXPECT_TRUE(sc.Step());
+  EXPECT_EQ(sc.Snapshot()->iteration, 1);
+  EXPECT_TRUE(sc.Step());
+  EXPECT_FALSE(sc.Step());
+  EXPECT_FALSE(sc.Step());
+  EXPECT_EQ(sc.Summary().termination, CompressionTermination::kMaxIterations);
+  EXPECT_EQ(sc.Summary().iterations, 3);
+  EXPECT_TRUE(sc.Snapshot()->final);
+}
+
+TEST(SphereCompression, RejectsBadArguments) {
+  const Eigen::Vector3d S(0, 0, 0.05);
+  AnalyticScene scene = MakeScene(testing::MakeSphere(S, 0.05).AsHit(), S, 80, 60, 100);
+  EXPECT_THROW(SphereCompression(scene.hull, S, -1.0), Error);
+  EXPECT_THROW(SphereCompression(nullptr, S, 1.0), Error);
+  SphereCompressionOptions o;
+  o.tolerance_px = 0;
+  EXPECT_THROW(SphereCompression(scene.hull, S, 0.1, o), Error);
+  EXPECT_EQ(ParseCompressionMode("sphere-paper"), CompressionMode::kPaper);
+  EXPECT_THROW(ParseCompressionMode("voxel"), Error);
+}
+
+}  // namespace
+}  // namespace fvg
