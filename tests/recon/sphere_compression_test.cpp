@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "analytic_scene.h"
@@ -157,6 +158,70 @@ TEST(SphereCompression, TorusLosesPointsThroughItsHoleAndEnds) {
       }
     }
   }
+}
+
+// The fast mode's certified jumps (polar tables, distance-field steps) must never jump over
+// the first entry into the hull: compare every fixed point with the first inside sample of a
+// dense march (0.05 px-equivalent) with VisualHullTest::Contains from the sphere inward, on a
+// non-convex hull (torus: rays that cross it twice, rays through the hole).
+TEST(SphereCompression, FastModeFindsTheFirstCrossingAlongEachRay) {
+  const testing::Torus torus{Eigen::Vector3d(0.003, -0.002, 0.03), 0.045, 0.015};
+  const AnalyticScene scene = MakeScene(torus.AsHit(), Eigen::Vector3d(0, 0, 0.03), 240, 180, 300);
+  const double tol = 0.5;
+  SphereCompression sc(scene.hull, scene.sphere.center, scene.sphere.radius, Options(CompressionMode::kFast, 10, tol));
+  sc.Run();
+  const auto& dirs = sc.Topology()->directions;
+  int checked = 0;
+  for (std::size_t i = 0; i < dirs.size(); ++i) {
+    const Eigen::Vector3d& c = scene.sphere.center;
+    double first = -1.0;  // distance from c of the first inside sample
+    double t = scene.sphere.radius;
+    while (t > 0.0) {
+      const Eigen::Vector3d p = c + t * dirs[i];
+      if (scene.hull->Contains(p)) {
+        first = t;
+        break;
+      }
+      t -= 0.05 / scene.hull->PixelsPerMetre(p, -dirs[i]);
+    }
+    if (first < 0.0) {
+      EXPECT_EQ(sc.States()[i], PointState::kLost) << "point " << i;
+      continue;
+    }
+    // Documented limit: uncertified steps (2 * tolerance) may step over hull slivers thinner
+    // than that along the ray; only rays whose first inside run is thicker are checked.
+    double t2 = first;
+    while (t2 > 0 && scene.hull->Contains(c + t2 * dirs[i])) t2 -= 0.05 / scene.hull->PixelsPerMetre(c + t2 * dirs[i], -dirs[i]);
+    if ((first - t2) * scene.hull->PixelsPerMetre(c + first * dirs[i], dirs[i]) < 2.5 * tol) continue;
+    ASSERT_EQ(sc.States()[i], PointState::kFixed) << "point " << i;
+    const double ppm = scene.hull->PixelsPerMetre(c + first * dirs[i], dirs[i]);
+    EXPECT_LE(std::abs(sc.Distances()[i] - first) * ppm, tol + 0.1) << "point " << i;
+    ++checked;
+  }
+  EXPECT_GT(checked, static_cast<int>(dirs.size()) / 3);
+}
+
+// Rays solved a chunk per iteration: one snapshot per chunk, same result as one pass.
+TEST(SphereCompression, FastModePublishesChunksOfRays) {
+  const Eigen::Vector3d S(0.004, 0.002, 0.05);
+  const AnalyticScene scene = MakeScene(testing::MakeSphere(S, 0.05).AsHit(), Eigen::Vector3d(0, 0, 0.05), 160, 120, 200);
+  SphereCompressionOptions o = Options(CompressionMode::kFast, 8, 0.5);
+  SphereCompression one(scene.hull, scene.sphere.center, scene.sphere.radius, o);
+  one.Run();
+  o.rays_per_step = 100;
+  SphereCompression chunks(scene.hull, scene.sphere.center, scene.sphere.radius, o);
+  std::vector<std::size_t> fixed_per_snapshot;
+  const auto summary = chunks.Run([&](std::shared_ptr<const SurfaceSnapshot> s) {
+    fixed_per_snapshot.push_back(static_cast<std::size_t>(
+        std::count(s->states.begin(), s->states.end(), PointState::kFixed)));
+  });
+  EXPECT_EQ(summary.iterations, (6 * 8 * 8 + 99) / 100);
+  ASSERT_GE(fixed_per_snapshot.size(), 3u);
+  EXPECT_EQ(fixed_per_snapshot.front(), 0u);
+  EXPECT_EQ(fixed_per_snapshot[1], 100u);
+  EXPECT_EQ(fixed_per_snapshot.back(), 6u * 8 * 8);
+  for (std::size_t i = 0; i < one.Distances().size(); ++i)
+    EXPECT_NEAR(one.Distances()[i], chunks.Distances()[i], 1e-12) << "point " << i;
 }
 
 TEST(SphereCompression, EmptySilhouetteLosesEveryPointAndEnds) {

@@ -90,12 +90,31 @@ BoundingSphere EstimateBoundingSphere(const VisualHullTest& hull, const Eigen::V
   }
   Require(s.extent_radius > 0.0, "bounding sphere: no silhouette extent (every silhouette is empty)");
   double radius = (1.0 + options.margin) * s.extent_radius;
+  // Silhouettes cut by the image border: the object is not fully in view there, so (with the
+  // default outside-image policy "ignore") the visual hull is not bounded on that side and the
+  // verified sphere has to grow; say so in the error.
+  int clipped_views = 0;
+  for (std::size_t i = 0; i < hull.NumViews(); ++i) {
+    const CameraIntrinsics& k = hull.camera(i).intrinsics;
+    for (const Eigen::Vector2d& p : silhouette_contours[i]) {
+      if (p.x() < 1.0 || p.y() < 1.0 || p.x() > k.width - 2.0 || p.y() > k.height - 2.0) {
+        ++clipped_views;
+        break;
+      }
+    }
+  }
   auto check_cameras = [&](double r) {
     if (r >= s.nearest_camera_distance) {
       std::ostringstream os;
       os << "bounding sphere: camera of view " << nearest_view << " is inside the sphere (distance "
-         << s.nearest_camera_distance << " m from the centre, radius " << r
-         << " m); move the camera away or check the silhouettes";
+         << s.nearest_camera_distance << " m from the centre, radius " << r << " m, grown " << s.grow_steps
+         << " times); ";
+      if (clipped_views > 0)
+        os << clipped_views << " of " << hull.NumViews()
+           << " silhouettes touch the image border (the object is not fully in view, so the visual hull is "
+              "not bounded there): move the cameras away (e.g. fvg-render --distance) or crop less";
+      else
+        os << "move the camera away or check the silhouettes";
       throw Error(os.str());
     }
   };

@@ -28,6 +28,14 @@ struct HullView {
   int blurred_stride = 0;
   double margin_out = 0.0;  // phi > margin_out: certainly outside (kSubpixel)
   double margin_in = 0.0;   // phi < -margin_in: certainly inside (kSubpixel)
+  // Polar-table support (sphere compression; see visual_hull_test.cpp): every point the test
+  // classifies inside lies in the union of the unit pixel squares of a set S', every point
+  // classified outside in that of a set T' (outside_set). boundary_px / background_boundary_px:
+  // the pixels (x, y pairs) of S' / T' with a 4-neighbour in the image not in the set (S':
+  // also those on the image edge).
+  std::vector<float> boundary_px;
+  std::vector<float> background_boundary_px;
+  cv::Mat outside_set;  // T', CV_8UC1 (non-zero: in T')
 };
 
 struct VisualHullTest::Impl {

@@ -38,14 +38,115 @@ bool SphereCompressionOptions::Check(std::string* why) const {
   if (grid_resolution != 0 && (grid_resolution < 2 || grid_resolution > 4096))
     return fail("grid_resolution must be 0 or in [2, 4096]");
   if (steps < 1) return fail("steps must be >= 1");
+  if (rays_per_step < 0) return fail("rays_per_step must be >= 0");
   if (!(tolerance_px > 0.0 && tolerance_px < 1e6)) return fail("tolerance_px must be positive");
   if (max_iterations < 1) return fail("max_iterations must be >= 1");
   return true;
 }
 
-// Longest probe along a grazing ray, in fine steps (features thinner than this along such a
-// ray can be stepped over; the paper's coarse steps have the same property at t / steps).
-constexpr double kMaxProbe = 2.0;
+// Polar tables of one silhouette around the image of the centre c, per pseudo-angle bin k:
+//  - rmax[k] bounds the distance from c's image of every image point that the hull test can
+//    classify inside (directions in bin k): beyond it the view certifies "outside";
+//  - rmin[k]: every image point closer than it (direction in bin k) is classified inside.
+// Built from outline pixels (HullView::boundary_px / background_boundary_px) as disks of radius
+// pad: the sub-pixel outline lies within margin + sqrt(2) + 0.54 px of a pixel centre of the
+// other class, and the first point of a union of pixel squares along a direction lies on a
+// square of an outline pixel (within sqrt(2)/2 of its centre). Valid in the image shrunk by
+// pad (the frame outside the image may count as object); rmin needs c's image inside the
+// silhouette and away from every background disk.
+constexpr int kPolarBins = 1024;
+
+struct PolarTable {
+  bool valid = false;     // c in front of the camera and its image inside the certified rectangle
+  Eigen::Vector3d hc;     // M c + m
+  double cx = 0, cy = 0;  // image of c
+  double r_rect = 0;      // distance from c's image to the certified rectangle's edge
+  std::vector<float> r;   // per bin: rmin, rmax
+  std::vector<float> r2;  // per bin: rmin^2, rmax^2 (rounded outward)
+  double r_rect2 = 0;     // r_rect^2 (rounded inward)
+};
+
+// Monotone in the angle of (x, y), in [0, 4); no trigonometry.
+inline double PseudoAngle(double x, double y) {
+  const double a = std::abs(x) + std::abs(y);
+  if (!(a > 0.0)) return 0.0;
+  const double p = x / a;
+  return y < 0.0 ? 3.0 + p : 1.0 - p;
+}
+inline int PolarBin(double x, double y) {
+  const int k = static_cast<int>(PseudoAngle(x, y) * (kPolarBins / 4.0));
+  return std::clamp(k, 0, kPolarBins - 1);
+}
+
+// Calls fill(bin) for every bin that directions to the disk (centre d from c's image, radius
+// pad) can fall in; returns false when the disk holds c's image (every direction).
+template <typename Fill>
+bool ForDiskBins(double dx, double dy, double rho, double pad, Fill&& fill) {
+  if (rho <= pad * 1.001 + 1e-9) return false;
+  // Directions of the two tangents (rotations of d by -+asin(pad / rho)).
+  const double s = pad / rho;
+  const double c = std::sqrt(1.0 - s * s);
+  const int lo = PolarBin(dx * c + dy * s, -dx * s + dy * c) - 1;
+  int hi = PolarBin(dx * c - dy * s, dx * s + dy * c) + 1;
+  if (hi < lo) hi += kPolarBins;
+  for (int k = lo; k <= hi; ++k) fill((k + kPolarBins) % kPolarBins);
+  return true;
+}
+
+void BuildPolarTable(const HullView& view, bool subpixel, const Eigen::Vector3d& center, PolarTable* table) {
+  table->hc = view.M * center + view.m;
+  table->valid = false;
+  if (!(table->hc.z() > 1e-12)) return;
+  table->cx = table->hc.x() / table->hc.z();
+  table->cy = table->hc.y() / table->hc.z();
+  // The first point of a union of unit squares along a direction lies on an outline pixel's
+  // square, within sqrt(2)/2 of its centre; the rectangle keeps the frame's cells out.
+  (void)subpixel;
+  const double pad_out = 0.75;
+  const double pad_in = 0.75;
+  const double pad = 2.0;
+  table->r_rect = std::min({table->cx - (pad - 0.5), view.width - 0.5 - pad - table->cx, table->cy - (pad - 0.5),
+                            view.height - 0.5 - pad - table->cy});
+  if (!(table->r_rect > 0.0)) return;
+  table->valid = true;
+  table->r.resize(2 * kPolarBins);
+  float* r = table->r.data();
+  for (int k = 0; k < kPolarBins; ++k) {
+    r[2 * k] = static_cast<float>(table->r_rect * (1.0 - 1e-6));
+    r[2 * k + 1] = 0.0f;
+  }
+  const std::size_t n_out = view.boundary_px.size() / 2;
+  for (std::size_t j = 0; j < n_out; ++j) {
+    const double dx = view.boundary_px[2 * j] - table->cx;
+    const double dy = view.boundary_px[2 * j + 1] - table->cy;
+    const double rho = std::sqrt(dx * dx + dy * dy);
+    const float value = static_cast<float>((rho + pad_out) * (1.0 + 1e-6) + 1e-3);
+    auto fill = [&](int k) { r[2 * k + 1] = std::max(r[2 * k + 1], value); };
+    if (!ForDiskBins(dx, dy, rho, pad_out, fill))
+      for (int k = 0; k < kPolarBins; ++k) fill(k);
+  }
+  // Inner extent: only when c's image is an object pixel away from every background disk.
+  const int px = static_cast<int>(std::lround(table->cx));
+  const int py = static_cast<int>(std::lround(table->cy));
+  bool inner = view.outside_set.at<std::uint8_t>(py, px) == 0;
+  const std::size_t n_in = view.background_boundary_px.size() / 2;
+  for (std::size_t j = 0; j < n_in && inner; ++j) {
+    const double dx = view.background_boundary_px[2 * j] - table->cx;
+    const double dy = view.background_boundary_px[2 * j + 1] - table->cy;
+    const double rho = std::sqrt(dx * dx + dy * dy);
+    const float value = static_cast<float>(std::max(0.0, (rho - pad_in) * (1.0 - 1e-6) - 1e-3));
+    inner = ForDiskBins(dx, dy, rho, pad_in, [&](int k) { r[2 * k] = std::min(r[2 * k], value); });
+  }
+  if (!inner)
+    for (int k = 0; k < kPolarBins; ++k) r[2 * k] = 0.0f;
+  table->r2.resize(2 * kPolarBins);
+  for (int k = 0; k < kPolarBins; ++k) {
+    const double rmin = r[2 * k], rmax = r[2 * k + 1];
+    table->r2[2 * k] = static_cast<float>(rmin * rmin * (1.0 - 1e-6));
+    table->r2[2 * k + 1] = static_cast<float>(rmax * rmax * (1.0 + 1e-6));
+  }
+  table->r_rect2 = table->r_rect * table->r_rect * (1.0 - 1e-9);
+}
 
 struct SphereCompression::Impl {
   std::shared_ptr<const VisualHullTest> hull_owner;
@@ -60,21 +161,15 @@ struct SphereCompression::Impl {
   std::vector<Eigen::Vector3d> positions;
   std::vector<PointState> states;
   std::vector<double> t;        // distance from the centre (current position)
-  std::vector<double> t_out;    // fast: last position known outside (bracket's outer end)
-  std::vector<double> t_in;     // fast: bracket's inner end (known inside)
-  std::vector<double> speed;    // pixels per metre along the ray at the last full scan (0: unknown)
-  std::vector<double> last_step;
   std::vector<double> fine;     // paper: fine step after the first entry
-  std::vector<int> block;       // view that last showed the point outside (tested first)
-  std::vector<std::uint8_t> scanned;       // fast: all views scanned since the last long step
-  std::vector<std::uint8_t> short_steps;   // fast: short steps since the last scan
-  std::vector<std::uint64_t> check_views;  // fast: views to re-check for hull membership
-  std::vector<double> inside_floor;        // fast: other views stay inside for t >= this
-  double speed_estimate = 0;  // pixels per metre at the centre (before a point's first scan)
-  std::vector<float> image_dirs;              // fast: M_v u per point and view (3 floats)
-  std::vector<Eigen::Vector3d> center_images;  // M_v c + m_v per view
+  std::vector<int> block;       // paper: view that last showed the point outside (tested first)
   bool ignore_unseen = false;  // kIgnoreView: a point no view sees inside its image is outside
-  bool eval_seen = false;      // set by EvalView when a view sees the point inside
+  // Fast mode.
+  std::vector<PolarTable> tables;  // per view (also holds M_v c + m_v)
+  std::vector<double> view_rows;   // per view M_v row-major (9 doubles)
+  int hint_view = 0;               // view that rejected the previous ray last (tested first)
+  double speed_hint = 0;           // largest image speed (px / m) at the previous ray's crossing
+  std::size_t next_ray = 0;        // rays [0, next_ray) are solved
 
   double paper_min_step = 0;  // floor of the paper's coarse step (lost points must reach c)
   int iteration = 0;
@@ -146,197 +241,200 @@ struct SphereCompression::Impl {
     }
   }
 
-  // Fast mode, one move of point i (see the header and docs/reconstruction.md).
-  //  - The blocking view (last seen outside) is tested first; a long safe step in it is taken
-  //    without looking at the other views.
-  //  - When its safe step becomes short (near that silhouette), all views are scanned once: the
-  //    longest safe step wins, and every view found inside gets an "inside budget" (how far the
-  //    point may go on and provably stay inside it). Later hull-membership checks need only
-  //    the views without a budget.
-  //  - Steps are at least the fine length (2 * tolerance in pixel-equivalents); the step that
-  //    enters brackets the crossing, bisected until it projects to <= 2 * tolerance.
-  double MinStep(std::size_t i) const {
-    const double s = speed[i] > 0 ? speed[i] : speed_estimate;
-    return 2.0 * options.tolerance_px / (1.3 * s);  // margin for the speed changing along the ray
-  }
+  // ---- Fast mode: each ray solved in one go (see the header and docs/reconstruction.md) ----
 
-  void Advance(std::size_t i, double step) {
-    t_out[i] = t[i];
-    last_step[i] = step;
-    const double next = t[i] - step;
-    if (next <= 0.0) return Lose(i);
-    t[i] = next;
-    positions[i] = PointAt(i, next);
-  }
-
-  // Evaluates view v at the point; returns true when it counts as outside, with *step the safe
-  // step (0 when unknown) and *inside_budget the safe distance to stay inside (0 when none).
-  bool EvalView(std::size_t i, int v, double ti, double* step, double* inside_budget, double* view_speed) {
-    const HullView& view = hull->views[v];
-    // h(t) = M (c + t u) + m = hc + t * hu, with hu = M u cached per point and view.
-    const float* hu = &image_dirs[(i * num_views + v) * 3];
-    const Eigen::Vector3d& hc = center_images[v];
-    const Eigen::Vector3d h0(hc.x() + ti * hu[0], hc.y() + ti * hu[1], hc.z() + ti * hu[2]);
-    double phi = 0.0;
-    ++summary.projections_tested;
-    const ViewTest r = hull->Classify(view, h0, &phi);
-    *step = 0.0;
-    if (inside_budget) *inside_budget = 0.0;
-    if (r == ViewTest::kBehind) return !hull->CountsAsInside(r);
-    if (r == ViewTest::kInside) eval_seen = true;
-    if (r != ViewTest::kOutside && !inside_budget && !view_speed) return !hull->CountsAsInside(r);
-    const Eigen::Vector3d h1(-hu[0], -hu[1], -hu[2]);  // moving toward the centre
-    if (view_speed) *view_speed = HullAccess::Impl::ImageSpeed(h0, h1);
-    if (r == ViewTest::kOutsideImage) return !hull->CountsAsInside(r);
-    if (r == ViewTest::kOutside) {
-      *step = HullAccess::Impl::SafeStepFromImageDistance(h0, h1, hull->SafeImageDistance(view, phi));
-      return true;
+  // Ray c + t u in view v with its polar tables: the image of the point minus the image of c is
+  // t q / (hc.z (hc.z + t hu.z)), a fixed direction q at distance r(t) = t |q| / (a + t b),
+  // increasing with t (a = hc.z^2, b = hc.z hu.z). Tests are division-free comparisons of r(t).
+  // Squared radii avoid square roots: r(t) < R <=> t^2 |q|^2 < R^2 (a + t b)^2 for a + t b > 0.
+  struct RayView {
+    double qn2, a, b;           // |q|^2, hc.z^2, hc.z hu.z
+    double rmin2, rmax2, rect2;  // squared table radii (rect2 < 0: no table)
+    bool Inside(double t) const {  // certified inside
+      const double depth = a + t * b;
+      return depth > 0.0 && t * t * qn2 < rmin2 * depth * depth;
     }
-    if (inside_budget) {
-      const double d = hull->subpixel ? (-phi - view.margin_in) * 0.70710678118654752 * (16.0 / 17.0) * (1.0 - 1e-9) : -phi - 0.9143 - 1.0 / 16.0;
-      *inside_budget = d > 0 ? HullAccess::Impl::SafeStepFromImageDistance(h0, h1, d) : 0.0;
+    bool Outside(double t) const {  // certified outside (beyond rmax, inside the rectangle)
+      const double depth = a + t * b;
+      const double lhs = t * t * qn2;
+      const double d2 = depth * depth;
+      return depth > 0.0 && lhs > rmax2 * d2 && lhs <= rect2 * d2;
     }
-    return false;
-  }
-
-  // Scans every view at t[i]: returns whether any is outside, the longest safe step and its
-  // view (in block[i]); records the views to re-check and the inside floor.
-  bool FullScan(std::size_t i, const Eigen::Vector3d& p, const Eigen::Vector3d& toward, double* best_step) {
-    bool outside = false;
-    double best = 0.0;
-    double max_speed = 0.0;
-    double min_budget = std::numeric_limits<double>::infinity();
-    std::uint64_t check = 0;
-    const double horizon = 4.0 * MinStep(i);
-    eval_seen = false;
-    const bool need_speed = !(speed[i] > 0);
-    for (int v = 0; v < num_views; ++v) {
-      double step = 0, budget = 0, view_speed = 0;
-      const bool out = EvalView(i, v, t[i], &step, &budget, need_speed ? &view_speed : nullptr);
-      max_speed = std::max(max_speed, view_speed);
-      if (out) {
-        if (!outside || step > best) {
-          best = step;
-          block[i] = v;
-        }
-        outside = true;
-        check |= std::uint64_t{1} << v;
-      } else if (budget < horizon) {
-        check |= std::uint64_t{1} << v;  // too close to its outline: re-check every time
-      } else {
-        min_budget = std::min(min_budget, budget);
-      }
+    double OutsideFrom() const {  // smallest t with r(t) = rmax (when Outside(t) for some t)
+      const double rmax = std::sqrt(rmax2);
+      return rmax * a / (std::sqrt(qn2) - rmax * b) * (1.0 + 1e-12);
     }
-    if (!outside && !eval_seen && ignore_unseen) outside = true;  // seen by no view: no evidence
-    if (need_speed) speed[i] = max_speed;
-    scanned[i] = 1;
-    check_views[i] = check;
-    inside_floor[i] = t[i] - min_budget;
-    *best_step = best;
-    return outside;
-  }
-
-  // Largest image speed over the views in front, at the point's current position.
-  double SpeedAt(std::size_t i) const {
-    const Eigen::Vector3d p = PointAt(i, t[i]);
-    const Eigen::Vector3d toward = -topology->directions[i];
-    double best = 0.0;
-    for (const HullView& view : hull->views) {
-      const Eigen::Vector3d h0 = view.M * p + view.m;
-      if (h0.z() > 1e-12) best = std::max(best, HullAccess::Impl::ImageSpeed(h0, view.M * toward));
+    double Speed2(double t) const {  // |d image / d t|^2 (pixels per metre, squared)
+      const double depth = a + t * b;
+      const double d2 = depth * depth;
+      return qn2 * a * a / (d2 * d2);
     }
-    return best;
-  }
-
-  void Enter(std::size_t i) {
-    speed[i] = SpeedAt(i);
-    t_in[i] = t[i];
-    if (!(t_out[i] > t_in[i])) return Fix(i, t[i]);  // started inside (unverified sphere)
-    if ((t_out[i] - t_in[i]) * speed[i] * 1.02 <= 2.0 * options.tolerance_px) return Fix(i, 0.5 * (t_in[i] + t_out[i]));
-    states[i] = PointState::kEntered;
-    t[i] = 0.5 * (t_in[i] + t_out[i]);
-    positions[i] = PointAt(i, t[i]);
-  }
-
-  // Hull membership at distance ti, testing only the views without an inside budget there.
-  bool InsideWithBudget(std::size_t i, double ti) {
-    if (!(ti >= inside_floor[i])) return Inside(i, PointAt(i, ti));
-    const std::uint64_t all = num_views == 64 ? ~std::uint64_t{0} : ((std::uint64_t{1} << num_views) - 1);
-    eval_seen = (check_views[i] & all) != all;
-    for (int v = 0; v < num_views; ++v) {
-      if (!(check_views[i] >> v & 1)) continue;
-      double step = 0.0;
-      if (EvalView(i, v, ti, &step, nullptr, nullptr)) {
-        block[i] = v;
-        return false;
-      }
-    }
-    return eval_seen || !ignore_unseen;
-  }
-
-  void FastMove(std::size_t i) {
-    const Eigen::Vector3d toward = -topology->directions[i];
-    if (states[i] == PointState::kEntered) {  // bisection of the bracket [t_in, t_out]
-      const double mid = 0.5 * (t_in[i] + t_out[i]);
-      if (InsideWithBudget(i, mid)) t_in[i] = mid;
-      else t_out[i] = mid;
-      if ((t_out[i] - t_in[i]) * speed[i] * 1.02 <= 2.0 * options.tolerance_px)
-        return Fix(i, 0.5 * (t_in[i] + t_out[i]));
-      t[i] = 0.5 * (t_in[i] + t_out[i]);
-      positions[i] = PointAt(i, t[i]);
+  };
+  void MakeRayView(int v, const double* hu, RayView* ray) {
+    const PolarTable& table = tables[v];
+    const Eigen::Vector3d& hc = table.hc;
+    const double qx = hu[0] * hc.z() - hc.x() * hu[2];
+    const double qy = hu[1] * hc.z() - hc.y() * hu[2];
+    ray->qn2 = qx * qx + qy * qy;
+    ray->a = hc.z() * hc.z();
+    ray->b = hc.z() * hu[2];
+    if (!table.valid || !(ray->qn2 > 1e-24 * ray->a * ray->a)) {
+      ray->rmin2 = 0.0;
+      ray->rmax2 = 0.0;
+      ray->rect2 = -1.0;
       return;
     }
-    const Eigen::Vector3d p = PointAt(i, t[i]);
-    const int b = block[i];
-    double step_b = 0.0;
-    eval_seen = false;
-    const bool out_b = EvalView(i, b, t[i], &step_b, nullptr, nullptr);
-    const bool seen_b = eval_seen;
-    const double min_step = MinStep(i);
-    if (out_b) {
-      if (step_b >= 4.0 * min_step) {
-        scanned[i] = 0;  // rescan when it gets short again: the best view may have changed
-        short_steps[i] = 0;
-        return Advance(i, step_b);
-      }
-      // Short step in the blocking view: scan all views once for a longer one (and again every
-      // 8 short steps: a ray grazing one outline crawls there while another view may allow a
-      // long step). Grazing rays would crawl at the fine step: after 3 short steps the probe
-      // length doubles, up to kMaxProbe fine steps; a probe that enters is bisected back.
-      const int shorts = ++short_steps[i];
-      const double probe = min_step * std::min(kMaxProbe, std::ldexp(1.0, std::max(0, shorts - 3)));
-      if (!scanned[i] || shorts % 8 == 0) {
-        double best = 0.0;
-        FullScan(i, p, toward, &best);
-        return Advance(i, std::max(best, probe));
-      }
-      return Advance(i, std::max(step_b, probe));
+    const float* r = &table.r2[2 * PolarBin(qx, qy)];
+    ray->rmin2 = r[0];
+    ray->rmax2 = r[1];
+    ray->rect2 = table.r_rect2;
+  }
+
+  // Solves ray i: certified jumps (polar tables, then distance-field safe steps), steps of at
+  // least min_step where nothing is certified, then bisection of the entering bracket with only
+  // the views that are not certified inside over the whole bracket.
+  void SolveRay(std::size_t i) {
+    const Eigen::Vector3d& u = topology->directions[i];
+    const int nv = num_views;
+    // All views at once, structure of arrays (plain loops the compiler vectorises): hu = M_v u
+    // and the ray's polar-table view.
+    double hu[64][3];
+    RayView rays[64];
+    const double ux = u.x(), uy = u.y(), uz = u.z();
+    for (int v = 0; v < nv; ++v) {
+      const double* M = &view_rows[9 * v];
+      hu[v][0] = M[0] * ux + M[1] * uy + M[2] * uz;
+      hu[v][1] = M[3] * ux + M[4] * uy + M[5] * uz;
+      hu[v][2] = M[6] * ux + M[7] * uy + M[8] * uz;
     }
-    // Inside the blocking view: is the point inside the hull?
-    if (t[i] >= inside_floor[i]) {
-      const std::uint64_t check = check_views[i] & ~(std::uint64_t{1} << b);
-      const std::uint64_t all = num_views == 64 ? ~std::uint64_t{0} : ((std::uint64_t{1} << num_views) - 1);
-      // Views with an inside budget saw the point inside their image.
-      eval_seen = seen_b || (check_views[i] & all) != all;
-      double best = 0.0;
-      bool outside = false;
-      for (int v = 0; v < num_views; ++v) {
-        if (!(check >> v & 1)) continue;
-        double step = 0.0;
-        if (EvalView(i, v, t[i], &step, nullptr, nullptr)) {
-          if (!outside || step > best) {
-            best = step;
-            block[i] = v;
-          }
-          outside = true;
+    for (int v = 0; v < nv; ++v) MakeRayView(v, hu[v], &rays[v]);
+    summary.table_lookups += static_cast<std::uint64_t>(nv);
+    Eigen::Vector3d h0[64];
+    double phi[64];
+    ViewTest result[64];
+    bool certified_inside[64];
+    double t_cur = t[i];
+    double t_out = t_cur;  // known outside (the verified sphere, then certified or tested)
+    int b = hint_view;
+    const double min_step = 2.0 * options.tolerance_px / (1.3 * speed_hint);
+    auto eval = [&](int v) {
+      const Eigen::Vector3d& hc = tables[v].hc;
+      h0[v] = Eigen::Vector3d(hc.x() + t_cur * hu[v][0], hc.y() + t_cur * hu[v][1], hc.z() + t_cur * hu[v][2]);
+      ++summary.projections_tested;
+      result[v] = hull->Classify(hull->views[v], h0[v], &phi[v]);
+      return !hull->CountsAsInside(result[v]);
+    };
+    auto safe_step = [&](int v) {
+      if (result[v] != ViewTest::kOutside) return 0.0;
+      const Eigen::Vector3d h1(-hu[v][0], -hu[v][1], -hu[v][2]);
+      return HullAccess::Impl::SafeStepFromImageDistance(h0[v], h1, hull->SafeImageDistance(hull->views[v], phi[v]));
+    };
+    for (;;) {
+
+      if (rays[b].Outside(t_cur)) {  // certified outside down to OutsideFrom
+        t_cur = rays[b].OutsideFrom();
+        t_out = t_cur;
+      }
+      if (!(t_cur > 0.0)) {
+        hint_view = b;
+        return Lose(i);
+      }
+      certified_inside[b] = false;
+      if (eval(b)) {  // outside b: its safe step, at least min_step
+        t_out = t_cur;
+        t_cur -= std::max(safe_step(b), min_step);
+        continue;
+      }
+      bool seen = result[b] == ViewTest::kInside;
+      int rejecter = -1;
+      bool table_rejected = false;
+      for (int k = 1; k < nv; ++k) {
+        const int v = b + k < nv ? b + k : b + k - nv;
+
+        certified_inside[v] = rays[v].Inside(t_cur);
+        if (certified_inside[v]) {
+          seen = true;
+          continue;
+        }
+        if (rays[v].Outside(t_cur)) {
+          rejecter = v;
+          table_rejected = true;
+          break;
+        }
+        if (eval(v)) {
+          rejecter = v;
+          break;
+        }
+        seen = seen || result[v] == ViewTest::kInside;
+      }
+      if (rejecter >= 0) {
+        b = rejecter;
+        if (!table_rejected) {
+          t_out = t_cur;
+          t_cur -= std::max(safe_step(b), min_step);
+        }
+        continue;  // a table rejection jumps at the top of the loop
+      }
+      if (!seen && ignore_unseen) {  // no view sees the point inside its image: outside
+        t_out = t_cur;
+        t_cur -= min_step;
+        continue;
+      }
+      break;  // inside every silhouette
+    }
+    hint_view = b;
+    // Bracket [t_in, t_out]: views certified inside over the whole bracket (polar table, or
+    // inside budget from the distance field moving outward) need no further test.
+    double t_in = t_cur;
+    if (!(t_out > t_in)) return Fix(i, t_in);
+    double speed_max = 0.0;
+    std::uint64_t check = 0;
+    bool skipped_inside = false;
+    for (int v = 0; v < nv; ++v) {
+      if (tables[v].hc.z() + t_in * hu[v][2] > 1e-12 * std::abs(tables[v].hc.z()))
+        speed_max = std::max(speed_max, rays[v].Speed2(t_in));
+      if (certified_inside[v]) {
+        if (rays[v].Inside(t_out)) {
+          skipped_inside = true;
+          continue;
+        }
+      } else if (result[v] == ViewTest::kInside) {
+        const HullView& view = hull->views[v];
+        const double d = hull->subpixel ? (-phi[v] - view.margin_in) * 0.70710678118654752 * (16.0 / 17.0) * (1.0 - 1e-9)
+                                        : -phi[v] - 0.9143 - 1.0 / 16.0;
+        const Eigen::Vector3d h1(hu[v][0], hu[v][1], hu[v][2]);
+        if (d > 0.0 && HullAccess::Impl::SafeStepFromImageDistance(h0[v], h1, d) >= t_out - t_in) {
+          skipped_inside = true;
+          continue;
         }
       }
-      if (!outside && (eval_seen || !ignore_unseen)) return Enter(i);
-      return Advance(i, std::max(best, min_step));
+      check |= std::uint64_t{1} << v;
     }
-    double best = 0.0;
-    if (!FullScan(i, p, toward, &best)) return Enter(i);
-    Advance(i, std::max(best, MinStep(i)));
+    speed_max = std::sqrt(speed_max);  // the loop took squares
+    if (speed_max > 0.0) speed_hint = speed_max;
+    const double width_limit = 2.0 * options.tolerance_px / (1.02 * std::max(speed_max, 1e-300));
+    while (t_out - t_in > width_limit) {
+      t_cur = 0.5 * (t_in + t_out);
+      bool inside = true;
+      bool seen = skipped_inside;
+      for (int k = 0; k < nv && inside; ++k) {
+        const int v = b + k < nv ? b + k : b + k - nv;
+        if (!(check >> v & 1)) continue;
+        if (rays[v].Inside(t_cur)) {
+          seen = true;
+          continue;
+        }
+        if (rays[v].Outside(t_cur) || eval(v)) {
+          inside = false;
+          b = v;
+          break;
+        }
+        seen = seen || result[v] == ViewTest::kInside;
+      }
+      if (inside && (seen || !ignore_unseen)) t_in = t_cur;
+      else t_out = t_cur;
+    }
+    Fix(i, 0.5 * (t_in + t_out));
   }
 };
 
@@ -364,16 +462,8 @@ SphereCompression::SphereCompression(std::shared_ptr<const VisualHullTest> hull,
   for (std::size_t i = 0; i < count; ++i) m.positions[i] = center + radius * m.topology->directions[i];
   m.states.assign(count, PointState::kMoving);
   m.t.assign(count, radius);
-  m.t_out.assign(count, radius);
-  m.t_in.assign(count, 0.0);
-  m.speed.assign(count, 0.0);
-  m.last_step.assign(count, 0.0);
   m.fine.assign(count, 0.0);
   m.block.assign(count, 0);
-  m.scanned.assign(count, 0);
-  m.short_steps.assign(count, 0);
-  m.check_views.assign(count, ~std::uint64_t{0});
-  m.inside_floor.assign(count, std::numeric_limits<double>::infinity());
   m.active = count;
   // Floor of the paper's coarse step: the tolerance at the centre's scale (largest f / depth).
   double pixels_per_metre = 0.0;
@@ -383,18 +473,20 @@ SphereCompression::SphereCompression(std::shared_ptr<const VisualHullTest> hull,
   }
   m.ignore_unseen = m.hull->options.outside_image == OutsideImagePolicy::kIgnoreView;
   if (options.mode == CompressionMode::kFast) {
-    for (const HullView& view : m.hull->views) m.center_images.push_back(view.M * center + view.m);
-    m.image_dirs.resize(count * m.num_views * 3);
-    for (std::size_t i = 0; i < count; ++i)
-      for (int v = 0; v < m.num_views; ++v) {
-        const Eigen::Vector3d hu = m.hull->views[v].M * m.topology->directions[i];
-        float* out = &m.image_dirs[(i * m.num_views + v) * 3];
-        out[0] = static_cast<float>(hu.x());
-        out[1] = static_cast<float>(hu.y());
-        out[2] = static_cast<float>(hu.z());
-      }
+    m.tables.resize(m.num_views);
+    for (const HullView& view : m.hull->views)
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) m.view_rows.push_back(view.M(r, c));
+    for (int v = 0; v < m.num_views; ++v) BuildPolarTable(m.hull->views[v], m.hull->subpixel, center, &m.tables[v]);
+    // First ray's minimum step: the largest image speed at the sphere's nearest approach to a camera.
+    double speed = 0.0;
+    for (const HullView& view : m.hull->views) {
+      const double depth = view.camera.Depth(center) - radius;
+      const double f = std::max(view.camera.intrinsics.fx, view.camera.intrinsics.fy);
+      speed = std::max(speed, depth > 1e-9 ? f / depth : f / (1e-3 * radius));
+    }
+    m.speed_hint = speed > 0 ? speed : 1.0 / radius;
   }
-  m.speed_estimate = pixels_per_metre > 0 ? pixels_per_metre : 1.0 / radius;
   m.paper_min_step = pixels_per_metre > 0 ? options.tolerance_px / pixels_per_metre : radius * 1e-4;
   m.summary.mode = options.mode;
   m.summary.points_total = count;
@@ -414,12 +506,13 @@ bool SphereCompression::Step() {
       for (std::size_t i = 0; i < count; ++i)
         if (m.states[i] == PointState::kMoving || m.states[i] == PointState::kEntered) m.PaperMove(i);
     } else {
-      for (std::size_t i = 0; i < count; ++i) {
-        // First move: start from the view that blocked the previous point (grid neighbours
-        // are usually blocked by the same view).
-        if (m.iteration == 0 && i > 0) m.block[i] = m.block[i - 1];
-        if (m.states[i] == PointState::kMoving || m.states[i] == PointState::kEntered) m.FastMove(i);
-      }
+      // Rays in grid order (neighbours share their rejecting view), rays_per_step per
+      // iteration (0: all).
+      const std::size_t chunk = m.options.rays_per_step > 0 ? static_cast<std::size_t>(m.options.rays_per_step) : count;
+      const std::size_t end = std::min(count, m.next_ray + chunk);
+      for (std::size_t i = m.next_ray; i < end; ++i)
+        if (m.states[i] == PointState::kMoving) m.SolveRay(i);
+      m.next_ray = end;
     }
     ++m.iteration;
   }

@@ -133,6 +133,55 @@ VisualHullTest::VisualHullTest(std::vector<Camera> cameras, const std::vector<cv
       v.margin_out = worst_out + 1.41421357 + 1.0 / 16.0 + 1e-6;
       v.margin_in = worst_in + 1.41421357 + 1.0 / 16.0 + 1e-6;
     }
+    // Outline sets for polar tables (sphere compression). A point classified inside lies in the
+    // pixel cell of a corner in S (kSubpixel: B >= 0.5 or phi < -margin_in at the centre; kPixel:
+    // its nearest pixel, an object pixel), hence in the union of the unit squares of S dilated
+    // by 3x3 (kPixel: of S); likewise for outside with T (B < 0.5 or phi > margin_out).
+    cv::Mat in_set(binary.size(), CV_8UC1), out_set(binary.size(), CV_8UC1);
+    for (int y = 0; y < binary.rows; ++y) {
+      const std::uint8_t* mrow = binary.ptr<std::uint8_t>(y);
+      std::uint8_t* irow = in_set.ptr<std::uint8_t>(y);
+      std::uint8_t* orow = out_set.ptr<std::uint8_t>(y);
+      for (int x = 0; x < binary.cols; ++x) {
+        if (impl_->subpixel) {
+          const double ph = v.phi_q[static_cast<std::size_t>(y + 1) * v.phi_stride + (x + 1)] / 16.0;
+          const float bl = v.blurred.ptr<float>(y + 1)[x + 1];
+          irow[x] = (bl >= 0.5f || ph < -v.margin_in) ? 255 : 0;
+          orow[x] = (bl < 0.5f || ph > v.margin_out) ? 255 : 0;
+        } else {
+          irow[x] = mrow[x] ? 255 : 0;
+          orow[x] = mrow[x] ? 0 : 255;
+        }
+      }
+    }
+    if (impl_->subpixel) {
+      const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3));
+      cv::dilate(in_set, in_set, kernel, cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
+      cv::dilate(out_set, out_set, kernel, cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
+    }
+    // with_edge: pixels on the image edge count as outline (needed for the outermost extent,
+    // whose farthest point along a direction may be where the set meets the image edge; the
+    // innermost extent is only used inside the image shrunk by 2 px, where the first point of T'
+    // from the image of the centre lies on an outline inside the image).
+    auto collect_outline = [](const cv::Mat& set, bool with_edge, std::vector<float>* out) {
+      for (int y = 0; y < set.rows; ++y) {
+        const std::uint8_t* row = set.ptr<std::uint8_t>(y);
+        const std::uint8_t* up = y > 0 ? set.ptr<std::uint8_t>(y - 1) : nullptr;
+        const std::uint8_t* down = y + 1 < set.rows ? set.ptr<std::uint8_t>(y + 1) : nullptr;
+        for (int x = 0; x < set.cols; ++x) {
+          if (!row[x]) continue;
+          const bool edge = !up || !down || x == 0 || x + 1 == set.cols;
+          if ((with_edge && edge) || (up && !up[x]) || (down && !down[x]) || (x > 0 && !row[x - 1]) ||
+              (x + 1 < set.cols && !row[x + 1])) {
+            out->push_back(static_cast<float>(x));
+            out->push_back(static_cast<float>(y));
+          }
+        }
+      }
+    };
+    collect_outline(in_set, true, &v.boundary_px);
+    collect_outline(out_set, false, &v.background_boundary_px);
+    v.outside_set = out_set;
   }
 }
 

@@ -1,6 +1,7 @@
 // Sphere compression speed: 13 views of 640x480 (paper stations), an analytic ellipsoid with
 // binary masks, ns = 1500 / 3300 / 6000 / 24000, both methods in the same run, one thread.
-// Counters: iterations, projections (point-in-silhouette tests) per reconstruction, points
+// Counters: iterations, projections (point-in-silhouette tests, i.e. distance-field reads) and
+// table_lookups (fast mode: polar-table bins read, no field access) per reconstruction, points
 // fixed, and the accuracy against the paper reference (mean and max |difference| along the
 // rays in pixel-equivalents).
 #include <benchmark/benchmark.h>
@@ -44,6 +45,7 @@ void Run(benchmark::State& state, CompressionMode mode, double tolerance_px) {
   state.counters["points"] = static_cast<double>(summary.points_total);
   state.counters["iterations"] = summary.iterations;
   state.counters["projections"] = static_cast<double>(summary.projections_tested);
+  state.counters["table_lookups"] = static_cast<double>(summary.table_lookups);
   state.counters["fixed"] = static_cast<double>(summary.points_fixed);
   state.counters["lost"] = static_cast<double>(summary.points_lost);
   // Accuracy against the other method (same grid).

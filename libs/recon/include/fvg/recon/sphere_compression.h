@@ -3,19 +3,22 @@
 //
 // ns points on a cube-sphere grid of radius rs around the centre c move radially toward c.
 // A point is fixed when it has entered the visual hull; a point that reaches c without entering
-// is lost (c outside the object). Every Step() is one iteration: each moving point makes one
-// move. Two modes (docs/reconstruction.md):
+// is lost (c outside the object). Every Step() is one iteration (kPaper: each moving point
+// makes one move; kFast: rays_per_step rays are solved completely). Two modes
+// (docs/reconstruction.md):
 //  - kPaper: the paper as written. Coarse step = (distance to c) / steps, so large at first and
 //    shrinking; at the first entry the point goes back one step and continues with the fine step
 //    (tolerance_px pixel-equivalents); at the second entry it is fixed where it is (inside the
 //    hull, within tolerance_px of the surface along its ray).
-//  - kFast (default): steps that provably stay outside the hull, from the silhouettes' signed
-//    distance fields (the blocking view's safe step; all views scanned when it gets short), with
-//    steps of at least the fine length (2 * tolerance_px; up to twice that along grazing rays);
-//    when a step enters, the crossing is bracketed by the last outside and the first inside
-//    position and bisected until the bracket projects to at most 2 * tolerance_px pixels in
-//    every view; the point is fixed at the bracket's midpoint (within tolerance_px of the
-//    surface along its ray).
+//  - kFast (default): each ray is solved in one go. Certified jumps: a per-view polar table of
+//    the silhouette's outermost extent around the image of c (built once from the outline
+//    pixels) proves the whole ray segment beyond it outside that view; then safe steps from the
+//    view's signed distance field; where nothing is certified, steps of 2 * tolerance_px
+//    pixel-equivalents. The step that enters brackets the crossing between the last outside
+//    and the first inside position; views whose distance field proves them inside over the
+//    whole bracket are dropped, the bracket is bisected with the others until it projects to at
+//    most 2 * tolerance_px pixels in every view, and the point is fixed at its midpoint (within
+//    tolerance_px of the surface along its ray). Rays are solved rays_per_step per iteration.
 // Both reach the first crossing of the ray (from outside) with the hull boundary, to
 // tolerance_px; hull parts thinner than a step along a ray can be stepped over (paper: its
 // coarse step; fast: its fine/probe step, a few pixels).
@@ -44,6 +47,9 @@ struct SphereCompressionOptions {
   double tolerance_px = 0.5;   // final accuracy along each ray, in pixel-equivalents
   int max_iterations = 100000; // safety stop (Summary says so)
   bool compute_normals = true; // snapshots carry grid normals (fixed points; others: radial)
+  // kFast solves each ray in one go; one Step() (iteration) solves this many rays in grid order
+  // (0: all rays in one iteration). Snapshots are published per iteration as in kPaper.
+  int rays_per_step = 0;
 
   bool Check(std::string* why = nullptr) const;
 };
@@ -63,6 +69,7 @@ struct SphereCompressionSummary {
   std::size_t points_lost = 0;
   std::size_t points_moving = 0;       // still moving (incl. entered once) when it stopped
   std::uint64_t projections_tested = 0;  // point-in-view projections
+  std::uint64_t table_lookups = 0;       // kFast: polar-table jumps tried (no field access)
   double time_ms = 0.0;                  // total in Step() calls (and the constructor)
   CompressionTermination termination = CompressionTermination::kRunning;
   std::string message;                   // why it stopped, human readable
@@ -83,7 +90,8 @@ class SphereCompression {
   SphereCompression(const SphereCompression&) = delete;
   SphereCompression& operator=(const SphereCompression&) = delete;
 
-  // One iteration (every moving point moves once). Returns false when nothing is left to do
+  // One iteration (kPaper: every moving point moves once; kFast: the next rays_per_step rays
+  // are solved). Returns false when nothing is left to do
   // (every point fixed or lost, or max_iterations reached); then the summary is final.
   bool Step();
   bool Done() const;

@@ -1,0 +1,160 @@
+#pragma once
+// The whole method end to end (what fvg-run does):
+//   simulation  (--object): scene -> detection and centring -> stations -> render dataset
+//   real data   (--dataset): read the dataset folder
+//   then: silhouettes -> (pose refinement) -> centre and bounding sphere ->
+//         reconstruction || planning (two threads, fvg/pipeline/concurrent.h) -> trajectories
+//   -> outputs (surface.ply, grasp.json, trajectories.json, figures/*.png, report.html,
+//      summary.json with the wall time of the run and of every stage).
+#include <Eigen/Core>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "fvg/calib/pose_refinement.h"
+#include "fvg/core/camera.h"
+#include "fvg/core/json.h"
+#include "fvg/core/surface.h"
+#include "fvg/grasp/planner.h"
+#include "fvg/grasp/trajectory.h"
+#include "fvg/hand/hand.h"
+#include "fvg/io/dataset.h"
+#include "fvg/io/mesh_io.h"
+#include "fvg/pipeline/centering.h"
+#include "fvg/pipeline/concurrent.h"
+#include "fvg/recon/center.h"
+#include "fvg/recon/sphere_compression.h"
+#include "fvg/recon/visual_hull_test.h"
+#include "fvg/silhouette/silhouette.h"
+#include "fvg/sim/noise.h"
+#include "fvg/sim/objects.h"
+#include "fvg/sim/renderer.h"
+#include "fvg/sim/stations.h"
+
+namespace fvg {
+
+// Where the silhouettes come from.
+enum class MaskSource {
+  kAuto,     // given masks when every view has one, else blob analysis of the images
+  kExtract,  // blob analysis of the images (SilhouetteOptions)
+  kGiven,    // the dataset's masks (error when a view has none)
+};
+MaskSource ParseMaskSource(const std::string& text);  // "auto" | "extract" | "given"
+std::string ToString(MaskSource source);
+
+struct PipelineOptions {
+  // Input: exactly one of `object` (built-in name or mesh file) and `dataset` (folder).
+  std::string object;
+  std::filesystem::path dataset;
+  // Output folder; empty runs in memory only (tests), writing nothing.
+  std::filesystem::path out_dir;
+
+  // ---- Simulation (--object) ----
+  ObjectOptions object_options;
+  CameraIntrinsics intrinsics;          // default: 640 x 480, f = 800 (set in the constructor)
+  StationOptions stations;              // paper defaults (n1 = 4, alpha1 = 45, n2 = 8, alpha2 = 80)
+  double noise_sigma = 0.0;             // image noise (grey levels)
+  PoseErrorOptions pose_error;          // robot pose error written into the dataset
+  std::uint64_t seed = 1;
+  // Initial camera for detection: looking straight down from `initial_height` above the table,
+  // displaced by `initial_offset_xy` from the object's xy centre (the object somewhere in view).
+  double initial_height = 0.45;
+  Eigen::Vector2d initial_offset_xy = Eigen::Vector2d(0.05, -0.04);
+  CenteringOptions centering;
+  bool centering_enabled = true;        // false: stations around the mesh's bounding-box centre
+
+  // ---- Silhouettes ----
+  MaskSource mask_source = MaskSource::kExtract;  // --object default: the method's blob analysis
+  SilhouetteOptions silhouette;                   // default: fixed threshold 0.19 * 255
+
+  // ---- Pose refinement (Ceres) ----
+  bool refine_poses = false;
+  PoseRefinementOptions refinement;
+
+  // ---- Reconstruction ----
+  // The object rests on the table z = 0: nothing below it is object. Cameras all look from above,
+  // so without this the visual hull extends below the table (the cones go on through it) and the
+  // sphere's lower half is fixed under the table. Implemented as one extra, virtual view: a
+  // camera on the table looking up (+z) whose mask is all object, so it carves exactly the points
+  // on or behind its image plane (z <= 0) and nothing else. Default: on for --object, off for
+  // --dataset (a real dataset's world frame need not have its table at z = 0).
+  std::optional<bool> table_plane;
+  VisualHullTestOptions hull;
+  BoundingSphereOptions bounding;
+  SphereCompressionOptions compression;  // ns, mode (fast / paper)
+
+  // ---- Planner ----
+  std::filesystem::path hand_file;       // empty: the default three-finger hand
+  LocalPlannerOptions planner;
+  // Fingertips cannot reach the part of the object that rests on the table: with the table plane
+  // on, the planner's min_contact_height is raised to this (m).
+  double table_clearance = 0.01;
+  TrajectoryOptions trajectories;       // δf, low-pass filter, final approach
+
+  // ---- Concurrency ----
+  ExecutionMode mode = ExecutionMode::kThreaded;
+  // Also run the other mode on the same input (fresh reconstruction and planner) and report the
+  // difference in time to the final grasp and in the final indices.
+  bool compare_modes = false;
+
+  // ---- Outputs ----
+  bool figures = true;
+  int figure_width = 960;
+  int figure_height = 720;
+  bool progress = true;
+  // Receives one line per stage ("[fvg-run] ..." on the console in the app); may be empty.
+  std::function<void(const std::string&)> log;
+
+  PipelineOptions();
+  bool Check(std::string* why = nullptr) const;
+};
+
+struct StageTiming {
+  std::string stage;
+  double ms = 0.0;
+};
+
+// One run of reconstruction || planning.
+struct PlanningRun {
+  ExecutionMode mode = ExecutionMode::kThreaded;
+  ConcurrentStats stats;
+  PlannerResult planner;
+  SphereCompressionSummary compression;
+  std::vector<FingerTrajectory> trajectories;               // per finger (fvg/grasp/trajectory.h)
+  std::vector<std::vector<Eigen::Vector3d>> finger_paths;   // each trajectory's Path(), for figures
+  Json ToJson(const HandModel& hand) const;  // mode, timing, status, indices
+};
+
+struct PipelineResult {
+  std::string input;                         // object name / mesh / dataset folder
+  Dataset dataset;                           // as used (given poses; refined when refined)
+  std::vector<Camera> cameras;               // cameras used for reconstruction
+  std::vector<Silhouette> silhouettes;       // one per view
+  std::optional<CenteringResult> centering;  // simulation only
+  std::optional<PoseRefinementSummary> refinement;
+  std::optional<TriangleMesh> ground_truth;  // simulation, or the dataset's mesh when given
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();
+  double center_rms_ray_distance = 0.0;
+  BoundingSphere sphere;
+  bool table_plane = false;                  // the table z = 0 bounded the visual hull
+  HandModel hand;
+  PlanningRun run;                           // the selected mode
+  std::optional<PlanningRun> other_run;      // compare_modes: the other mode
+  std::vector<StageTiming> stages;
+  double total_ms = 0.0;
+  std::vector<std::string> figures;          // relative paths written under out_dir
+  Json summary;                              // what summary.json holds
+};
+
+// The virtual view that carves the half-space z <= 0 (see PipelineOptions::table_plane); its
+// mask is all object.
+Camera TablePlaneCamera(const Eigen::Vector3d& center);
+
+// Runs everything; throws fvg::Error with a one-line reason (naming the file or stage) on
+// failure. Writes into options.out_dir unless it is empty.
+PipelineResult RunPipeline(const PipelineOptions& options);
+
+}  // namespace fvg

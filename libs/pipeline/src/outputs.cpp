@@ -1,0 +1,311 @@
+#include "outputs.h"
+
+#include <algorithm>
+#include <cmath>
+#include <iomanip>
+#include <sstream>
+
+#include <opencv2/imgproc.hpp>
+
+#include "fvg/core/error.h"
+#include "fvg/core/fs.h"
+#include "fvg/figures/html_report.h"
+#include "fvg/figures/scene_figure.h"
+#include "fvg/io/image_io.h"
+#include "fvg/pipeline/paper_figures.h"
+#include "fvg/recon/surface_io.h"
+
+namespace fvg {
+
+namespace fs = std::filesystem;
+
+void WriteSilhouetteDataset(const Dataset& input, const std::vector<Silhouette>& silhouettes,
+                            const fs::path& dir) {
+  Require(silhouettes.size() == input.views.size(), "silhouettes: one per view expected");
+  EnsureDirectory(dir / "masks");
+  Dataset out = input;
+  out.root = dir;
+  Json views = Json::array();
+  const fs::path abs_dir = fs::absolute(dir);
+  for (std::size_t i = 0; i < out.views.size(); ++i) {
+    auto& view = out.views[i];
+    view.image = fs::relative(fs::absolute(input.ImagePath(i)), abs_dir).generic_string();
+    view.mask = "masks/" + view.name + ".png";
+    WriteImageAtomic(dir / view.mask, silhouettes[i].mask);
+    views.push_back({{"name", view.name},
+                     {"mask", view.mask},
+                     {"centroid", ToJson(silhouettes[i].centroid)},
+                     {"area_px", silhouettes[i].area_px},
+                     {"touches_border", silhouettes[i].touches_border}});
+  }
+  if (!input.ground_truth_mesh.empty())
+    out.ground_truth_mesh =
+        fs::relative(fs::absolute(input.GroundTruthMeshPath()), abs_dir).generic_string();
+  WriteDatasetJson(out);
+  WriteJsonFile(dir / "summary.json", {{"app", "fvg-run/silhouettes"}, {"views", views}});
+}
+
+void WriteRunOutputs(const PipelineResult& result, const PipelineOptions& options, const fs::path& dir) {
+  const auto& run = result.run;
+  Require(run.stats.final_snapshot != nullptr, "no final surface to write");
+  WriteSurfacePly(dir / "surface.ply", *run.stats.final_snapshot);
+  WriteJsonFile(dir / "grasp.json", PlannerResultToJson(run.planner, result.hand));
+  WriteTrajectories(dir, run.trajectories, options.trajectories);
+  if (result.centering) WriteJsonFile(dir / "centring.json", result.centering->ToJson());
+}
+
+namespace {
+
+std::string Fixed(double v, int precision) {
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(precision) << v;
+  return s.str();
+}
+
+// A few views with the silhouette contour and centroid drawn over the image.
+void WriteSilhouettesFigure(const fs::path& path, const PipelineResult& result) {
+  const Dataset& ds = result.dataset;
+  std::vector<cv::Mat> tiles;
+  std::vector<std::string> captions;
+  const std::size_t n = ds.views.size();
+  const std::size_t shown = std::min<std::size_t>(n, 6);
+  for (std::size_t k = 0; k < shown; ++k) {
+    const std::size_t i = shown > 1 ? k * (n - 1) / (shown - 1) : 0;
+    cv::Mat image = ReadViewImage(ds, i).clone();
+    const Silhouette& s = result.silhouettes[i];
+    for (const auto& c : s.contours) {
+      std::vector<cv::Point> pts;
+      for (const auto& p : c.points) pts.emplace_back(static_cast<int>(std::lround(p.x())), static_cast<int>(std::lround(p.y())));
+      const int thickness = std::max(1, image.cols / 320);
+      cv::polylines(image, pts, true, c.is_hole ? colors::kOrange : colors::kGreen, thickness, cv::LINE_AA);
+    }
+    const cv::Point centroid(static_cast<int>(std::lround(s.centroid.x())), static_cast<int>(std::lround(s.centroid.y())));
+    const int r = std::max(4, image.cols / 80);
+    cv::drawMarker(image, centroid, colors::kRed, cv::MARKER_CROSS, 3 * r, std::max(1, r / 3), cv::LINE_AA);
+    const double scale = 320.0 / image.cols;
+    cv::resize(image, image, cv::Size(), scale, scale, cv::INTER_AREA);
+    tiles.push_back(image);
+    captions.push_back(ds.views[i].name + " (" + Fixed(s.area_px, 0) + " px)");
+  }
+  if (tiles.empty()) return;
+  WriteImageAtomic(path, TileImages(tiles, captions, 3, "silhouettes (green: outer contour, orange: holes, red: centroid)"));
+}
+
+}  // namespace
+
+void WriteRunFigures(PipelineResult* result, const PipelineOptions& options, const fs::path& dir) {
+  EnsureDirectory(dir / "figures");
+  const int w = options.figure_width, h = options.figure_height;
+  const auto& run = result->run;
+  const SurfaceSnapshot& final_surface = *run.stats.final_snapshot;
+  std::vector<Eigen::Vector3d> surface_points, surface_normals;
+  for (std::size_t i = 0; i < final_surface.positions.size(); ++i) {
+    if (final_surface.states[i] != PointState::kFixed) continue;
+    surface_points.push_back(final_surface.positions[i]);
+    if (final_surface.normals.size() == final_surface.positions.size()) surface_normals.push_back(final_surface.normals[i]);
+  }
+  auto add = [&](const std::string& name) { result->figures.push_back("figures/" + name); };
+
+  WriteSilhouettesFigure(dir / "figures/silhouettes.png", *result);
+  add("silhouettes.png");
+
+  WriteStationsFigure(dir / "figures/stations.png", result->cameras, result->center, surface_points, surface_normals,
+                      "camera stations (n = " + std::to_string(result->cameras.size()) + ") around the object",
+                      w, h);
+  add("stations.png");
+
+  const Camera steps_view = OrbitCamera(result->sphere.center, result->sphere.radius, -60.0, 25.0, 480, 360);
+  WriteReconstructionStepsFigure(dir / "figures/reconstruction_steps.png", run.stats.snapshots, steps_view, 6,
+                                 "sphere compression, ns = " + std::to_string(final_surface.positions.size()) +
+                                     " (" + ToString(run.compression.mode) + " mode)");
+  add("reconstruction_steps.png");
+
+  const SceneExtent extent = ExtentOf(final_surface);
+  WriteGraspFigure(dir / "figures/grasp.png", final_surface, run.planner, run.finger_paths,
+                   OrbitCamera(extent.center, extent.radius * 1.1, -60.0, 30.0, w, h),
+                   "final grasp and finger trajectories");
+  add("grasp.png");
+  WriteGraspFigure(dir / "figures/grasp_top.png", final_surface, run.planner, run.finger_paths,
+                   OrbitCamera(extent.center, extent.radius * 1.1, -90.0, 90.0, w, h),
+                   "final grasp, seen from the top");
+  add("grasp_top.png");
+
+  WriteIndicesFigure(dir / "figures/indices.png", run.planner, options.planner.max_cei_deg,
+                     options.planner.max_eegi_deg);
+  add("indices.png");
+
+  if (result->centering) {
+    WriteCentringFigure(dir / "figures/centring.png", *result->centering);
+    add("centring.png");
+  }
+  std::vector<std::string> names;
+  std::vector<double> ms;
+  for (const auto& s : result->stages) {
+    names.push_back(s.stage);
+    ms.push_back(s.ms);
+  }
+  WriteStageTimesFigure(dir / "figures/stage_times.png", names, ms, "wall time per stage (ms)");
+  add("stage_times.png");
+}
+
+Json CompareRuns(const PlanningRun& a, const PlanningRun& b) {
+  const auto& ga = a.planner.grasp.geometry;
+  const auto& gb = b.planner.grasp.geometry;
+  const double ea = a.planner.grasp.wrench.epsilon_l1, eb = b.planner.grasp.wrench.epsilon_l1;
+  return {{"modes", {ToString(a.mode), ToString(b.mode)}},
+          {"time_to_final_grasp_ms", {a.stats.time_to_final_grasp_ms, b.stats.time_to_final_grasp_ms}},
+          {"wall_ms", {a.stats.wall_ms, b.stats.wall_ms}},
+          {"planner_updates", {a.stats.planner_updates, b.stats.planner_updates}},
+          {"snapshots_published", {a.stats.snapshots_published, b.stats.snapshots_published}},
+          {"cei_deg", {ga.cei_deg, gb.cei_deg}},
+          {"eegi_deg", {ga.eegi_deg, gb.eegi_deg}},
+          {"prism_area", {ga.prism_area, gb.prism_area}},
+          {"epsilon_l1", {ea, eb}},
+          {"status", {ToString(a.planner.status), ToString(b.planner.status)}},
+          {"abs_difference",
+           {{"cei_deg", std::abs(ga.cei_deg - gb.cei_deg)},
+            {"eegi_deg", std::abs(ga.eegi_deg - gb.eegi_deg)},
+            {"prism_area", std::abs(ga.prism_area - gb.prism_area)},
+            {"prism_area_relative", gb.prism_area > 0 ? std::abs(ga.prism_area - gb.prism_area) / gb.prism_area : 0.0},
+            {"epsilon_l1", std::abs(ea - eb)}}},
+          {"same_contacts", a.planner.grasp.indices() == b.planner.grasp.indices()}};
+}
+
+Json RunSummaryJson(const PipelineResult& result, const PipelineOptions& options) {
+  Json j;
+  j["input"] = result.input;
+  j["source"] = options.object.empty() ? "dataset" : "simulation";
+  j["mode"] = ToString(options.mode);
+  j["total_ms"] = result.total_ms;
+  Json stages = Json::array(), stage_ms = Json::object();
+  for (const auto& s : result.stages) {
+    stages.push_back({{"stage", s.stage}, {"ms", s.ms}});
+    stage_ms[s.stage] = s.ms;
+  }
+  j["stages"] = stages;
+  j["stage_ms"] = stage_ms;
+  j["views"] = result.dataset.views.size();
+  if (result.centering) {
+    Json c = result.centering->ToJson();
+    j["centring"] = {{"status", c["status"]},
+                     {"message", c["message"]},
+                     {"iterations", result.centering->iterations.size()},
+                     {"rough_center", c["rough_center"]},
+                     {"rough_radius", c["rough_radius"]}};
+  }
+  if (result.refinement) j["pose_refinement"] = result.refinement->ToJson();
+  j["center"] = ToJson(result.center);
+  j["center_rms_ray_distance_m"] = result.center_rms_ray_distance;
+  j["bounding_sphere"] = {{"center", ToJson(result.sphere.center)},
+                          {"radius", result.sphere.radius},
+                          {"extent_radius", result.sphere.extent_radius},
+                          {"grow_steps", result.sphere.grow_steps},
+                          {"message", result.sphere.message}};
+  j["ns"] = result.run.compression.points_total;
+  j["planning"] = result.run.ToJson(result.hand);
+  const auto& g = result.run.planner.grasp;
+  j["grasp"] = {{"status", ToString(result.run.planner.status)},
+                {"cei_deg", g.geometry.cei_deg},
+                {"eegi_deg", g.geometry.eegi_deg},
+                {"prism_area", g.geometry.prism_area},
+                {"epsilon_l1", g.wrench.epsilon_l1},
+                {"force_closure", g.wrench.force_closure}};
+  j["time_to_final_grasp_ms"] = result.run.stats.time_to_final_grasp_ms;
+  if (result.other_run) {
+    j["other_run"] = result.other_run->ToJson(result.hand);
+    j["mode_comparison"] = CompareRuns(result.run, *result.other_run);
+  }
+  j["figures"] = result.figures;
+  return j;
+}
+
+void WriteRunReport(const PipelineResult& result, const PipelineOptions& options, const fs::path& dir) {
+  HtmlReport report("fvg-run: " + result.input);
+  const auto& run = result.run;
+  const auto& g = run.planner.grasp;
+  report.AddParagraph("Floating Visual Grasp, end to end: " +
+                      std::string(options.object.empty() ? "real dataset " : "simulated object ") + result.input +
+                      ", " + std::to_string(result.dataset.views.size()) + " views, ns = " +
+                      std::to_string(run.compression.points_total) + ", " + ToString(run.mode) + " mode.");
+  report.AddSection("Result");
+  report.AddTable(Json{{"planner status", ToString(run.planner.status)},
+                       {"planner message", run.planner.message},
+                       {"CEI (deg)", g.geometry.cei_deg},
+                       {"EEGI (deg)", g.geometry.eegi_deg},
+                       {"prism area (m^2)", g.geometry.prism_area},
+                       {"epsilon L1", g.wrench.epsilon_l1},
+                       {"force closure", g.wrench.force_closure},
+                       {"time to final grasp (ms)", run.stats.time_to_final_grasp_ms},
+                       {"whole run (ms)", result.total_ms},
+                       {"reconstruction iterations", run.stats.reconstruction_iterations},
+                       {"points fixed / lost", std::to_string(run.compression.points_fixed) + " / " +
+                                                   std::to_string(run.compression.points_lost)},
+                       {"planner snapshots seen / published", std::to_string(run.stats.planner_updates) + " / " +
+                                                                  std::to_string(run.stats.snapshots_published)}},
+                  "final grasp");
+  auto figure = [&](const std::string& name, const std::string& caption) {
+    const std::string rel = "figures/" + name;
+    if (std::find(result.figures.begin(), result.figures.end(), rel) != result.figures.end())
+      report.AddImage(rel, caption);
+  };
+  figure("grasp.png", "Final surface (fixed points, shaded by normal), final contacts with normals and outer "
+                      "triangle, sequence of grasp points (blue) and finger trajectories (green) (paper Figs. 7/8).");
+  figure("grasp_top.png", "The same, from the top.");
+  figure("indices.png", "Quality indices of the target grasp over the planner's sequence of targets.");
+
+  report.AddSection("Wall time per stage");
+  Json stages = Json::array();
+  for (const auto& s : result.stages) stages.push_back({{"stage", s.stage}, {"ms", s.ms}});
+  stages.push_back({{"stage", "total"}, {"ms", result.total_ms}});
+  report.AddTable(stages, "", true, {"stage", "ms"});
+  figure("stage_times.png", "Wall time of each stage.");
+  report.AddTable(run.stats.ToJson(), "reconstruction || planning (" + ToString(run.mode) + ")");
+  if (result.other_run) {
+    report.AddSubsection("Threaded against lock-step on the same input");
+    report.AddTable(CompareRuns(run, *result.other_run), "first value: " + ToString(run.mode) + ", second: " +
+                                                             ToString(result.other_run->mode));
+  }
+
+  if (result.centering) {
+    report.AddSection("Detection and centring");
+    report.AddParagraph(result.centering->message);
+    figure("centring.png", "Visual servoing: image error per iteration and the camera's path above the table.");
+    Json its = Json::array();
+    for (const auto& it : result.centering->iterations)
+      its.push_back({{"iteration", it.iteration},
+                     {"camera x (m)", it.camera_center.x()},
+                     {"camera y (m)", it.camera_center.y()},
+                     {"centroid u", it.centroid.x()},
+                     {"centroid v", it.centroid.y()},
+                     {"error (px)", it.error_norm_px},
+                     {"depth estimate (m)", it.depth_estimate}});
+    report.AddTable(its, "centring iterations", true,
+                    {"iteration", "camera x (m)", "camera y (m)", "centroid u", "centroid v", "error (px)"});
+  }
+  report.AddSection("Acquisition and silhouettes");
+  figure("stations.png", "Camera stations (paper Fig. 2): frusta, optical axes through the estimated centre, "
+                         "rings of stations.");
+  figure("silhouettes.png", "Silhouettes by blob analysis.");
+  report.AddTable(Json{{"centre", ToJson(result.center)},
+                       {"ray rms distance (m)", result.center_rms_ray_distance},
+                       {"bounding sphere radius (m)", result.sphere.radius},
+                       {"grow steps", result.sphere.grow_steps},
+                       {"message", result.sphere.message}},
+                  "centre of mass and bounding sphere");
+  if (result.refinement) report.AddTable(result.refinement->ToJson(), "pose refinement");
+
+  report.AddSection("Reconstruction");
+  figure("reconstruction_steps.png", "Intermediate steps of the sphere compression seen from one view (paper "
+                                     "Fig. 4): fixed points blue (shaded), moving grey, entered once orange.");
+  report.AddTable(run.ToJson(result.hand)["compression"], "sphere compression");
+
+  report.AddSection("Files");
+  report.AddRawHtml(
+      "<ul><li><a href=\"surface.ply\">surface.ply</a></li><li><a href=\"grasp.json\">grasp.json</a></li>"
+      "<li><a href=\"trajectories.json\">trajectories.json</a></li><li><a href=\"summary.json\">summary.json</a></li>" +
+      std::string(options.object.empty() ? "" : "<li><a href=\"dataset/dataset.json\">dataset/</a></li>") +
+      "<li><a href=\"silhouettes/dataset.json\">silhouettes/</a></li></ul>");
+  report.Write(dir / "report.html");
+}
+
+}  // namespace fvg

@@ -1,0 +1,25 @@
+#pragma once
+// Internal: the files fvg-run writes (outputs, figures, report, summary).
+#include <filesystem>
+#include <vector>
+
+#include "fvg/pipeline/pipeline.h"
+
+namespace fvg {
+
+// DIR/dataset.json whose masks are the silhouettes (DIR/masks/*.png) and whose images point to
+// the input's; DIR/summary.json with each mask's centroid and area.
+void WriteSilhouetteDataset(const Dataset& input, const std::vector<Silhouette>& silhouettes,
+                            const std::filesystem::path& dir);
+
+// surface.ply, grasp.json, trajectories.json + trajectories.ply + trajectory_<finger>.ply,
+// centring.json.
+void WriteRunOutputs(const PipelineResult& result, const PipelineOptions& options,
+                     const std::filesystem::path& dir);
+// figures/*.png; appends their relative paths to result->figures.
+void WriteRunFigures(PipelineResult* result, const PipelineOptions& options, const std::filesystem::path& dir);
+Json CompareRuns(const PlanningRun& a, const PlanningRun& b);
+Json RunSummaryJson(const PipelineResult& result, const PipelineOptions& options);
+void WriteRunReport(const PipelineResult& result, const PipelineOptions& options, const std::filesystem::path& dir);
+
+}  // namespace fvg

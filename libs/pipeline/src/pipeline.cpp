@@ -1,0 +1,390 @@
+#include "fvg/pipeline/pipeline.h"
+
+#include <cmath>
+#include <random>
+#include <sstream>
+
+#include "fvg/core/error.h"
+#include "fvg/core/fs.h"
+#include "fvg/core/progress.h"
+#include "fvg/io/image_io.h"
+#include "outputs.h"
+#include "fvg/recon/surface_io.h"
+#include "fvg/sim/render_dataset.h"
+#include "fvg/sim/scene.h"
+
+namespace fvg {
+
+MaskSource ParseMaskSource(const std::string& text) {
+  if (text == "auto") return MaskSource::kAuto;
+  if (text == "extract") return MaskSource::kExtract;
+  if (text == "given") return MaskSource::kGiven;
+  throw Error("unknown mask source '" + text + "' (expected auto, extract or given)");
+}
+
+std::string ToString(MaskSource source) {
+  switch (source) {
+    case MaskSource::kAuto: return "auto";
+    case MaskSource::kExtract: return "extract";
+    case MaskSource::kGiven: return "given";
+  }
+  return "unknown";
+}
+
+PipelineOptions::PipelineOptions() {
+  intrinsics = DefaultIntrinsics();
+  silhouette = CenteringOptions::DefaultSilhouette();
+}
+
+bool PipelineOptions::Check(std::string* why) const {
+  auto fail = [&](const std::string& m) {
+    if (why) *why = m;
+    return false;
+  };
+  std::string s;
+  if (object.empty() == dataset.empty()) return fail("give exactly one of --object and --dataset");
+  if (!object.empty()) {
+    if (!intrinsics.IsValid(&s)) return fail("camera: " + s);
+    if (!stations.Check(&s)) return fail("stations: " + s);
+    if (!object_options.Check(&s)) return fail("object: " + s);
+    if (!pose_error.Check(&s)) return fail("pose error: " + s);
+    if (centering_enabled && !centering.Check(&s)) return fail(s);
+    if (!(initial_height > 0)) return fail("the initial camera height must be positive");
+    if (!(noise_sigma >= 0)) return fail("image noise must be >= 0");
+  }
+  if (!silhouette.Check(&s)) return fail("silhouette options: " + s);
+  if (refine_poses && !refinement.Check(&s)) return fail("pose refinement: " + s);
+  if (!hull.Check(&s)) return fail("visual hull: " + s);
+  if (!bounding.Check(&s)) return fail("bounding sphere: " + s);
+  if (!compression.Check(&s)) return fail("reconstruction: " + s);
+  if (!planner.Check(&s)) return fail("planner: " + s);
+  if (!trajectories.Check(&s)) return fail("trajectories: " + s);
+  if (figures && (figure_width < 320 || figure_height < 240)) return fail("figures must be at least 320 x 240");
+  return true;
+}
+
+Json PlanningRun::ToJson(const HandModel& hand) const {
+  Json j = stats.ToJson();
+  j["planner_status"] = fvg::ToString(planner.status);
+  j["planner_message"] = planner.message;
+  const auto& g = planner.grasp;
+  j["cei_deg"] = g.geometry.cei_deg;
+  j["eegi_deg"] = g.geometry.eegi_deg;
+  j["prism_area"] = g.geometry.prism_area;
+  j["epsilon_l1"] = g.wrench.epsilon_l1;
+  j["force_closure"] = g.wrench.force_closure;
+  j["acceptable"] = g.acceptable;
+  j["contact_grid_indices"] = g.indices();
+  j["planner_moves"] = planner.moves;
+  j["planner_targets"] = planner.targets.size();
+  j["compression"] = {{"mode", fvg::ToString(compression.mode)},
+                      {"iterations", compression.iterations},
+                      {"points_total", compression.points_total},
+                      {"points_fixed", compression.points_fixed},
+                      {"points_lost", compression.points_lost},
+                      {"points_moving", compression.points_moving},
+                      {"termination", fvg::ToString(compression.termination)},
+                      {"message", compression.message},
+                      {"time_ms", compression.time_ms}};
+  (void)hand;
+  return j;
+}
+
+namespace {
+
+// LocalGraspPlanner as the consumer side of the two threads.
+class PlannerConsumer : public SurfaceConsumer {
+ public:
+  explicit PlannerConsumer(LocalGraspPlanner* planner) : planner_(planner) {}
+  void Initialize(std::shared_ptr<const SurfaceSnapshot> snapshot) override { planner_->Initialize(*snapshot); }
+  void Update(std::shared_ptr<const SurfaceSnapshot> snapshot) override {
+    if (!planner_->Finished()) planner_->Update(*snapshot);
+  }
+
+ private:
+  LocalGraspPlanner* planner_;
+};
+
+}  // namespace
+
+Camera TablePlaneCamera(const Eigen::Vector3d& center) {
+  // Looks up (+z world) from the table point under the centre; axes = world axes. A focal of
+  // 1e-4 px over 64 px gives a half field of view of atan(3.2e5) ~ 90 deg, and makes its
+  // image-space speeds (which grow as 1 / depth^2 near the table) negligible beside the real
+  // cameras', so it never shortens a step of the compression.
+  Camera camera;
+  camera.intrinsics.width = 64;
+  camera.intrinsics.height = 64;
+  camera.intrinsics.fx = camera.intrinsics.fy = 1e-4;
+  camera.intrinsics.cx = camera.intrinsics.cy = 31.5;
+  camera.cam_from_world = Rigid3d(Eigen::Matrix3d::Identity(), -Eigen::Vector3d(center.x(), center.y(), 0.0));
+  return camera;
+}
+
+namespace {
+
+// A temporary work folder when the caller wants no outputs (removed at the end).
+class WorkDir {
+ public:
+  explicit WorkDir(const std::filesystem::path& out) {
+    if (!out.empty()) {
+      path_ = out;
+      EnsureDirectory(path_);
+      return;
+    }
+    std::random_device rd;
+    path_ = std::filesystem::temp_directory_path() /
+            ("fvg-run-" + std::to_string(rd()) + "-" + std::to_string(rd()));
+    EnsureDirectory(path_);
+    temporary_ = true;
+  }
+  ~WorkDir() {
+    if (temporary_) {
+      std::error_code ec;
+      std::filesystem::remove_all(path_, ec);
+    }
+  }
+  const std::filesystem::path& path() const { return path_; }
+  bool temporary() const { return temporary_; }
+
+ private:
+  std::filesystem::path path_;
+  bool temporary_ = false;
+};
+
+std::string Ms(double ms) {
+  std::ostringstream s;
+  s.setf(std::ios::fixed);
+  s.precision(ms < 10 ? 2 : 1);
+  s << ms << " ms";
+  return s.str();
+}
+
+PlanningRun RunPlanning(ExecutionMode mode, const std::shared_ptr<const VisualHullTest>& hull,
+                        const BoundingSphere& sphere, const PipelineOptions& options,
+                        const HandModel& hand, bool keep_snapshots, bool table_plane) {
+  SphereCompression compression(hull, sphere.center, sphere.radius, options.compression);
+  LocalPlannerOptions planner_options = options.planner;
+  // Fingertips cannot reach the part of the object that rests on the table.
+  if (table_plane) planner_options.min_contact_height = std::max(planner_options.min_contact_height, options.table_clearance);
+  LocalGraspPlanner planner(hand, planner_options);
+  SphereCompressionProducer producer(&compression);
+  PlannerConsumer consumer(&planner);
+  ConcurrentOptions concurrent;
+  concurrent.mode = mode;
+  concurrent.keep_snapshots = keep_snapshots;
+  auto progress = std::make_shared<Progress>(std::string("reconstruct, ") + ToString(mode),
+                                             compression.Topology()->size(), options.progress);
+  concurrent.on_published = [progress](const SurfaceSnapshot& s) {
+    std::size_t done = 0;
+    for (const auto state : s.states) done += state == PointState::kFixed || state == PointState::kLost;
+    progress->Step(done, "points fixed or lost after iteration " + std::to_string(s.iteration));
+  };
+  PlanningRun run;
+  run.mode = mode;
+  run.stats = RunReconstructionAndPlanning(producer, consumer, concurrent);
+  run.planner = planner.Result();
+  run.compression = compression.Summary();
+  run.trajectories = PlanFingerTrajectories(run.planner, hand, options.trajectories);
+  for (const auto& t : run.trajectories) run.finger_paths.push_back(t.Path());
+  return run;
+}
+
+}  // namespace
+
+PipelineResult RunPipeline(const PipelineOptions& options) {
+  std::string why;
+  Require(options.Check(&why), why);
+  const Stopwatch total;
+  PipelineResult result;
+  auto log = [&](const std::string& line) {
+    if (options.log) options.log(line);
+  };
+  auto stage = [&](const std::string& name, const std::function<void()>& work) {
+    log(name + " ...");
+    const Stopwatch watch;
+    try {
+      work();
+    } catch (const Error& e) {
+      throw Error(name + ": " + e.what());
+    }
+    result.stages.push_back({name, watch.ElapsedMs()});
+    log(name + " done in " + Ms(result.stages.back().ms));
+  };
+  const WorkDir work(options.out_dir);
+  const bool write = !options.out_dir.empty();
+
+  stage("hand", [&] {
+    result.hand = options.hand_file.empty() ? MakeTriFingerHand() : ReadHandModel(options.hand_file);
+    std::string why_hand;
+    Require(result.hand.Check(&why_hand), "hand: " + why_hand);
+  });
+
+  // ---- Acquisition: simulation or a dataset folder ----
+  std::unique_ptr<Renderer> renderer;
+  if (!options.object.empty()) {
+    result.input = options.object;
+    stage("scene", [&] {
+      Scene scene;
+      scene.object = MakeObject(options.object, options.object_options);
+      if (options.refine_poses) {
+        // Features for the pose refinement: textured object and table.
+        scene.texture.kind = TextureKind::kNoise;
+        scene.table_texture.kind = TextureKind::kNoise;
+      }
+      result.ground_truth = scene.object;
+      renderer = std::make_unique<Renderer>(std::move(scene));
+    });
+    const TriangleMesh& mesh = *result.ground_truth;
+    const Eigen::Vector3d box_center = 0.5 * (mesh.BoundingMin() + mesh.BoundingMax());
+    Eigen::Vector3d station_center = box_center;
+    if (options.centering_enabled) {
+      stage("centring", [&] {
+        const Camera initial = DownLookingCamera(
+            options.intrinsics,
+            Eigen::Vector3d(box_center.x() + options.initial_offset_xy.x(),
+                            box_center.y() + options.initial_offset_xy.y(), options.initial_height));
+        RenderOptions render;
+        render.noise_sigma = options.noise_sigma;
+        render.noise_seed = options.seed;
+        const ImageSource source = [&](const Camera& camera) {
+          return renderer->RenderView(camera, render).image;
+        };
+        result.centering = CenterOnObject(source, initial, options.centering);
+        if (!result.centering->Converged()) throw Error(result.centering->message);
+        log(result.centering->message);
+        station_center = result.centering->rough_center;
+      });
+    }
+    stage("render", [&] {
+      const std::vector<Station> stations = PaperStations(options.stations, station_center);
+      RenderDatasetOptions render;
+      render.intrinsics = options.intrinsics;
+      render.render.noise_sigma = options.noise_sigma;
+      render.pose_error = options.pose_error;
+      render.seed = options.seed;
+      render.progress = options.progress;
+      render.scene_description = {{"object", options.object},
+                                  {"station_center", ToJson(station_center)},
+                                  {"generator", "fvg-run"}};
+      result.dataset = RenderDataset(*renderer, stations, render, work.path() / "dataset").dataset;
+    });
+  } else {
+    result.input = options.dataset.string();
+    stage("read_dataset", [&] {
+      result.dataset = ReadDataset(options.dataset);
+      Require(result.dataset.views.size() >= 2, options.dataset.string() + ": at least two views are needed");
+      const auto gt = result.dataset.GroundTruthMeshPath();
+      if (!gt.empty() && std::filesystem::exists(gt)) result.ground_truth = ReadMesh(gt);
+    });
+  }
+
+  // ---- Silhouettes ----
+  std::vector<cv::Mat> masks;
+  stage("silhouettes", [&] {
+    const Dataset& ds = result.dataset;
+    MaskSource source = options.mask_source;
+    if (source == MaskSource::kAuto) source = ds.AllViewsHaveMasks() ? MaskSource::kGiven : MaskSource::kExtract;
+    Progress progress("silhouettes", ds.views.size(), options.progress);
+    for (std::size_t i = 0; i < ds.views.size(); ++i) {
+      const auto& view = ds.views[i];
+      Silhouette s;
+      if (source == MaskSource::kGiven) {
+        Require(ds.HasMask(i), "view " + view.name + " has no mask (use --masks extract)");
+        s = AnalyzeMask(ReadViewMask(ds, i), SilhouetteOptions::NoCleaning());
+      } else {
+        s = ExtractSilhouette(ReadViewImage(ds, i), options.silhouette);
+      }
+      const std::string file = source == MaskSource::kGiven ? ds.MaskPath(i).string() : ds.ImagePath(i).string();
+      Require(!s.empty(), file + ": empty silhouette (no object found in view " + view.name + ")");
+      Require(s.area_px < 0.98 * view.camera.width * view.camera.height,
+              file + ": the silhouette fills the whole image (view " + view.name + ")");
+      masks.push_back(s.mask);
+      result.silhouettes.push_back(std::move(s));
+      progress.Step(i + 1, view.name);
+    }
+    result.cameras = ds.GivenCameras();
+    if (write) WriteSilhouetteDataset(ds, result.silhouettes, work.path() / "silhouettes");
+  });
+
+  // ---- Pose refinement ----
+  if (options.refine_poses) {
+    stage("pose_refinement", [&] {
+      std::vector<cv::Mat> images;
+      for (std::size_t i = 0; i < result.dataset.views.size(); ++i) images.push_back(ReadViewImage(result.dataset, i));
+      const PoseRefinementResult refined = RefinePoses(result.cameras, images, masks, options.refinement);
+      result.refinement = refined.summary;
+      log("pose refinement: " + refined.summary.message);
+      if (refined.Refined()) {
+        for (std::size_t i = 0; i < result.cameras.size(); ++i) {
+          result.cameras[i].cam_from_world = refined.cam_from_world[i];
+          result.dataset.views[i].cam_from_world = refined.cam_from_world[i];
+        }
+      }
+    });
+  }
+
+  // ---- Centre and bounding sphere ----
+  std::shared_ptr<const VisualHullTest> hull;
+  stage("center", [&] {
+    std::vector<Eigen::Vector2d> centroids;
+    std::vector<std::vector<Eigen::Vector2d>> contours;
+    for (const auto& s : result.silhouettes) {
+      centroids.push_back(s.centroid);
+      std::vector<Eigen::Vector2d> outer;
+      for (const auto& c : s.contours)
+        if (!c.is_hole) outer.insert(outer.end(), c.points.begin(), c.points.end());
+      contours.push_back(std::move(outer));
+    }
+    result.center = TriangulateCentroidRays(result.cameras, centroids, &result.center_rms_ray_distance);
+    const VisualHullTest real_views(result.cameras, masks, options.hull);
+    result.sphere = EstimateBoundingSphere(real_views, result.center, contours, options.bounding);
+    const bool table = options.table_plane.value_or(!options.object.empty());
+    std::vector<Camera> cameras = result.cameras;
+    std::vector<cv::Mat> hull_masks = masks;
+    if (table) {
+      cameras.push_back(TablePlaneCamera(result.center));
+      hull_masks.push_back(cv::Mat(cameras.back().intrinsics.height, cameras.back().intrinsics.width, CV_8UC1,
+                                   cv::Scalar(255)));
+      log("table plane z = 0 used as a virtual view (nothing below the table is object)");
+    }
+    result.table_plane = table;
+    hull = std::make_shared<const VisualHullTest>(cameras, hull_masks, options.hull);
+    std::ostringstream msg;
+    msg << "centre (" << result.center.transpose() << "), rays rms " << result.center_rms_ray_distance * 1000
+        << " mm; bounding sphere radius " << result.sphere.radius << " m (" << result.sphere.grow_steps << " grow steps)";
+    log(msg.str());
+  });
+
+  // ---- Reconstruction || planning ----
+  stage("reconstruction_and_planning", [&] {
+    result.run = RunPlanning(options.mode, hull, result.sphere, options, result.hand, true, result.table_plane);
+    const auto& st = result.run.stats;
+    log(ToString(options.mode) + ": " + std::to_string(st.reconstruction_iterations) + " iterations, planner saw " +
+        std::to_string(st.planner_updates) + "/" + std::to_string(st.snapshots_published) +
+        " snapshots, final grasp after " + Ms(st.time_to_final_grasp_ms) + "; planner: " + result.run.planner.message);
+  });
+  if (options.compare_modes) {
+    const ExecutionMode other =
+        options.mode == ExecutionMode::kThreaded ? ExecutionMode::kLockStep : ExecutionMode::kThreaded;
+    stage("compare_" + ToString(other), [&] {
+      result.other_run = RunPlanning(other, hull, result.sphere, options, result.hand, false, result.table_plane);
+      log(ToString(other) + ": final grasp after " + Ms(result.other_run->stats.time_to_final_grasp_ms));
+    });
+  }
+
+  // ---- Outputs ----
+  if (write) {
+    stage("outputs", [&] { WriteRunOutputs(result, options, work.path()); });
+    if (options.figures) stage("figures", [&] { WriteRunFigures(&result, options, work.path()); });
+  }
+  result.total_ms = total.ElapsedMs();
+  result.summary = RunSummaryJson(result, options);
+  if (write) {
+    WriteRunReport(result, options, work.path());
+    WriteJsonFile(work.path() / "summary.json", result.summary);
+  }
+  return result;
+}
+
+}  // namespace fvg

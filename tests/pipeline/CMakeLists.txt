@@ -1,0 +1,4 @@
+# One binary so that scripts/tsan.sh builds and runs a single target.
+fvg_add_test(NAME pipeline_test
+  SOURCES centering_test.cpp concurrent_test.cpp end_to_end_test.cpp
+  DEPS fvg_pipeline)
