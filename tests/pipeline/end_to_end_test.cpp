@@ -22,6 +22,7 @@ PipelineOptions SmallRun(const std::string& object, ExecutionMode mode) {
   options.mode = mode;
   options.figures = false;
   options.progress = false;
+  options.planner.objective = PlannerObjective::kPenalizedArea;
   return options;
 }
 
