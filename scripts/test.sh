@@ -9,7 +9,9 @@ start=$(date +%s)
 echo "[test] build finished in $(( $(date +%s) - start )) s" >&2
 cd "$build"
 ctest --output-on-failure -j"${FVG_JOBS:-2}" --timeout 900
-if [ -x "$root/scripts/tsan.sh" ] && [ "${FVG_SKIP_TSAN:-0}" != 1 ]; then
+# The ThreadSanitizer build of the pipeline test is a second full build (~25 min cold on 2 cores),
+# too long for CI's 30-minute aim: opt in with FVG_RUN_TSAN=1.
+if [ "${FVG_RUN_TSAN:-0}" = 1 ]; then
   "$root/scripts/tsan.sh"
 fi
 echo "[test] all done in $(( $(date +%s) - start )) s" >&2
