@@ -1,0 +1,1 @@
+fvg_add_app(NAME fvg-eval SOURCES main.cpp DEPS fvg_eval)

@@ -1,0 +1,72 @@
+// fvg-eval: runs reconstruction methods on datasets (in-process, same run) and ranks them by
+// accuracy and speed: metrics.csv, metrics.json, report.html (+ figures/), summary.json.
+#include <filesystem>
+#include <sstream>
+
+#include "fvg/app/app.h"
+#include "fvg/core/error.h"
+#include "fvg/core/progress.h"
+#include "fvg/eval/evaluation.h"
+
+namespace fs = std::filesystem;
+
+int main(int argc, char** argv) {
+  std::vector<std::string> datasets;
+  std::string out, methods = "sphere,sphere-paper,exact-hull,voxel", outside = "ignore";
+  fvg::EvalOptions options;
+  std::ostringstream command;
+  for (int i = 0; i < argc; ++i) command << (i ? " " : "") << argv[i];
+  return fvg::RunApp(
+      "fvg-eval",
+      "Compares reconstruction methods on one or more datasets (with masks): distances to the ground-truth mesh, "
+      "volume IoU, normal error, held-out silhouette IoU, distance of the sphere points to the exact hull, time and memory.",
+      argc, argv,
+      [&](CLI::App& app) {
+        app.add_option("--dataset", datasets, "Dataset folder with masks (repeatable)")->required();
+        app.add_option("--methods", methods, "Comma-separated: sphere, sphere-paper, exact-hull, voxel")->capture_default_str();
+        app.add_option("--out", out, "Output folder")->required();
+        app.add_option("--ns", options.ns, "Sphere points")->capture_default_str();
+        app.add_option("--voxel-resolution", options.voxel_resolution, "Voxel grid points along the box's longest side")
+            ->capture_default_str();
+        app.add_option("--folds", options.folds, "k of the k-fold held-out silhouette IoU (0 = off)")->capture_default_str();
+        app.add_flag("--kfold-exact-hull", options.kfold_exact_hull, "Also run the k-fold silhouette IoU for exact-hull (k more hulls)");
+        app.add_flag("--exact-hull-fallback", options.exact_hull_fallback,
+                     "exact-hull: fall back to the (slow) corefinement when the per-face mesh is not closed");
+        app.add_option("--samples", options.compare.samples, "Surface samples per side")->capture_default_str();
+        app.add_option("--iou-samples", options.compare.iou_samples, "Monte-Carlo points for volume IoU")->capture_default_str();
+        app.add_option("--outside-image", outside, "ignore | inside | outside (as fvg-reconstruct)")->capture_default_str();
+        app.add_option("--simplify-px", options.simplify_px, "Exact hull polygon tolerance (px)")->capture_default_str();
+        app.add_option("--hull-threads", options.hull_threads, "Threads of the exact hull (0 = all)")->capture_default_str();
+        app.add_flag("--true-poses", options.use_true_poses, "Reconstruct with cam_from_world_true where present");
+      },
+      [&] {
+        options.methods = fvg::ParseMethodList(methods);
+        options.outside_image = fvg::ParseOutsideImagePolicy(outside);
+        std::string why;
+        fvg::Require(options.Check(&why), "options: " + why);
+        fvg::PrepareOutputDir(out);
+        std::vector<std::unique_ptr<fvg::EvalInputs>> inputs;
+        std::vector<fvg::EvalInputs*> input_ptrs;
+        std::vector<fvg::MethodEvaluation> results;
+        for (const std::string& d : datasets) {
+          fvg::LogInfo("dataset " + d);
+          inputs.push_back(std::make_unique<fvg::EvalInputs>(fvg::LoadEvalInputs(d, options)));
+          input_ptrs.push_back(inputs.back().get());
+          auto rows = fvg::EvaluateDataset(*inputs.back(), options);
+          for (auto& r : rows) {
+            fvg::LogInfo(r.dataset + " / " + r.method + ": " + r.result.status + ", " +
+                         std::to_string(r.result.time_ms) + " ms");
+            results.push_back(std::move(r));
+          }
+        }
+        fvg::WriteEvaluationReport(out, input_ptrs, results, command.str());
+        fvg::Json summary;
+        summary["datasets"] = datasets;
+        summary["methods"] = options.methods;
+        summary["rows"] = results.size();
+        summary["metrics_csv"] = "metrics.csv";
+        summary["metrics_json"] = "metrics.json";
+        summary["report"] = "report.html";
+        fvg::WriteSummary(out, "fvg-eval", summary);
+      });
+}

@@ -1,0 +1,249 @@
+// fvg-reconstruct: reconstruction from a dataset with masks (SPEC stages 3, 5 and 6).
+//   --method sphere        sphere compression, fast mode (default)
+//   --method sphere-paper  sphere compression as in the paper (reference)
+//   --method exact-hull | voxel   the exact polyhedral hull / voxel carving (fvg_hull)
+// Writes surface.ply and summary.json into --out (optionally figures/ like the paper's Fig. 4).
+#include <filesystem>
+#include <opencv2/imgproc.hpp>
+
+#include "fvg/app/app.h"
+#include "fvg/core/error.h"
+#include "fvg/core/fs.h"
+#include "fvg/core/progress.h"
+#include "fvg/io/dataset.h"
+#include "fvg/io/image_io.h"
+#include "fvg/recon/sphere_compression.h"
+#include "fvg/recon/sphere_setup.h"
+#include "fvg/recon/surface_io.h"
+#ifdef FVG_HAVE_HULL  // hull engineer: headers of the exact-hull / voxel dispatch below
+#include "fvg/hull/exact_hull.h"
+#include "fvg/hull/voxel_carving.h"
+#endif
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Args {
+  std::string dataset, out, method = "sphere";
+  int ns = 6000;
+  double tolerance_px = 0.5;
+  int steps = 20;
+  int max_iterations = 100000;
+  std::string outside_image = "ignore";
+  std::string boundary = "subpixel";
+  double margin = 0.15;
+  bool true_poses = false;
+  bool include_lost = false;
+  bool figures = false;
+  int figure_view = 1;
+};
+
+// Fig. 4-like figure: the points of a snapshot projected over one view (yellow moving,
+// orange entered, green fixed; lost points are at the centre and not drawn).
+cv::Mat DrawSnapshot(const cv::Mat& image, const fvg::Camera& camera, const fvg::SurfaceSnapshot& s) {
+  cv::Mat canvas = image.clone();
+  if (canvas.channels() == 1) cv::cvtColor(canvas, canvas, cv::COLOR_GRAY2BGR);
+  for (std::size_t i = 0; i < s.positions.size(); ++i) {
+    if (s.states[i] == fvg::PointState::kLost) continue;
+    const auto px = camera.ProjectWorld(s.positions[i]);
+    if (!px) continue;
+    const cv::Scalar colour = s.states[i] == fvg::PointState::kFixed     ? cv::Scalar(0, 200, 0)
+                              : s.states[i] == fvg::PointState::kEntered ? cv::Scalar(0, 140, 255)
+                                                                         : cv::Scalar(0, 230, 230);
+    cv::circle(canvas, cv::Point(cvRound(px->x()), cvRound(px->y())), 1, colour, cv::FILLED);
+  }
+  cv::putText(canvas, "iteration " + std::to_string(s.iteration), cv::Point(10, 25), cv::FONT_HERSHEY_SIMPLEX, 0.7,
+              cv::Scalar(255, 255, 255), 2);
+  return canvas;
+}
+
+void RunSphere(const Args& a, const fvg::Dataset& dataset, fvg::Json& summary) {
+  fvg::Stopwatch total;
+  fvg::SphereSetupOptions setup_options;
+  setup_options.hull.outside_image = fvg::ParseOutsideImagePolicy(a.outside_image);
+  fvg::Require(a.boundary == "subpixel" || a.boundary == "pixel",
+               "--boundary: expected subpixel or pixel, got '" + a.boundary + "'");
+  setup_options.hull.boundary = a.boundary == "pixel" ? fvg::SilhouetteBoundary::kPixel : fvg::SilhouetteBoundary::kSubpixel;
+  setup_options.sphere.margin = a.margin;
+  setup_options.use_true_poses = a.true_poses;
+  const fvg::SphereSetup setup = fvg::PrepareSphereSetup(dataset, setup_options);
+  for (const auto& name : setup.full_views)
+    fvg::LogInfo("warning: view '" + name + "' has a silhouette covering the whole image; it carves nothing");
+  fvg::LogInfo("centre " + std::to_string(setup.center.x()) + " " + std::to_string(setup.center.y()) + " " +
+               std::to_string(setup.center.z()) + ", sphere radius " + std::to_string(setup.sphere.radius) + " m (" +
+               setup.sphere.message + ")");
+
+  fvg::SphereCompressionOptions options;
+  options.mode = fvg::ParseCompressionMode(a.method);
+  options.ns = a.ns;
+  options.tolerance_px = a.tolerance_px;
+  options.steps = a.steps;
+  options.max_iterations = a.max_iterations;
+  fvg::SphereCompression compression(setup.hull, setup.center, setup.sphere.radius, options);
+  std::vector<std::shared_ptr<const fvg::SurfaceSnapshot>> snapshots;
+  if (a.figures) snapshots.push_back(compression.Snapshot());
+  fvg::Progress progress("compressing", compression.Topology()->size());
+  while (compression.Step()) {
+    if (a.figures) snapshots.push_back(compression.Snapshot());
+    const auto& s = compression.Summary();
+    progress.Step(s.points_fixed + s.points_lost, "iteration " + std::to_string(s.iterations));
+  }
+  const auto final = compression.Snapshot();
+  if (a.figures) snapshots.push_back(final);
+  const fvg::SphereCompressionSummary& s = compression.Summary();
+  progress.Done(s.message);
+  const double time_ms = setup.time_ms + s.time_ms;
+
+  fvg::WriteSurfacePly(fs::path(a.out) / "surface.ply", *final, a.include_lost);
+  if (a.figures && !snapshots.empty()) {
+    const std::size_t view = static_cast<std::size_t>(std::clamp(a.figure_view, 0, static_cast<int>(dataset.views.size()) - 1));
+    const cv::Mat image = fvg::ReadViewImage(dataset, view);
+    fvg::EnsureDirectory(fs::path(a.out) / "figures");
+    const std::size_t n = snapshots.size();
+    fvg::Json files = fvg::Json::array();
+    for (std::size_t k : {std::size_t{0}, n / 4, n / 2, (3 * n) / 4, n - 1}) {
+      const auto& snap = *snapshots[std::min(k, n - 1)];
+      char name[64];
+      std::snprintf(name, sizeof name, "figures/fig4_iteration_%03d.png", snap.iteration);
+      fvg::WriteImageAtomic(fs::path(a.out) / name, DrawSnapshot(image, setup.cameras[view], snap));
+      files.push_back(name);
+    }
+    summary["figures"] = files;
+  }
+
+  summary["method"] = a.method == "paper" ? "sphere-paper" : (a.method == "fast" ? "sphere" : a.method);
+  summary["time_ms"] = time_ms;
+  summary["compression_time_ms"] = s.time_ms;
+  summary["setup_time_ms"] = setup.time_ms;
+  summary["total_time_ms"] = total.ElapsedMs();
+  summary["points_fixed"] = s.points_fixed;
+  summary["points_lost"] = s.points_lost;
+  summary["points_unfinished"] = s.points_moving;
+  summary["points_total"] = s.points_total;
+  summary["ns_requested"] = a.ns;
+  summary["grid_resolution"] = compression.Topology()->grid_resolution;
+  summary["iterations"] = s.iterations;
+  summary["projections_tested"] = s.projections_tested;
+  summary["termination"] = fvg::ToString(s.termination);
+  summary["message"] = s.message;
+  summary["tolerance_px"] = a.tolerance_px;
+  summary["steps"] = a.steps;
+  summary["outside_image"] = a.outside_image;
+  summary["boundary"] = a.boundary;
+  summary["poses"] = a.true_poses ? "true" : "given";
+  summary["views"] = dataset.views.size();
+  summary["full_silhouette_views"] = setup.full_views;
+  summary["center"] = {setup.center.x(), setup.center.y(), setup.center.z()};
+  summary["center_rms_ray_distance"] = setup.center_rms_ray_distance;
+  summary["radius"] = setup.sphere.radius;
+  summary["radius_from_extents"] = setup.sphere.extent_radius;
+  summary["radius_grow_steps"] = setup.sphere.grow_steps;
+  summary["surface_ply"] = "surface.ply";
+  summary["surface_ply_contents"] = a.include_lost ? "all points, flagged by 'state'" : "fixed points only";
+  fvg::LogInfo(s.message + " in " + std::to_string(time_ms) + " ms");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Args a;
+  return fvg::RunApp(
+      "fvg-reconstruct",
+      "Reconstructs an object from a dataset with masks: sphere compression (sphere, sphere-paper), "
+      "exact polyhedral hull (exact-hull) or voxel carving (voxel).",
+      argc, argv,
+      [&](CLI::App& app) {
+        app.add_option("--dataset", a.dataset, "Dataset folder with masks (see fvg-silhouettes)")->required();
+        app.add_option("--out", a.out, "Output folder")->required();
+        app.add_option("--method", a.method, "sphere | sphere-paper | exact-hull | voxel")->capture_default_str();
+        app.add_option("--ns", a.ns, "Sphere points (cube-sphere grid of 6 N^2 points, N = round(sqrt(ns/6)))")
+            ->capture_default_str();
+        app.add_option("--tolerance-px", a.tolerance_px, "Accuracy along each ray, pixel-equivalents")
+            ->capture_default_str();
+        app.add_option("--steps", a.steps, "sphere-paper: coarse step = distance to the centre / steps")
+            ->capture_default_str();
+        app.add_option("--max-iterations", a.max_iterations, "Safety stop")->capture_default_str();
+        app.add_option("--outside-image", a.outside_image,
+                       "What a projection outside an image means: ignore (the view does not veto; a point no view sees is outside), inside (the view does not veto), outside (the view carves it)")
+            ->capture_default_str();
+        app.add_option("--boundary", a.boundary, "Silhouette outline: subpixel (blurred 0.5 level) or pixel")
+            ->capture_default_str();
+        app.add_option("--margin", a.margin, "Bounding-sphere safety margin epsilon (relative)")->capture_default_str();
+        app.add_flag("--true-poses", a.true_poses, "Use cam_from_world_true where the dataset has it");
+        app.add_flag("--include-lost", a.include_lost, "Also write lost/unfinished points (flagged by 'state')");
+        app.add_flag("--figures", a.figures, "Write Fig. 4-like PNGs of intermediate steps into figures/");
+        app.add_option("--figure-view", a.figure_view, "View index drawn in the figures")->capture_default_str();
+      },
+      [&] {
+        const fvg::Dataset dataset = fvg::ReadDataset(a.dataset);
+        fvg::PrepareOutputDir(a.out);
+        fvg::Json summary;
+        summary["dataset"] = fs::absolute(dataset.root).string();
+        if (a.method == "sphere" || a.method == "sphere-paper" || a.method == "fast" || a.method == "paper") {
+          RunSphere(a, dataset, summary);
+        }
+        // ===== DISPATCH: exact-hull and voxel (owned by the "hull" engineer; edit only here) =====
+        // Call fvg_hull, write fs::path(a.out) / "surface.ply", and fill `summary` with at least
+        // "method" and "time_ms". fvg_hull is linked and FVG_HAVE_HULL defined when it exists.
+        else if (a.method == "exact-hull" || a.method == "voxel") {
+#ifdef FVG_HAVE_HULL
+          // Same masks, cameras and verified bounding sphere as the sphere methods; the hull is
+          // cut by the cube around that sphere. Empty or non-closed results fail with the reason.
+          fvg::SphereSetupOptions so;
+          so.hull.outside_image = fvg::ParseOutsideImagePolicy(a.outside_image);
+          so.sphere.margin = a.margin;
+          so.use_true_poses = a.true_poses;
+          const fvg::Stopwatch watch;
+          const fvg::SphereSetup setup = fvg::PrepareSphereSetup(dataset, so);
+          const fvg::AxisBox box = fvg::AxisBox::AroundSphere(setup.sphere.center, setup.sphere.radius);
+          const double setup_ms = watch.ElapsedMs();
+          fvg::TriangleMesh mesh;
+          if (a.method == "exact-hull") {
+            fvg::SilhouettePolygonOptions po;
+            po.outside_image = so.hull.outside_image;
+            std::vector<fvg::ViewPolygons> views;
+            for (std::size_t i = 0; i < setup.cameras.size(); ++i)
+              views.push_back(fvg::PolygonsFromMask(setup.cameras[i], setup.masks[i], po));
+            fvg::ExactHullSummary hs;
+            mesh = fvg::ComputeExactVisualHull(views, box, {}, &hs);
+            fvg::Require(hs.Ok(), "exact hull of " + a.dataset + ": " + fvg::ToString(hs.status) + ": " + hs.message);
+            summary["volume"] = hs.volume;
+            summary["area"] = hs.area;
+            summary["polygon_edges"] = hs.polygon_edges;
+            summary["hull_time_ms"] = hs.time_ms;
+            summary["closed"] = true;
+            summary["message"] = hs.message;
+          } else {
+            fvg::VoxelCarvingSummary vs;
+            mesh = fvg::CarveVoxels(*setup.hull, box, {}, &vs);
+            fvg::Require(!mesh.empty(), "voxel carving of " + a.dataset + ": " + vs.message);
+            summary["volume"] = vs.mesh_volume;
+            summary["voxel_size"] = vs.voxel_size;
+            summary["closed"] = vs.closed;
+            summary["message"] = vs.message;
+          }
+          fvg::WriteMesh(fs::path(a.out) / "surface.ply", mesh);
+          summary["method"] = a.method;
+          summary["time_ms"] = watch.ElapsedMs();
+          summary["setup_time_ms"] = setup_ms;
+          summary["vertices"] = mesh.vertices.size();
+          summary["faces"] = mesh.faces.size();
+          summary["views"] = dataset.views.size();
+          summary["radius"] = setup.sphere.radius;
+          summary["center"] = {setup.sphere.center.x(), setup.sphere.center.y(), setup.sphere.center.z()};
+          summary["outside_image"] = a.outside_image;
+          summary["surface_ply"] = "surface.ply";
+          fvg::LogInfo(a.method + ": " + std::to_string(mesh.faces.size()) + " triangles in " +
+                       std::to_string(watch.ElapsedMs()) + " ms");
+#else
+          throw fvg::Error("--method " + a.method + ": not available in this build (fvg_hull)");
+#endif
+        }
+        // ===== END DISPATCH =====
+        else {
+          throw fvg::Error("--method: unknown method '" + a.method + "' (expected sphere, sphere-paper, exact-hull or voxel)");
+        }
+        fvg::WriteSummary(a.out, "fvg-reconstruct", summary);
+      });
+}

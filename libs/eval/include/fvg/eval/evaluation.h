@@ -1,0 +1,89 @@
+#pragma once
+// Runs reconstruction methods on datasets in-process and measures them (SPEC stage 6 and
+// "Accuracy is measured, not assumed"): the engine of fvg-eval.
+#include <Eigen/Core>
+#include <filesystem>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "fvg/core/camera.h"
+#include "fvg/core/json.h"
+#include "fvg/eval/metrics.h"
+#include "fvg/hull/exact_hull.h"
+#include "fvg/io/dataset.h"
+#include "fvg/io/mesh_io.h"
+#include "fvg/recon/visual_hull_test.h"
+
+namespace fvg {
+
+// Methods: "sphere", "sphere-paper", "exact-hull", "voxel".
+std::vector<std::string> ParseMethodList(const std::string& comma_separated);
+
+struct EvalOptions {
+  std::vector<std::string> methods{"sphere", "sphere-paper", "exact-hull", "voxel"};
+  int ns = 6000;                  // sphere methods
+  int voxel_resolution = 128;     // grid points along the longest box side
+  int folds = 3;                  // k-fold silhouette IoU over the views (0 = off)
+  bool kfold_exact_hull = false;  // also for exact-hull (k more hulls: slow)
+  // exact-hull: fall back to the corefinement reference when the per-face mesh is not closed
+  // (slow); off: report the per-face mesh as it is (status "not-closed", open_edges).
+  bool exact_hull_fallback = false;
+  OutsideImagePolicy outside_image = OutsideImagePolicy::kIgnoreView;  // as fvg-reconstruct
+  double simplify_px = 0.5;       // exact hull polygon tolerance
+  int hull_threads = 1;
+  bool use_true_poses = false;    // reconstruct with cam_from_world_true when present
+  SurfaceComparisonOptions compare;
+  bool Check(std::string* why = nullptr) const;
+};
+
+// What every method needs from a dataset, computed once.
+struct EvalInputs {
+  std::string name;
+  Dataset dataset;
+  std::vector<Camera> cameras;
+  std::vector<cv::Mat> masks;
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();  // bounding sphere (all views)
+  double radius = 0.0;
+  bool has_truth = false;
+  TriangleMesh truth;
+};
+// Reads the dataset, its masks (every view must have one: run fvg-silhouettes first), the
+// ground-truth mesh when present, and the bounding sphere (recon's centre and radius).
+EvalInputs LoadEvalInputs(const std::filesystem::path& dataset_dir, const EvalOptions& options);
+
+// One reconstruction: a mesh (exact-hull, voxel) or oriented points (sphere methods).
+struct Reconstruction {
+  std::string method;
+  bool is_mesh = false;
+  TriangleMesh mesh;
+  std::vector<Eigen::Vector3d> points, normals;
+  double time_ms = 0.0;
+  std::string status = "ok";
+  std::string message;
+  Json details = Json::object();  // method-specific summary
+  bool empty() const { return is_mesh ? mesh.empty() : points.empty(); }
+};
+// Runs `method` on the views listed in `views` (all when empty) with the inputs' sphere.
+Reconstruction RunMethod(const std::string& method, const EvalInputs& inputs, const std::vector<std::size_t>& views,
+                         const EvalOptions& options);
+
+struct MethodEvaluation {
+  std::string dataset, method;
+  Reconstruction result;
+  Json metrics = Json::object();         // flat: time_ms, memory, distances, IoU, ...
+  std::vector<double> distances;         // result -> truth (plots)
+};
+
+// Runs every method on the dataset and measures it; exact-hull results, when present, also give
+// the sphere methods' distance to the exact hull. Progress on stderr.
+std::vector<MethodEvaluation> EvaluateDataset(const EvalInputs& inputs, const EvalOptions& options);
+
+// metrics.csv, metrics.json, report.html and its PNG figures in `out_dir`.
+void WriteEvaluationReport(const std::filesystem::path& out_dir, const std::vector<EvalInputs*>& inputs,
+                           const std::vector<MethodEvaluation>& results, const std::string& command);
+
+// Peak resident set size of this process so far (MB).
+double PeakRssMb();
+
+}  // namespace fvg

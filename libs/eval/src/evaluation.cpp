@@ -1,0 +1,273 @@
+#include "fvg/eval/evaluation.h"
+
+#include <sys/resource.h>
+
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <opencv2/imgproc.hpp>
+#include <sstream>
+
+#include "fvg/core/error.h"
+#include "fvg/core/progress.h"
+#include "fvg/hull/polygons.h"
+#include "fvg/hull/voxel_carving.h"
+#include "fvg/io/image_io.h"
+#include "fvg/recon/center.h"
+#include "fvg/recon/sphere_setup.h"
+#include "fvg/recon/sphere_compression.h"
+
+namespace fvg {
+
+double PeakRssMb() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return usage.ru_maxrss / 1024.0;  // kB on Linux
+}
+
+std::vector<std::string> ParseMethodList(const std::string& text) {
+  std::vector<std::string> out;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    if (item.empty()) continue;
+    if (item != "sphere" && item != "sphere-paper" && item != "exact-hull" && item != "voxel")
+      throw Error("unknown method '" + item + "' (expected sphere, sphere-paper, exact-hull, voxel)");
+    out.push_back(item);
+  }
+  Require(!out.empty(), "no method given (expected a comma-separated list of sphere, sphere-paper, exact-hull, voxel)");
+  return out;
+}
+
+bool EvalOptions::Check(std::string* why) const {
+  auto fail = [&](const std::string& m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (methods.empty()) return fail("no methods");
+  if (ns < 6) return fail("ns must be >= 6");
+  if (voxel_resolution < 4) return fail("voxel resolution must be >= 4");
+  if (folds < 0 || folds == 1) return fail("folds must be 0 (off) or >= 2");
+  if (!(simplify_px >= 0)) return fail("simplify_px must be >= 0");
+  return compare.Check(why);
+}
+
+EvalInputs LoadEvalInputs(const std::filesystem::path& dir, const EvalOptions& options) {
+  EvalInputs in;
+  in.dataset = ReadDataset(dir);
+  in.name = std::filesystem::absolute(in.dataset.root).lexically_normal().filename().string();
+  if (in.name.empty()) in.name = std::filesystem::absolute(in.dataset.root).lexically_normal().parent_path().filename().string();
+  // The same preparation as fvg-reconstruct: masks, cameras, centre and verified sphere.
+  SphereSetupOptions so;
+  so.hull.outside_image = options.outside_image;
+  so.use_true_poses = options.use_true_poses;
+  const SphereSetup setup = PrepareSphereSetup(in.dataset, so);
+  in.cameras = setup.cameras;
+  in.masks = setup.masks;
+  in.center = setup.sphere.center;
+  in.radius = setup.sphere.radius;
+  const auto gt = in.dataset.GroundTruthMeshPath();
+  if (!gt.empty() && std::filesystem::exists(gt)) {
+    in.truth = ReadMesh(gt);
+    in.has_truth = true;
+  }
+  return in;
+}
+
+Reconstruction RunMethod(const std::string& method, const EvalInputs& in, const std::vector<std::size_t>& subset,
+                         const EvalOptions& options) {
+  std::vector<Camera> cams;
+  std::vector<cv::Mat> masks;
+  if (subset.empty()) {
+    cams = in.cameras;
+    masks = in.masks;
+  } else {
+    for (std::size_t i : subset) {
+      cams.push_back(in.cameras.at(i));
+      masks.push_back(in.masks.at(i));
+    }
+  }
+  Reconstruction r;
+  r.method = method;
+  const AxisBox box = AxisBox::AroundSphere(in.center, in.radius);
+  const Stopwatch watch;
+  VisualHullTestOptions vo;
+  vo.outside_image = options.outside_image;
+  if (method == "sphere" || method == "sphere-paper") {
+    auto hull = std::make_shared<const VisualHullTest>(cams, masks, vo);
+    const double setup_ms = watch.ElapsedMs();
+    SphereCompressionOptions so;
+    so.mode = ParseCompressionMode(method);
+    so.ns = options.ns;
+    SphereCompressionSummary summary;
+    const auto snap = CompressSphere(hull, in.center, in.radius, so, &summary);
+    r.time_ms = watch.ElapsedMs();
+    for (std::size_t i = 0; i < snap->positions.size(); ++i) {
+      if (snap->states[i] != PointState::kFixed) continue;
+      r.points.push_back(snap->positions[i]);
+      if (snap->normals.size() == snap->positions.size()) r.normals.push_back(snap->normals[i]);
+    }
+    if (r.normals.size() != r.points.size()) r.normals.clear();
+    r.details = {{"setup_ms", setup_ms},
+                 {"compression_ms", summary.time_ms},
+                 {"points_fixed", summary.points_fixed},
+                 {"points_lost", summary.points_lost},
+                 {"iterations", summary.iterations},
+                 {"projections", summary.projections_tested}};
+    r.message = summary.message;
+    if (r.points.empty()) r.status = "empty";
+  } else if (method == "exact-hull") {
+    SilhouettePolygonOptions po;
+    po.outside_image = options.outside_image;
+    po.simplify_px = options.simplify_px;
+    std::vector<ViewPolygons> views;
+    for (std::size_t i = 0; i < cams.size(); ++i) views.push_back(PolygonsFromMask(cams[i], masks[i], po));
+    const double polygons_ms = watch.ElapsedMs();
+    ExactHullOptions ho;
+    ho.num_threads = options.hull_threads;
+    ExactHullSummary s;
+    r.is_mesh = true;
+    if (options.exact_hull_fallback) {
+      r.mesh = ComputeExactVisualHull(views, box, ho, &s);
+    } else {
+      for (const ViewPolygons& v : views) s.polygon_edges += v.NumEdges();
+      r.mesh = ComputeExactVisualHullFaces(views, box, ho.num_threads, &s);
+    }
+    r.time_ms = watch.ElapsedMs();
+    r.status = ToString(s.status);
+    r.message = s.message;
+    r.details = {{"polygons_ms", polygons_ms},   {"hull_ms", s.time_ms},         {"polygon_edges", s.polygon_edges},
+                 {"candidate_faces", s.cone_faces}, {"faces_on_hull", s.faces_on_hull}, {"segments", s.segments},
+                 {"open_edges", s.open_edges}};
+  } else if (method == "voxel") {
+    const VisualHullTest hull(cams, masks, vo);
+    VoxelCarvingOptions vco;
+    vco.resolution = options.voxel_resolution;
+    VoxelCarvingSummary s;
+    r.is_mesh = true;
+    r.mesh = CarveVoxels(hull, box, vco, &s);
+    r.time_ms = watch.ElapsedMs();
+    r.message = s.message;
+    r.status = r.mesh.empty() ? "empty" : (s.closed ? "ok" : "not-closed");
+    r.details = {{"voxel_size", s.voxel_size}, {"grid", {s.nx, s.ny, s.nz}}, {"occupied", s.occupied},
+                 {"carve_ms", s.time_ms}};
+  } else {
+    throw Error("unknown method '" + method + "'");
+  }
+  return r;
+}
+
+namespace {
+double PointRadius(const std::vector<Eigen::Vector3d>& pts) {
+  Eigen::Vector3d lo = pts[0], hi = pts[0];
+  for (const auto& p : pts) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  const Eigen::Vector3d e = hi - lo;
+  const double area = 2.0 * (e.x() * e.y() + e.y() * e.z() + e.z() * e.x());
+  return 0.75 * std::sqrt(area / pts.size());
+}
+
+cv::Mat RenderResultMask(const Reconstruction& r, const Camera& cam) {
+  if (r.is_mesh) return RenderMeshMask(r.mesh, cam);
+  return RenderPointsMask(r.points, cam, PointRadius(r.points));
+}
+
+const double kNaN = std::numeric_limits<double>::quiet_NaN();
+}  // namespace
+
+std::vector<MethodEvaluation> EvaluateDataset(const EvalInputs& in, const EvalOptions& options) {
+  std::string why;
+  Require(options.Check(&why), "evaluation options: " + why);
+  std::vector<MethodEvaluation> out;
+  Progress progress("eval " + in.name, options.methods.size());
+  std::size_t done = 0;
+  for (const std::string& method : options.methods) {
+    progress.Step(done, method);
+    MethodEvaluation ev;
+    ev.dataset = in.name;
+    ev.method = method;
+    ev.result = RunMethod(method, in, {}, options);
+    const Reconstruction& r = ev.result;
+    Json& m = ev.metrics;
+    m["dataset"] = in.name;
+    m["method"] = method;
+    m["status"] = r.status;
+    m["message"] = r.message;
+    m["views"] = in.cameras.size();
+    m["time_ms"] = r.time_ms;
+    m["peak_rss_mb"] = PeakRssMb();
+    m["points"] = r.is_mesh ? r.mesh.vertices.size() : r.points.size();
+    m["faces"] = r.is_mesh ? r.mesh.faces.size() : 0;
+    const bool closed = r.is_mesh && r.mesh.IsClosed();
+    m["closed"] = closed;
+    m["volume"] = closed ? r.mesh.SignedVolume() : kNaN;
+    for (const char* key : {"acc_mean", "acc_median", "acc_p95", "acc_max", "comp_mean", "comp_median", "comp_p95",
+                            "hausdorff", "chamfer", "normal_err_mean_deg", "normal_err_median_deg", "volume_iou",
+                            "sil_iou_kfold", "sil_iou_min", "dist_to_hull_mean", "dist_to_hull_p95", "dist_to_hull_max"})
+      m[key] = kNaN;
+    if (in.has_truth && !r.empty()) {
+      const SurfaceComparison c = r.is_mesh ? CompareMeshes(r.mesh, in.truth, options.compare)
+                                            : ComparePoints(r.points, r.normals, in.truth, options.compare);
+      m["acc_mean"] = c.result_to_truth.mean;
+      m["acc_median"] = c.result_to_truth.median;
+      m["acc_p95"] = c.result_to_truth.p95;
+      m["acc_max"] = c.result_to_truth.max;
+      m["comp_mean"] = c.truth_to_result.mean;
+      m["comp_median"] = c.truth_to_result.median;
+      m["comp_p95"] = c.truth_to_result.p95;
+      m["hausdorff"] = c.hausdorff;
+      m["chamfer"] = c.chamfer;
+      if (!r.is_mesh && r.normals.empty()) {
+      } else {
+        m["normal_err_mean_deg"] = c.normal_error_mean_deg;
+        m["normal_err_median_deg"] = c.normal_error_median_deg;
+      }
+      if (c.has_volume_iou) m["volume_iou"] = c.volume_iou;
+      ev.distances = c.result_to_truth_distances;
+    }
+    if (options.folds >= 2 && in.cameras.size() >= 3 && !r.empty() && (method != "exact-hull" || options.kfold_exact_hull)) {
+      const int k = std::min<int>(options.folds, static_cast<int>(in.cameras.size()));
+      double sum = 0.0, worst = 1.0;
+      int count = 0;
+      for (int f = 0; f < k; ++f) {
+        std::vector<std::size_t> train, held;
+        for (std::size_t i = 0; i < in.cameras.size(); ++i) (static_cast<int>(i % k) == f ? held : train).push_back(i);
+        if (train.size() < 2 || held.empty()) continue;
+        const Reconstruction rf = RunMethod(method, in, train, options);
+        for (std::size_t i : held) {
+          const double iou = rf.empty() ? 0.0 : MaskIoU(RenderResultMask(rf, in.cameras[i]), in.masks[i]);
+          sum += iou;
+          worst = std::min(worst, iou);
+          ++count;
+        }
+      }
+      if (count > 0) {
+        m["sil_iou_kfold"] = sum / count;
+        m["sil_iou_min"] = worst;
+        m["folds"] = k;
+      }
+    }
+    m["details"] = r.details;
+    out.push_back(std::move(ev));
+    progress.Step(++done, method + " done");
+  }
+  // Sphere points against the exact hull of the same silhouettes.
+  const MethodEvaluation* exact = nullptr;
+  for (const auto& ev : out)
+    if (ev.method == "exact-hull" && ev.result.is_mesh && !ev.result.mesh.empty()) exact = &ev;
+  if (exact) {
+    for (auto& ev : out) {
+      if (ev.result.is_mesh || ev.result.points.empty()) continue;
+      const DistanceStats d = PointsToMeshDistance(ev.result.points, exact->result.mesh);
+      ev.metrics["dist_to_hull_mean"] = d.mean;
+      ev.metrics["dist_to_hull_p95"] = d.p95;
+      ev.metrics["dist_to_hull_max"] = d.max;
+    }
+  }
+  progress.Done();
+  return out;
+}
+
+}  // namespace fvg

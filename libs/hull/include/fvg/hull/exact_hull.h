@@ -1,0 +1,108 @@
+#pragma once
+// Exact polyhedral visual hull (SPEC stage 6): the intersection of the viewing cones of the
+// silhouette polygons, cut by a bounding box, as a closed triangle mesh. "Exact" is with respect
+// to the polygons (see polygons.h for how masks become polygons) and to the box.
+//
+// Two algorithms (docs/exact-hull.md):
+//  - kFaces (default, fast): every cone face (and every face of the bounding box) is clipped to
+//    the box, then, in that face's plane, intersected with every other cone: the other cones'
+//    faces that cross it are lifted into the plane as segments, a 2D arrangement of them is built
+//    with CGAL (exact predicates and exact constructions, EPECK), each arrangement cell is
+//    classified by parity from one tested seed point, and the cells inside every cone are the
+//    hull's faces there. Vertices are identified across faces by the set of planes they lie on,
+//    so the mesh is closed by construction (checked afterwards).
+//  - kCorefinement (slow, obviously correct): each cone is built as a closed polyhedron
+//    (truncated before the box and beyond it) and the box is intersected with the cones one
+//    after the other with CGAL PMP::corefine_and_compute_intersection (EPICK Surface_mesh).
+// Volumes are computed from the rounded double coordinates of the result.
+#include <Eigen/Core>
+#include <array>
+#include <string>
+#include <vector>
+
+#include "fvg/hull/polygons.h"
+#include "fvg/io/mesh_io.h"
+
+namespace fvg {
+
+struct AxisBox {
+  Eigen::Vector3d min = Eigen::Vector3d::Zero();
+  Eigen::Vector3d max = Eigen::Vector3d::Zero();
+  bool IsValid(std::string* why = nullptr) const;
+  // The cube circumscribing a sphere, enlarged by `relative_margin` of the radius.
+  static AxisBox AroundSphere(const Eigen::Vector3d& center, double radius, double relative_margin = 0.0);
+  Eigen::Vector3d Size() const { return max - min; }
+};
+
+enum class ExactHullAlgorithm { kFaces, kCorefinement };
+// "faces" | "corefinement"; throws fvg::Error otherwise.
+ExactHullAlgorithm ParseExactHullAlgorithm(const std::string& text);
+std::string ToString(ExactHullAlgorithm algorithm);
+
+struct ExactHullOptions {
+  ExactHullAlgorithm algorithm = ExactHullAlgorithm::kFaces;
+  int num_threads = 1;  // kFaces: faces are independent; 0 = all hardware threads (TBB)
+  // kCorefinement: intersect the cones in order of increasing polygon area (smallest cone first).
+  bool order_by_area = true;
+  bool Check(std::string* why = nullptr) const;
+};
+
+enum class ExactHullStatus {
+  kOk,         // closed manifold mesh with positive volume
+  kEmpty,      // the cones do not intersect inside the box (or a silhouette is empty)
+  kNotClosed,  // the mesh has boundary or non-manifold edges (degenerate input; see message)
+  kFailed,     // CGAL reported a failure (corefinement), see message
+};
+std::string ToString(ExactHullStatus status);
+
+struct ExactHullSummary {
+  ExactHullAlgorithm algorithm = ExactHullAlgorithm::kFaces;
+  ExactHullStatus status = ExactHullStatus::kEmpty;
+  std::string message;        // why it ended so, human readable
+  double time_ms = 0.0;       // total
+  double volume = 0.0;        // m^3, from the double coordinates (divergence theorem)
+  double area = 0.0;          // m^2
+  std::size_t num_vertices = 0;
+  std::size_t num_faces = 0;  // triangles
+  std::size_t open_edges = 0; // boundary or non-manifold edges (0 when closed)
+  std::size_t cone_faces = 0;        // candidate faces (cone faces + box faces)
+  std::size_t faces_on_hull = 0;     // candidates that contributed a face
+  std::size_t segments = 0;          // kFaces: lifted segments inserted in all arrangements
+  std::size_t polygon_edges = 0;     // total edges of all views' polygons
+
+  bool Ok() const { return status == ExactHullStatus::kOk; }
+};
+
+// The hull of `views` (at least one) cut by `box`. Throws fvg::Error on invalid options, an
+// invalid box or camera, or a camera inside the box's near region that cannot be handled.
+// Empty or not-closed results are not exceptions: see summary->status and message.
+TriangleMesh ComputeExactVisualHull(const std::vector<ViewPolygons>& views, const AxisBox& box,
+                                    const ExactHullOptions& options = {},
+                                    ExactHullSummary* summary = nullptr);
+
+// The two algorithms directly.
+TriangleMesh ComputeExactVisualHullFaces(const std::vector<ViewPolygons>& views, const AxisBox& box,
+                                         int num_threads, ExactHullSummary* summary);
+TriangleMesh ComputeExactVisualHullCorefinement(const std::vector<ViewPolygons>& views,
+                                                const AxisBox& box, bool order_by_area,
+                                                ExactHullSummary* summary);
+
+namespace hull_detail {
+// Depth (along the optical axis) of the near plane that clips the box for camera `camera`, and
+// whether it cuts the box at all (false: the whole box lies beyond it). Shared by both
+// algorithms so that they cut the same region.
+double NearDepth(const Camera& camera, const AxisBox& box, bool* cuts_box);
+double FarDepth(const Camera& camera, const AxisBox& box);
+// Views whose region counts everything outside the image as inside (ViewPolygons::inverted) also
+// cut the hull by their image frustum when their silhouette does not touch the image border (the
+// object is then inside the frustum) or when the frustum contains the box's inscribed sphere
+// (the bounding sphere when the box is AxisBox::AroundSphere): what they cut holds no object
+// point. Both algorithms cut the same region.
+bool CutByFrustum(const ViewPolygons& view, const AxisBox& box);
+// World directions (camera frame z = 1) of the image corners (-0.5,-0.5), (w-0.5,-0.5),
+// (w-0.5,h-0.5), (-0.5,h-0.5): the image lies on the left of each consecutive pair.
+std::array<Eigen::Vector3d, 4> FrustumCornerDirections(const Camera& camera);
+void FillSummaryFromMesh(const TriangleMesh& mesh, ExactHullSummary* summary);
+}  // namespace hull_detail
+
+}  // namespace fvg

@@ -1,0 +1,95 @@
+// Exact hull speed (target: 13 views of a YCB object at 640x480 in <= 1 s, one core).
+//   FVG_BENCH_DATASET=DIR  a dataset folder with masks (e.g. fvg-render --object mug_visual.obj);
+//   without it: 13 analytic sphere silhouettes at 640x480 (paper stations).
+#include <benchmark/benchmark.h>
+
+#include <cstdlib>
+#include <memory>
+
+#include "../../hull/synthetic_views.h"
+#include "fvg/hull/exact_hull.h"
+#include "fvg/hull/voxel_carving.h"
+#include "fvg/io/dataset.h"
+#include "fvg/io/image_io.h"
+#include "fvg/recon/sphere_setup.h"
+
+namespace {
+
+struct Input {
+  std::vector<fvg::Camera> cameras;
+  std::vector<cv::Mat> masks;
+  fvg::AxisBox box;
+  std::string name;
+};
+
+const Input& GetInput() {
+  static std::unique_ptr<Input> in;
+  if (in) return *in;
+  in = std::make_unique<Input>();
+  if (const char* dir = std::getenv("FVG_BENCH_DATASET")) {
+    const fvg::Dataset d = fvg::ReadDataset(dir);
+    const fvg::SphereSetup s = fvg::PrepareSphereSetup(d);
+    in->cameras = s.cameras;
+    in->masks = s.masks;
+    in->box = fvg::AxisBox::AroundSphere(s.sphere.center, s.sphere.radius);
+    in->name = dir;
+  } else {
+    const Eigen::Vector3d c(0, 0, 0.05);
+    in->cameras = fvg::testing::Stations(c, 0.4, 4, 8, 640, 480, 800.0);
+    for (const auto& cam : in->cameras) in->masks.push_back(fvg::testing::SphereMask(cam, c, 0.05));
+    in->box = fvg::AxisBox::AroundSphere(c, 0.06);
+    in->name = "sphere";
+  }
+  return *in;
+}
+
+std::vector<fvg::ViewPolygons> Polygons(const Input& in) {
+  std::vector<fvg::ViewPolygons> views;
+  for (std::size_t i = 0; i < in.cameras.size(); ++i) views.push_back(fvg::PolygonsFromMask(in.cameras[i], in.masks[i]));
+  return views;
+}
+
+void BM_Polygons(benchmark::State& state) {
+  const Input& in = GetInput();
+  for (auto _ : state) benchmark::DoNotOptimize(Polygons(in));
+}
+BENCHMARK(BM_Polygons)->Unit(benchmark::kMillisecond);
+
+void BM_ExactHullFaces(benchmark::State& state) {
+  const Input& in = GetInput();
+  const auto views = Polygons(in);
+  fvg::ExactHullOptions o;
+  o.num_threads = static_cast<int>(state.range(0));
+  fvg::ExactHullSummary s;
+  for (auto _ : state) benchmark::DoNotOptimize(fvg::ComputeExactVisualHull(views, in.box, o, &s));
+  state.counters["faces"] = static_cast<double>(s.num_faces);
+  state.counters["polygon_edges"] = static_cast<double>(s.polygon_edges);
+  state.counters["closed"] = s.Ok() ? 1 : 0;
+  state.SetLabel(in.name);
+}
+BENCHMARK(BM_ExactHullFaces)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->Iterations(2);
+
+void BM_ExactHullCorefinement(benchmark::State& state) {
+  const Input& in = GetInput();
+  const auto views = Polygons(in);
+  fvg::ExactHullOptions o;
+  o.algorithm = fvg::ExactHullAlgorithm::kCorefinement;
+  fvg::ExactHullSummary s;
+  for (auto _ : state) benchmark::DoNotOptimize(fvg::ComputeExactVisualHull(views, in.box, o, &s));
+  state.counters["faces"] = static_cast<double>(s.num_faces);
+  state.SetLabel(in.name);
+}
+BENCHMARK(BM_ExactHullCorefinement)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+void BM_VoxelCarving(benchmark::State& state) {
+  const Input& in = GetInput();
+  const fvg::VisualHullTest hull(in.cameras, in.masks);
+  fvg::VoxelCarvingOptions o;
+  o.resolution = static_cast<int>(state.range(0));
+  for (auto _ : state) benchmark::DoNotOptimize(fvg::CarveVoxels(hull, in.box, o));
+}
+BENCHMARK(BM_VoxelCarving)->Arg(64)->Arg(128)->Unit(benchmark::kMillisecond)->Iterations(2);
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,173 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+
+#include "../hull/synthetic_views.h"
+#include "fvg/core/error.h"
+#include "fvg/eval/metrics.h"
+#include "fvg/hull/exact_hull.h"
+#include "fvg_test.h"
+
+namespace fvg {
+namespace {
+
+// Icosphere (independent construction): subdivided icosahedron pushed onto the sphere.
+TriangleMesh Icosphere(double radius, int levels, const Eigen::Vector3d& c = Eigen::Vector3d::Zero()) {
+  const double t = (1.0 + std::sqrt(5.0)) / 2.0;
+  std::vector<Eigen::Vector3d> v{{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
+                                 {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
+  std::vector<std::array<int, 3>> f{{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
+                                    {11, 10, 2}, {10, 7, 6}, {7, 1, 8},  {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
+                                    {3, 8, 9},  {4, 9, 5},  {2, 4, 11}, {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
+  for (auto& p : v) p.normalize();
+  for (int l = 0; l < levels; ++l) {
+    std::map<std::pair<int, int>, int> mid;
+    auto m = [&](int a, int b) {
+      const auto key = std::minmax(a, b);
+      auto it = mid.find(key);
+      if (it != mid.end()) return it->second;
+      v.push_back((v[a] + v[b]).normalized());
+      mid[key] = static_cast<int>(v.size()) - 1;
+      return static_cast<int>(v.size()) - 1;
+    };
+    std::vector<std::array<int, 3>> g;
+    for (const auto& tri : f) {
+      const int a = m(tri[0], tri[1]), b = m(tri[1], tri[2]), cc = m(tri[2], tri[0]);
+      g.push_back({tri[0], a, cc});
+      g.push_back({tri[1], b, a});
+      g.push_back({tri[2], cc, b});
+      g.push_back({a, b, cc});
+    }
+    f = g;
+  }
+  TriangleMesh mesh;
+  for (const auto& p : v) mesh.vertices.push_back(c + radius * p);
+  mesh.faces = f;
+  return mesh;
+}
+
+TriangleMesh Cube(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
+  TriangleMesh m;
+  for (int c = 0; c < 8; ++c)
+    m.vertices.emplace_back((c & 1) ? hi.x() : lo.x(), (c & 2) ? hi.y() : lo.y(), (c & 4) ? hi.z() : lo.z());
+  const int q[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+  for (const auto& f : q) {
+    m.faces.push_back({f[0], f[1], f[2]});
+    m.faces.push_back({f[0], f[2], f[3]});
+  }
+  return m;
+}
+
+TEST(Metrics, ConcentricSpheresAreAtTheirRadiusDifference) {
+  const double r = 1.0, d = 0.1;
+  const TriangleMesh inner = Icosphere(r, 4), outer = Icosphere(r + d, 4);
+  ASSERT_TRUE(inner.IsClosed());
+  SurfaceComparisonOptions o;
+  o.samples = 5000;
+  o.iou_samples = 20000;
+  const SurfaceComparison c = CompareMeshes(outer, inner, o);
+  // Tessellation error of level 4 (chord sagitta) is below 1e-3 * r.
+  EXPECT_NEAR(c.result_to_truth.mean, d, 2e-3);
+  EXPECT_NEAR(c.result_to_truth.median, d, 2e-3);
+  EXPECT_NEAR(c.truth_to_result.mean, d, 2e-3);
+  EXPECT_NEAR(c.hausdorff, d, 3e-3);
+  EXPECT_NEAR(c.chamfer, d, 2e-3);
+  EXPECT_LT(c.normal_error_mean_deg, 2.0);
+  ASSERT_TRUE(c.has_volume_iou);
+  EXPECT_NEAR(c.volume_iou, std::pow(r / (r + d), 3), 0.02);
+}
+
+TEST(Metrics, ShiftedCubeIoUAndHausdorff) {
+  const TriangleMesh a = Cube({0, 0, 0}, {1, 1, 1}), b = Cube({0.5, 0, 0}, {1.5, 1, 1});
+  double se = 0;
+  const double iou = VolumeIoU(a, b, 100000, 3, &se);
+  EXPECT_NEAR(iou, 1.0 / 3.0, 0.01);
+  EXPECT_GT(se, 0.0);
+  SurfaceComparisonOptions o;
+  o.samples = 20000;
+  o.iou_samples = 20000;
+  const SurfaceComparison c = CompareMeshes(b, a, o);
+  EXPECT_NEAR(c.hausdorff, 0.5, 0.01);  // the far face of b is 0.5 from a
+  EXPECT_NEAR(c.volume_iou, 1.0 / 3.0, 0.02);
+}
+
+TEST(Metrics, IdenticalAndFlippedNormals) {
+  const TriangleMesh a = Icosphere(1.0, 3);
+  TriangleMesh flipped = a;
+  for (auto& f : flipped.faces) std::swap(f[1], f[2]);
+  SurfaceComparisonOptions o;
+  o.samples = 2000;
+  o.iou_samples = 1000;
+  EXPECT_LT(CompareMeshes(a, a, o).normal_error_mean_deg, 1e-6);
+  EXPECT_NEAR(CompareMeshes(flipped, a, o).normal_error_mean_deg, 180.0, 1e-6);
+  EXPECT_LT(CompareMeshes(a, a, o).hausdorff, 1e-12);
+}
+
+TEST(Metrics, OpenOrEmptyResultsAreHandled) {
+  TriangleMesh open = Cube({0, 0, 0}, {1, 1, 1});
+  open.faces.pop_back();
+  SurfaceComparisonOptions o;
+  o.samples = 500;
+  const SurfaceComparison c = CompareMeshes(open, Cube({0, 0, 0}, {1, 1, 1}), o);
+  EXPECT_FALSE(c.has_volume_iou);
+  EXPECT_NE(c.message.find("not closed"), std::string::npos);
+  EXPECT_THROW(CompareMeshes(TriangleMesh{}, open, o), Error);
+  EXPECT_THROW(VolumeIoU(open, open, 100, 1), Error);
+  const MeshDistance md(open);
+  EXPECT_THROW(md.Inside(Eigen::Vector3d(0.5, 0.5, 0.5)), Error);
+}
+
+TEST(Metrics, PointsOnASphereAgainstItsMesh) {
+  const TriangleMesh s = Icosphere(1.0, 4);
+  std::vector<Eigen::Vector3d> pts, nrm;
+  for (int i = 0; i < 2000; ++i) {
+    const double z = -1.0 + 2.0 * (i + 0.5) / 2000, phi = i * 2.39996;
+    const Eigen::Vector3d p(std::sqrt(1 - z * z) * std::cos(phi), std::sqrt(1 - z * z) * std::sin(phi), z);
+    pts.push_back(1.05 * p);
+    nrm.push_back(p);
+  }
+  SurfaceComparisonOptions o;
+  o.samples = 2000;
+  const SurfaceComparison c = ComparePoints(pts, nrm, s, o);
+  EXPECT_NEAR(c.result_to_truth.mean, 0.05, 2e-3);
+  EXPECT_LT(c.normal_error_mean_deg, 2.0);
+  const DistanceStats d = PointsToMeshDistance(pts, s);
+  EXPECT_NEAR(d.max, 0.05, 2e-3);
+}
+
+TEST(Metrics, RenderedMaskOfACubeMatchesTheRayCastMask) {
+  const Eigen::Vector3d lo(-0.02, -0.02, 0.0), hi(0.02, 0.02, 0.04);
+  const Camera cam = testing::MakeCamera({0.25, 0.2, 0.2}, {0, 0, 0.02}, 320, 240, 600.0);
+  const cv::Mat a = RenderMeshMask(Cube(lo, hi), cam), b = testing::BoxMask(cam, lo, hi);
+  EXPECT_GT(MaskIoU(a, b), 0.97);
+  EXPECT_NEAR(MaskIoU(b, b), 1.0, 1e-12);
+  EXPECT_NEAR(MaskIoU(cv::Mat(10, 10, CV_8UC1, cv::Scalar(0)), cv::Mat(10, 10, CV_8UC1, cv::Scalar(0))), 1.0, 1e-12);
+}
+
+TEST(Metrics, FastExactHullMatchesCorefinementInHausdorff) {
+  const Eigen::Vector3d c(0.0, 0.0, 0.05);
+  auto cams = testing::Stations(c, 0.4, 1, 2, 120, 90, 150.0);
+  std::vector<ViewPolygons> views;
+  SilhouettePolygonOptions po;
+  po.outside_image = OutsideImagePolicy::kOutside;
+  for (const auto& cam : cams) views.push_back(PolygonsFromMask(cam, testing::SphereMask(cam, c, 0.05), po));
+  const AxisBox box = AxisBox::AroundSphere(c, 0.08);
+  ExactHullSummary fs, ss;
+  const TriangleMesh fast = ComputeExactVisualHullFaces(views, box, 1, &fs);
+  const TriangleMesh slow = ComputeExactVisualHullCorefinement(views, box, true, &ss);
+  ASSERT_FALSE(fast.empty()) << fs.message;
+  ASSERT_TRUE(ss.Ok()) << ss.message;
+  SurfaceComparisonOptions o;
+  o.samples = 5000;
+  o.iou_samples = 2000;
+  const SurfaceComparison cmp = CompareMeshes(fast, slow, o);
+  // Both lie on the same cone faces: samples of one are on the other to rounding (95%); the
+  // per-face mesh may miss a few small pieces (known limitation, see docs/exact-hull.md).
+  EXPECT_LT(cmp.result_to_truth.p95, 1e-7);
+  EXPECT_LT(cmp.truth_to_result.p95, 1e-7);
+  if (fs.Ok()) EXPECT_LT(cmp.hausdorff, 1e-7);
+}
+
+}  // namespace
+}  // namespace fvg
