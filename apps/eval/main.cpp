@@ -43,7 +43,7 @@ int main(int argc, char** argv) {
         options.methods = fvg::ParseMethodList(methods);
         options.outside_image = fvg::ParseOutsideImagePolicy(outside);
         std::string why;
-        fvg::Require(options.Check(&why), "options: " + why);
+        fvg::Require(options.Check(&why), "options: ", why);
         fvg::PrepareOutputDir(out);
         std::vector<std::unique_ptr<fvg::EvalInputs>> inputs;
         std::vector<fvg::EvalInputs*> input_ptrs;

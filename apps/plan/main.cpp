@@ -97,8 +97,8 @@ void Run(Args& a) {
   }
   a.planner.min_contact_height = a.table_clearance;  // the table is z = 0 (SPEC stage 1)
   std::string why;
-  fvg::Require(a.planner.Check(&why), "planner options: " + why);
-  fvg::Require(a.trajectory.Check(&why), "trajectory options: " + why);
+  fvg::Require(a.planner.Check(&why), "planner options: ", why);
+  fvg::Require(a.trajectory.Check(&why), "trajectory options: ", why);
 
   std::string how;
   const auto surface = ReadSurface(a, &how);

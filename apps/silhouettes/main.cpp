@@ -62,7 +62,7 @@ int main(int argc, char** argv) {
           options.key_colour = cv::Scalar(c[0], c[1], c[2]);
         }
         std::string why;
-        fvg::Require(options.Check(&why), "invalid options: " + why);
+        fvg::Require(options.Check(&why), "invalid options: ", why);
         const fvg::Dataset input = fvg::ReadDataset(dataset_path);
         fvg::PrepareOutputDir(out_dir);
         const fs::path out_root = fs::absolute(out_dir);

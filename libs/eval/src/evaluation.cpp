@@ -179,7 +179,7 @@ const double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 std::vector<MethodEvaluation> EvaluateDataset(const EvalInputs& in, const EvalOptions& options) {
   std::string why;
-  Require(options.Check(&why), "evaluation options: " + why);
+  Require(options.Check(&why), "evaluation options: ", why);
   std::vector<MethodEvaluation> out;
   Progress progress("eval " + in.name, options.methods.size());
   std::size_t done = 0;

@@ -193,7 +193,7 @@ void NormalErrors(const std::vector<Eigen::Vector3d>& points, const std::vector<
 SurfaceComparison CompareMeshes(const TriangleMesh& result, const TriangleMesh& truth,
                                 const SurfaceComparisonOptions& options) {
   std::string why;
-  Require(options.Check(&why), "surface comparison options: " + why);
+  Require(options.Check(&why), "surface comparison options: ", why);
   Require(!result.empty(), "CompareMeshes: the result mesh is empty");
   Require(!truth.empty(), "CompareMeshes: the ground-truth mesh is empty");
   SurfaceComparison c;
@@ -221,7 +221,7 @@ SurfaceComparison CompareMeshes(const TriangleMesh& result, const TriangleMesh& 
 SurfaceComparison ComparePoints(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::Vector3d>& normals,
                                 const TriangleMesh& truth, const SurfaceComparisonOptions& options) {
   std::string why;
-  Require(options.Check(&why), "surface comparison options: " + why);
+  Require(options.Check(&why), "surface comparison options: ", why);
   Require(!points.empty(), "ComparePoints: no result points");
   Require(!truth.empty(), "ComparePoints: the ground-truth mesh is empty");
   SurfaceComparison c;

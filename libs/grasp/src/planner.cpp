@@ -327,8 +327,8 @@ struct LocalGraspPlanner::Impl {
 
 LocalGraspPlanner::LocalGraspPlanner(HandModel hand, LocalPlannerOptions options) {
   std::string why;
-  Require(hand.Check(&why), "planner: hand \"" + hand.name + "\": " + why);
-  Require(options.Check(&why), "planner options: " + why);
+  Require(hand.Check(&why), "planner: hand \"" + hand.name + "\": ", why);
+  Require(options.Check(&why), "planner options: ", why);
   impl_ = std::make_unique<Impl>(std::move(hand), std::move(options));
 }
 LocalGraspPlanner::~LocalGraspPlanner() = default;

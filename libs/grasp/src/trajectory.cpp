@@ -36,7 +36,7 @@ std::vector<Eigen::Vector3d> LowPassFilter(const std::vector<Eigen::Vector3d>& p
 std::vector<FingerTrajectory> PlanFingerTrajectories(const PlannerResult& result, const HandModel& hand,
                                                      const TrajectoryOptions& options) {
   std::string why;
-  Require(options.Check(&why), "trajectories: " + why);
+  Require(options.Check(&why), "trajectories: ", why);
   std::vector<FingerTrajectory> trajectories;
   const int fingers = static_cast<int>(result.grasp.contacts.size());
   for (int f = 0; f < fingers; ++f) {

@@ -57,7 +57,7 @@ WrenchQuality EvaluateWrenchQuality(const std::vector<Eigen::Vector3d>& position
                                     const std::vector<Eigen::Vector3d>& normals,
                                     const Eigen::Vector3d& torque_origin, const WrenchQualityOptions& options) {
   std::string why;
-  Require(options.Check(&why), "wrench quality: " + why);
+  Require(options.Check(&why), "wrench quality: ", why);
   WrenchQuality quality;
   const Eigen::MatrixXd wrenches = PrimitiveWrenches(positions, normals, torque_origin, options);
   const int count = static_cast<int>(wrenches.cols());

@@ -180,7 +180,7 @@ HandModel ParseHandModel(const Json& json, const std::string& where) {
     hand.fingers.push_back(std::move(finger));
   }
   std::string why;
-  Require(hand.Check(&why), where + ": " + why);
+  Require(hand.Check(&why), where + ": ", why);
   return hand;
 }
 

@@ -135,11 +135,11 @@ void FillSummaryFromMesh(const TriangleMesh& mesh, ExactHullSummary* s) {
 TriangleMesh ComputeExactVisualHull(const std::vector<ViewPolygons>& views, const AxisBox& box,
                                     const ExactHullOptions& options, ExactHullSummary* summary) {
   std::string why;
-  Require(options.Check(&why), "exact hull options: " + why);
-  Require(box.IsValid(&why), "exact hull bounding box: " + why);
+  Require(options.Check(&why), "exact hull options: ", why);
+  Require(box.IsValid(&why), "exact hull bounding box: ", why);
   Require(!views.empty(), "exact hull: no views");
   for (std::size_t i = 0; i < views.size(); ++i)
-    Require(views[i].camera.IsValid(&why), "exact hull: view " + std::to_string(i) + ": " + why);
+    Require(views[i].camera.IsValid(&why), "exact hull: view " + std::to_string(i) + ": ", why);
   ExactHullSummary local;
   ExactHullSummary* s = summary ? summary : &local;
   *s = ExactHullSummary();

@@ -54,7 +54,7 @@ bool SilhouettePolygonOptions::Check(std::string* why) const {
 ViewPolygons PolygonsFromMask(const Camera& camera, const cv::Mat& mask,
                               const SilhouettePolygonOptions& options) {
   std::string why;
-  Require(options.Check(&why), "silhouette polygon options: " + why);
+  Require(options.Check(&why), "silhouette polygon options: ", why);
   Require(!mask.empty() && mask.type() == CV_8UC1, "PolygonsFromMask: mask must be CV_8UC1");
   Require(mask.cols == camera.intrinsics.width && mask.rows == camera.intrinsics.height,
           "PolygonsFromMask: mask size " + std::to_string(mask.cols) + "x" + std::to_string(mask.rows) +

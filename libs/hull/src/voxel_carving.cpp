@@ -98,8 +98,8 @@ TriangleMesh CarveVoxels(const VisualHullTest& hull, const AxisBox& box, const V
                          VoxelCarvingSummary* summary) {
   const Stopwatch watch;
   std::string why;
-  Require(options.Check(&why), "voxel carving options: " + why);
-  Require(box.IsValid(&why), "voxel carving box: " + why);
+  Require(options.Check(&why), "voxel carving options: ", why);
+  Require(box.IsValid(&why), "voxel carving box: ", why);
   VoxelCarvingSummary local;
   VoxelCarvingSummary& s = summary ? *summary : local;
   s = VoxelCarvingSummary();

@@ -84,9 +84,9 @@ std::string Fmt(double v, int precision = 2) {
 CenteringResult CenterOnObject(const ImageSource& source, const Camera& initial,
                                const CenteringOptions& options) {
   std::string why;
-  Require(options.Check(&why), "centring: " + why);
+  Require(options.Check(&why), "centring: ", why);
   Require(static_cast<bool>(source), "centring: no image source");
-  Require(initial.IsValid(&why), "centring: initial camera: " + why);
+  Require(initial.IsValid(&why), "centring: initial camera: ", why);
   Require(initial.OpticalAxis().dot(-Eigen::Vector3d::UnitZ()) > std::cos(1e-3),
           "centring: the initial camera must look straight down (optical axis -z)");
   const double height = initial.Center().z();

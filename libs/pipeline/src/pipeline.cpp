@@ -217,7 +217,7 @@ PipelineResult RunPipeline(const PipelineOptions& options) {
   stage("hand", [&] {
     result.hand = options.hand_file.empty() ? MakeTriFingerHand() : ReadHandModel(options.hand_file);
     std::string why_hand;
-    Require(result.hand.Check(&why_hand), "hand: " + why_hand);
+    Require(result.hand.Check(&why_hand), "hand: ", why_hand);
   });
 
   // ---- Acquisition: simulation or a dataset folder ----

@@ -63,7 +63,7 @@ BoundingSphere EstimateBoundingSphere(const VisualHullTest& hull, const Eigen::V
                                       const std::vector<std::vector<Eigen::Vector2d>>& silhouette_contours,
                                       const BoundingSphereOptions& options) {
   std::string why;
-  Require(options.Check(&why), "bounding sphere options: " + why);
+  Require(options.Check(&why), "bounding sphere options: ", why);
   Require(center.allFinite(), "bounding sphere: centre is not finite");
   Require(silhouette_contours.size() == hull.NumViews(),
           "bounding sphere: " + std::to_string(silhouette_contours.size()) + " contour sets for " +

@@ -443,7 +443,7 @@ SphereCompression::SphereCompression(std::shared_ptr<const VisualHullTest> hull,
     : impl_(std::make_unique<Impl>()) {
   Stopwatch watch;
   std::string why;
-  Require(options.Check(&why), "sphere compression options: " + why);
+  Require(options.Check(&why), "sphere compression options: ", why);
   Require(hull != nullptr, "sphere compression: no visual hull test");
   Require(center.allFinite(), "sphere compression: centre is not finite");
   Require(radius > 0.0 && std::isfinite(radius), "sphere compression: radius must be positive and finite");

@@ -54,7 +54,7 @@ VisualHullTest::VisualHullTest(std::vector<Camera> cameras, const std::vector<cv
                                const VisualHullTestOptions& options)
     : impl_(std::make_unique<Impl>()) {
   std::string why;
-  Require(options.Check(&why), "visual hull options: " + why);
+  Require(options.Check(&why), "visual hull options: ", why);
   Require(!cameras.empty(), "visual hull: no views");
   Require(cameras.size() == masks.size(), "visual hull: " + std::to_string(cameras.size()) + " cameras but " +
                                               std::to_string(masks.size()) + " masks");
@@ -65,7 +65,7 @@ VisualHullTest::VisualHullTest(std::vector<Camera> cameras, const std::vector<cv
   impl_->views.resize(cameras.size());
   for (std::size_t i = 0; i < cameras.size(); ++i) {
     const Camera& cam = cameras[i];
-    Require(cam.IsValid(&why), "visual hull: camera " + std::to_string(i) + ": " + why);
+    Require(cam.IsValid(&why), "visual hull: camera " + std::to_string(i) + ": ", why);
     const cv::Mat& in = masks[i];
     Require(!in.empty() && in.type() == CV_8UC1, "visual hull: mask " + std::to_string(i) + " must be CV_8UC1");
     Require(in.cols == cam.intrinsics.width && in.rows == cam.intrinsics.height,

@@ -160,7 +160,7 @@ Silhouette Clean(cv::Mat mask, const SilhouetteOptions& o) {
 
 Silhouette ExtractSilhouette(const cv::Mat& image, const SilhouetteOptions& options) {
   std::string why;
-  Require(options.Check(&why), "silhouette options: " + why);
+  Require(options.Check(&why), "silhouette options: ", why);
   Require(!image.empty(), "silhouette: empty image");
   Require(image.depth() == CV_8U, "silhouette: image must be 8-bit");
   return Clean(Threshold(image, options), options);
@@ -168,7 +168,7 @@ Silhouette ExtractSilhouette(const cv::Mat& image, const SilhouetteOptions& opti
 
 Silhouette AnalyzeMask(const cv::Mat& mask, const SilhouetteOptions& cleaning) {
   std::string why;
-  Require(cleaning.Check(&why), "silhouette options: " + why);
+  Require(cleaning.Check(&why), "silhouette options: ", why);
   Require(!mask.empty(), "silhouette: empty mask");
   cv::Mat grey = mask.channels() == 1 ? mask : ToGrey(mask);
   if (grey.depth() != CV_8U) grey.convertTo(grey, CV_8U);
