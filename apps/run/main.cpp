@@ -14,7 +14,7 @@
 
 int main(int argc, char** argv) {
   fvg::PipelineOptions options;
-  std::string mode = "threaded", masks, compression_mode = "sphere-paper", threshold_mode = "fixed", outside = "inside", table_plane = "auto", objective = "area";
+  std::string mode = "threaded", masks, compression_mode = "sphere", threshold_mode = "fixed", outside = "inside", table_plane = "auto", objective = "area";
   std::vector<double> offset;
   bool no_centring = false, no_figures = false, quiet_progress = false;
   int ns = 6000;
@@ -32,7 +32,7 @@ int main(int argc, char** argv) {
     app.add_flag("--compare-modes", options.compare_modes,
                  "Also run the other mode on the same input and report the differences");
     app.add_option("--ns", ns, "Points of the reconstruction sphere")->capture_default_str();
-    app.add_option("--method", compression_mode, "Sphere compression: sphere-paper (default: the fast mode stalls on the pipeline's virtual table camera, a known bug) or sphere (fast)")
+    app.add_option("--method", compression_mode, "Sphere compression: sphere (fast, default) or sphere-paper (the paper as written)")
         ->check(CLI::IsMember({"sphere", "sphere-paper"}))->capture_default_str();
     app.add_option("--hand", options.hand_file, "Hand description (JSON; default: three-finger hand)");
     app.add_option("--max-cei", options.planner.max_cei_deg, "Phi_CEI (deg)")->capture_default_str();

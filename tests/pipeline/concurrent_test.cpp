@@ -57,9 +57,11 @@ const Scene& SphereScene() {
     }
     const VisualHullTest real(cameras, masks);
     s.sphere = EstimateBoundingSphere(real, kCenter, contours);
-    cameras.push_back(TablePlaneCamera(kCenter));
-    masks.push_back(cv::Mat(64, 64, CV_8UC1, cv::Scalar(255)));
-    s.hull = std::make_shared<const VisualHullTest>(cameras, masks);
+    s.hull = std::make_shared<const VisualHullTest>(cameras, masks, [] {
+      VisualHullTestOptions o;
+      o.support_plane = Eigen::Vector4d(0, 0, 1, 0);  // the table z = 0
+      return o;
+    }());
     return s;
   }();
   return scene;

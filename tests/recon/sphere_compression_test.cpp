@@ -113,6 +113,39 @@ TEST_P(SphereScene, BinaryMasksWithinTheirQuantisation) {
 INSTANTIATE_TEST_SUITE_P(Modes, SphereScene, ::testing::Values(CompressionMode::kFast, CompressionMode::kPaper),
                          [](const auto& info) { return info.param == CompressionMode::kFast ? "fast" : "paper"; });
 
+// The table the object stands on (VisualHullTestOptions::support_plane) cuts the hull: a sphere
+// from z = 0 to 0.1 m cut at z = 0.02 m. Every point ends on the cut hull's boundary: on the
+// sphere's cones (within tolerance in pixels) or on the plane (within tolerance along its ray),
+// never below the plane.
+TEST_P(SphereScene, SupportPlaneCutsTheHull) {
+  const Eigen::Vector3d S(0.006, -0.004, 0.05);
+  const double R = 0.05, plane_z = 0.02, tol = 0.25;
+  AnalyticScene scene =
+      MakeScene(testing::MakeSphere(S, R).AsHit(), Eigen::Vector3d(0, 0, 0.05), 320, 240, 400, 0.5, true);
+  VisualHullTestOptions cut = scene.hull->options();
+  cut.support_plane = Eigen::Vector4d(0, 0, 1, -plane_z);
+  auto hull = std::make_shared<const VisualHullTest>(scene.cameras, scene.masks, cut);
+  SphereCompression sc(hull, scene.sphere.center, scene.sphere.radius, Options(GetParam(), 16, tol));
+  const auto summary = sc.Run();
+  EXPECT_EQ(summary.termination, CompressionTermination::kAllFixedOrLost) << summary.message;
+  EXPECT_EQ(summary.points_fixed, summary.points_total);
+  const auto& dirs = sc.Topology()->directions;
+  int on_plane = 0;
+  for (std::size_t i = 0; i < dirs.size(); ++i) {
+    const Eigen::Vector3d& p = sc.Positions()[i];
+    EXPECT_GE(p.z(), plane_z - 1e-12) << "point " << i;
+    const double dev = SphereHullDeviationPx(scene.cameras, S, R, p);
+    EXPECT_LE(dev, 0.5) << "point " << i;  // inside the uncut hull (up to tolerance)
+    // Distance to the plane along the ray, in the ray's pixel-equivalents.
+    const double ppm = hull->PixelsPerMetre(p, dirs[i]);
+    const double plane_px = dirs[i].z() < 0 ? (p.z() - plane_z) / -dirs[i].z() * ppm : 1e9;
+    EXPECT_LE(std::min(std::abs(dev), plane_px), 2 * tol * 1.1) << "point " << i;
+    if (plane_px <= 2 * tol * 1.1 && dev < -1.0) ++on_plane;
+  }
+  // Rays through the cut disc (radius 0.04 m at 0.03 m below the centre): about a fifth.
+  EXPECT_GT(on_plane, static_cast<int>(dirs.size() / 10));
+}
+
 TEST(SphereCompression, BothMethodsAgreePointByPoint) {
   const Eigen::Matrix3d rot = Eigen::AngleAxisd(0.7, Eigen::Vector3d(0.3, 1, 0.2).normalized()).toRotationMatrix();
   const testing::Ellipsoid e(Eigen::Vector3d(0.004, 0, 0.05), rot * Eigen::Vector3d(0.055, 0.035, 0.04).asDiagonal());

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 
 #include "analytic_scene.h"
@@ -166,6 +167,40 @@ TEST(VisualHullTest, OutsideImagePolicies) {
   EXPECT_FALSE(VisualHullTest(one, mask).Contains(behind));
   EXPECT_EQ(ParseOutsideImagePolicy("ignore"), OutsideImagePolicy::kIgnoreView);
   EXPECT_THROW(ParseOutsideImagePolicy("maybe"), Error);
+}
+
+TEST(VisualHullTest, SupportPlaneCarvesEverythingBelowIt) {
+  SphereViews s;
+  VisualHullTestOptions with_plane;
+  with_plane.support_plane = Eigen::Vector4d(0, 0, 1, -0.04);  // z >= 0.04 (through the sphere)
+  const VisualHullTest plain(s.cameras, s.masks);
+  const VisualHullTest cut(s.cameras, s.masks, with_plane);
+  const Eigen::Vector3d below(0.01, -0.02, 0.03), above(0.01, -0.02, 0.05);
+  EXPECT_TRUE(plain.Contains(below));  // inside the sphere, below the plane
+  EXPECT_FALSE(cut.Contains(below));
+  EXPECT_TRUE(cut.Contains(above));
+  EXPECT_FALSE(cut.AboveSupportPlane(below));
+  EXPECT_TRUE(cut.AboveSupportPlane(Eigen::Vector3d(0, 0, 0.04)));  // on the plane counts as above
+  // The plane is not a view.
+  EXPECT_EQ(cut.CountViewsContaining(below), plain.CountViewsContaining(below));
+  // Safe steps: from 1 cm below, straight up, the segment stays below for just under 1 cm; at 60
+  // degrees from the vertical for just under 2 cm; going down it never comes up.
+  const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
+  EXPECT_NEAR(cut.SupportPlaneSafeStep(below, up), 0.01, 1e-9);
+  EXPECT_LE(cut.SupportPlaneSafeStep(below, up), 0.01);
+  const Eigen::Vector3d slanted(std::sin(M_PI / 3), 0, std::cos(M_PI / 3));
+  EXPECT_NEAR(cut.SupportPlaneSafeStep(below, slanted), 0.02, 1e-9);
+  EXPECT_TRUE(std::isinf(cut.SupportPlaneSafeStep(below, -up)));
+  EXPECT_EQ(cut.SupportPlaneSafeStep(above, -up), 0.0);
+  EXPECT_GE(cut.SafeStepAll(below, up), cut.SupportPlaneSafeStep(below, up));
+  EXPECT_EQ(plain.SupportPlaneSafeStep(below, up), 0.0);
+  // A plane without a unit normal is refused.
+  VisualHullTestOptions bad;
+  bad.support_plane = Eigen::Vector4d(0, 0, 2, 0);
+  std::string why;
+  EXPECT_FALSE(bad.Check(&why));
+  EXPECT_NE(why.find("unit normal"), std::string::npos);
+  EXPECT_THROW(VisualHullTest(s.cameras, s.masks, bad), Error);
 }
 
 TEST(VisualHullTest, RejectsInconsistentInput) {

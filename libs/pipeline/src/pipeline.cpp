@@ -107,20 +107,6 @@ class PlannerConsumer : public SurfaceConsumer {
 
 }  // namespace
 
-Camera TablePlaneCamera(const Eigen::Vector3d& center) {
-  // Looks up (+z world) from the table point under the centre; axes = world axes. A focal of
-  // 1e-4 px over 64 px gives a half field of view of atan(3.2e5) ~ 90 deg, and makes its
-  // image-space speeds (which grow as 1 / depth^2 near the table) negligible beside the real
-  // cameras', so it never shortens a step of the compression.
-  Camera camera;
-  camera.intrinsics.width = 64;
-  camera.intrinsics.height = 64;
-  camera.intrinsics.fx = camera.intrinsics.fy = 1e-4;
-  camera.intrinsics.cx = camera.intrinsics.cy = 31.5;
-  camera.cam_from_world = Rigid3d(Eigen::Matrix3d::Identity(), -Eigen::Vector3d(center.x(), center.y(), 0.0));
-  return camera;
-}
-
 namespace {
 
 // A temporary work folder when the caller wants no outputs (removed at the end).
@@ -340,16 +326,13 @@ PipelineResult RunPipeline(const PipelineOptions& options) {
     const VisualHullTest real_views(result.cameras, masks, options.hull);
     result.sphere = EstimateBoundingSphere(real_views, result.center, contours, options.bounding);
     const bool table = options.table_plane.value_or(!options.object.empty());
-    std::vector<Camera> cameras = result.cameras;
-    std::vector<cv::Mat> hull_masks = masks;
+    VisualHullTestOptions hull_options = options.hull;
     if (table) {
-      cameras.push_back(TablePlaneCamera(result.center));
-      hull_masks.push_back(cv::Mat(cameras.back().intrinsics.height, cameras.back().intrinsics.width, CV_8UC1,
-                                   cv::Scalar(255)));
-      log("table plane z = 0 used as a virtual view (nothing below the table is object)");
+      hull_options.support_plane = Eigen::Vector4d(0.0, 0.0, 1.0, 0.0);
+      log("table plane z = 0 bounds the visual hull (nothing below the table is object)");
     }
     result.table_plane = table;
-    hull = std::make_shared<const VisualHullTest>(cameras, hull_masks, options.hull);
+    hull = std::make_shared<const VisualHullTest>(result.cameras, masks, hull_options);
     std::ostringstream msg;
     msg << "centre (" << result.center.transpose() << "), rays rms " << result.center_rms_ray_distance * 1000
         << " mm; bounding sphere radius " << result.sphere.radius << " m (" << result.sphere.grow_steps << " grow steps)";

@@ -42,6 +42,12 @@ struct VisualHullTest::Impl {
   VisualHullTestOptions options;
   std::vector<HullView> views;
   bool subpixel = true;
+  // Support plane n.x + d >= 0 (options.support_plane); has_plane false: none.
+  bool has_plane = false;
+  Eigen::Vector3d plane_normal = Eigen::Vector3d::UnitZ();
+  double plane_offset = 0.0;
+
+  bool AbovePlane(const Eigen::Vector3d& x) const { return !has_plane || plane_normal.dot(x) + plane_offset >= 0.0; }
 
   // Classifies a homogeneous image point h = M X + m (h.z = depth) in view v; *phi gets the
   // signed distance (pixels) when the result is kInside/kOutside.

@@ -180,6 +180,7 @@ struct SphereCompression::Impl {
 
   // Inside every silhouette? Tests the point's blocking view first and remembers the rejecter.
   bool Inside(std::size_t i, const Eigen::Vector3d& p) {
+    if (!hull->AbovePlane(p)) return false;  // below the support plane: no view needed
     const int first = block[i];
     bool seen = false;
     for (int k = 0; k < num_views; ++k) {
@@ -315,8 +316,20 @@ struct SphereCompression::Impl {
     bool certified_inside[64];
     double t_cur = t[i];
     double t_out = t_cur;  // known outside (the verified sphere, then certified or tested)
+    if (hull->has_plane) {
+      // Below the support plane is outside: start where the ray comes up through it (the
+      // centre is above it, so everything nearer the centre is above too).
+      const double rise = hull->plane_normal.dot(u);
+      const double height_c = hull->plane_normal.dot(center) + hull->plane_offset;
+      if (rise < 0.0 && t_cur * -rise > height_c) {
+        t_cur = height_c / -rise;
+        t_out = t_cur * (1.0 + 1e-12);
+      }
+    }
     int b = hint_view;
-    const double min_step = 2.0 * options.tolerance_px / (1.3 * speed_hint);
+    // Probe step where nothing is certified: 2 tolerances, but at least 1 pixel (the bisection
+    // below reaches any finer tolerance in log steps instead of linear ones).
+    const double min_step = std::max(2.0 * options.tolerance_px, 1.0) / (1.3 * speed_hint);
     auto eval = [&](int v) {
       const Eigen::Vector3d& hc = tables[v].hc;
       h0[v] = Eigen::Vector3d(hc.x() + t_cur * hu[v][0], hc.y() + t_cur * hu[v][1], hc.z() + t_cur * hu[v][2]);
@@ -448,6 +461,7 @@ SphereCompression::SphereCompression(std::shared_ptr<const VisualHullTest> hull,
   Require(center.allFinite(), "sphere compression: centre is not finite");
   Require(radius > 0.0 && std::isfinite(radius), "sphere compression: radius must be positive and finite");
   Require(hull->NumViews() <= 64, "sphere compression: at most 64 views are supported");
+  Require(hull->AboveSupportPlane(center), "sphere compression: the centre is below the support plane");
   Impl& m = *impl_;
   m.hull_owner = std::move(hull);
   m.hull = &HullAccess::Get(*m.hull_owner);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -30,6 +31,13 @@ bool VisualHullTestOptions::Check(std::string* why) const {
   if (!(boundary_sigma_px >= 0.3 && boundary_sigma_px <= 5.0)) {
     if (why) *why = "boundary_sigma_px must be in [0.3, 5]";
     return false;
+  }
+  if (support_plane) {
+    const Eigen::Vector4d& p = *support_plane;
+    if (!p.allFinite() || std::abs(p.head<3>().norm() - 1.0) > 1e-9) {
+      if (why) *why = "support_plane must be finite with a unit normal (n, d)";
+      return false;
+    }
   }
   return true;
 }
@@ -60,6 +68,11 @@ VisualHullTest::VisualHullTest(std::vector<Camera> cameras, const std::vector<cv
                                               std::to_string(masks.size()) + " masks");
   impl_->options = options;
   impl_->subpixel = options.boundary == SilhouetteBoundary::kSubpixel;
+  if (options.support_plane) {
+    impl_->has_plane = true;
+    impl_->plane_normal = options.support_plane->head<3>();
+    impl_->plane_offset = (*options.support_plane)[3];
+  }
   const bool frame_is_object = options.outside_image != OutsideImagePolicy::kOutside;
   const std::uint8_t frame_value = frame_is_object ? 255 : 0;
   impl_->views.resize(cameras.size());
@@ -191,7 +204,12 @@ std::size_t VisualHullTest::NumViews() const { return impl_->views.size(); }
 const Camera& VisualHullTest::camera(std::size_t view) const { return impl_->views.at(view).camera; }
 const VisualHullTestOptions& VisualHullTest::options() const { return impl_->options; }
 
+bool VisualHullTest::AboveSupportPlane(const Eigen::Vector3d& point_world) const {
+  return impl_->AbovePlane(point_world);
+}
+
 bool VisualHullTest::Contains(const Eigen::Vector3d& point_world, std::uint64_t* projections) const {
+  if (!impl_->AbovePlane(point_world)) return false;
   std::uint64_t n = 0;
   bool seen = false;
   bool inside = true;
@@ -254,9 +272,19 @@ double VisualHullTest::SafeStep(std::size_t view, const Eigen::Vector3d& point_w
   return Impl::SafeStepFromImageDistance(h0, v.M * direction, impl_->SafeImageDistance(v, phi));
 }
 
+double VisualHullTest::SupportPlaneSafeStep(const Eigen::Vector3d& point_world,
+                                            const Eigen::Vector3d& direction) const {
+  if (impl_->AbovePlane(point_world)) return 0.0;
+  const double height = impl_->plane_normal.dot(point_world) + impl_->plane_offset;  // < 0
+  const double rise = impl_->plane_normal.dot(direction);
+  if (!(rise > 0.0)) return std::numeric_limits<double>::infinity();
+  // Strictly below up to (not including) the crossing.
+  return -height / rise * (1.0 - 1e-12);
+}
+
 double VisualHullTest::SafeStepAll(const Eigen::Vector3d& point_world, const Eigen::Vector3d& direction,
                                    std::uint64_t* projections) const {
-  double best = 0.0;
+  double best = SupportPlaneSafeStep(point_world, direction);
   for (std::size_t i = 0; i < impl_->views.size(); ++i) best = std::max(best, SafeStep(i, point_world, direction));
   if (projections) *projections += impl_->views.size();
   return best;

@@ -53,9 +53,11 @@ const Input& InputFor(const std::string& object) {
   Input input;
   const Eigen::Vector3d c = TriangulateCentroidRays(cameras, centroids);
   input.sphere = EstimateBoundingSphere(VisualHullTest(cameras, masks), c, contours);
-  cameras.push_back(TablePlaneCamera(c));
-  masks.push_back(cv::Mat(64, 64, CV_8UC1, cv::Scalar(255)));
-  input.hull = std::make_shared<const VisualHullTest>(cameras, masks);
+  input.hull = std::make_shared<const VisualHullTest>(cameras, masks, [] {
+    VisualHullTestOptions o;
+    o.support_plane = Eigen::Vector4d(0, 0, 1, 0);  // the table z = 0
+    return o;
+  }());
   return cache.emplace(object, std::move(input)).first->second;
 }
 

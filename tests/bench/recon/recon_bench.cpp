@@ -66,14 +66,32 @@ void Run(benchmark::State& state, CompressionMode mode, double tolerance_px) {
   state.counters["diff_max_px"] = worst;
 }
 
+// The fast mode's set-up alone (constructor: grid, per-view polar tables around the centre),
+// which BM_SphereFast includes.
+void BM_SphereFastSetupOnly(benchmark::State& state) {
+  const auto& scene = Scene();
+  SphereCompressionOptions o;
+  o.ns = static_cast<int>(state.range(0));
+  o.compute_normals = false;
+  for (auto _ : state) {
+    SphereCompression sc(scene.hull, scene.sphere.center, scene.sphere.radius, o);
+    benchmark::DoNotOptimize(sc.Positions().data());
+  }
+}
+
 void BM_SphereFast(benchmark::State& state) { Run(state, CompressionMode::kFast, 0.5); }
 void BM_SpherePaper(benchmark::State& state) { Run(state, CompressionMode::kPaper, 0.5); }
 // Tighter tolerance: the paper's fine phase grows as 1 / tolerance, the fast one as log.
 void BM_SphereFastTol01(benchmark::State& state) { Run(state, CompressionMode::kFast, 0.1); }
 void BM_SpherePaperTol01(benchmark::State& state) { Run(state, CompressionMode::kPaper, 0.1); }
+void BM_SphereFastTol025(benchmark::State& state) { Run(state, CompressionMode::kFast, 0.25); }
+void BM_SpherePaperTol025(benchmark::State& state) { Run(state, CompressionMode::kPaper, 0.25); }
 
 BENCHMARK(BM_SphereFast)->Arg(1500)->Arg(3300)->Arg(6000)->Arg(24000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SpherePaper)->Arg(1500)->Arg(3300)->Arg(6000)->Arg(24000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SphereFastSetupOnly)->Arg(6000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SphereFastTol025)->Arg(6000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SpherePaperTol025)->Arg(6000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SphereFastTol01)->Arg(6000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SpherePaperTol01)->Arg(6000)->Unit(benchmark::kMillisecond);
 

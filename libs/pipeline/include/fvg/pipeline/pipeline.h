@@ -77,10 +77,9 @@ struct PipelineOptions {
   // ---- Reconstruction ----
   // The object rests on the table z = 0: nothing below it is object. Cameras all look from above,
   // so without this the visual hull extends below the table (the cones go on through it) and the
-  // sphere's lower half is fixed under the table. Implemented as one extra, virtual view: a
-  // camera on the table looking up (+z) whose mask is all object, so it carves exactly the points
-  // on or behind its image plane (z <= 0) and nothing else. Default: on for --object, off for
-  // --dataset (a real dataset's world frame need not have its table at z = 0).
+  // sphere's lower half is fixed under the table. Implemented as the visual hull's support plane
+  // (VisualHullTestOptions::support_plane). Default: on for --object, off for --dataset (a real
+  // dataset's world frame need not have its table at z = 0).
   std::optional<bool> table_plane;
   VisualHullTestOptions hull;
   BoundingSphereOptions bounding;
@@ -149,9 +148,6 @@ struct PipelineResult {
   Json summary;                              // what summary.json holds
 };
 
-// The virtual view that carves the half-space z <= 0 (see PipelineOptions::table_plane); its
-// mask is all object.
-Camera TablePlaneCamera(const Eigen::Vector3d& center);
 
 // Runs everything; throws fvg::Error with a one-line reason (naming the file or stage) on
 // failure. Writes into options.out_dir unless it is empty.

@@ -13,15 +13,16 @@
 //  - kFast (default): each ray is solved in one go. Certified jumps: a per-view polar table of
 //    the silhouette's outermost extent around the image of c (built once from the outline
 //    pixels) proves the whole ray segment beyond it outside that view; then safe steps from the
-//    view's signed distance field; where nothing is certified, steps of 2 * tolerance_px
-//    pixel-equivalents. The step that enters brackets the crossing between the last outside
+//    view's signed distance field; where nothing is certified, probe steps of
+//    max(1, 2 * tolerance_px) pixel-equivalents. The step that enters brackets the crossing between the last outside
 //    and the first inside position; views whose distance field proves them inside over the
 //    whole bracket are dropped, the bracket is bisected with the others until it projects to at
 //    most 2 * tolerance_px pixels in every view, and the point is fixed at its midpoint (within
 //    tolerance_px of the surface along its ray). Rays are solved rays_per_step per iteration.
 // Both reach the first crossing of the ray (from outside) with the hull boundary, to
 // tolerance_px; hull parts thinner than a step along a ray can be stepped over (paper: its
-// coarse step; fast: its fine/probe step, a few pixels).
+// coarse step; fast: its probe step, about a pixel). A support plane (VisualHullTestOptions::
+// support_plane) bounds the hull too: rays start where they come up through it.
 #include <Eigen/Core>
 #include <cstdint>
 #include <functional>

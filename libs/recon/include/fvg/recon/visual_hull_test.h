@@ -27,6 +27,7 @@
 #include <cstdint>
 #include <memory>
 #include <opencv2/core.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -58,6 +59,12 @@ struct VisualHullTestOptions {
   // where it runs along pixel rows or columns; coverage masks to about 0.1 px).
   bool mask_is_coverage = false;
   // Points behind a camera: outside (default, exact cone definition) unless kIgnoreView.
+
+  // A support plane the object rests on (a table), as (n, d) with |n| = 1: points with
+  // n.x + d < 0 (below it) are outside the hull, whatever the views say. Cameras that all look
+  // from above cannot carve under the object; without it the cones run on through the table.
+  std::optional<Eigen::Vector4d> support_plane;
+
   bool Check(std::string* why = nullptr) const;
 };
 
@@ -89,7 +96,10 @@ class VisualHullTest {
   // Batch form (voxel carving etc.): inside[i] = Contains(points[i]). Single thread.
   void ContainsBatch(const std::vector<Eigen::Vector3d>& points, std::vector<std::uint8_t>* inside,
                      std::uint64_t* projections = nullptr) const;
-  // Number of views whose silhouette holds the point (views with kOutsideImage count per policy).
+  // Whether the point is on or above the support plane (true when there is none).
+  bool AboveSupportPlane(const Eigen::Vector3d& point_world) const;
+  // Number of views whose silhouette holds the point (views with kOutsideImage count per policy;
+  // the support plane is not a view and is not counted).
   int CountViewsContaining(const Eigen::Vector3d& point_world) const;
 
   // One view: classification of a world point and, with `phi` given, the signed distance
@@ -118,7 +128,12 @@ class VisualHullTest {
   // Exact for the segment's projection, conservative by the field's Lipschitz bound.
   double SafeStep(std::size_t view, const Eigen::Vector3d& point_world,
                   const Eigen::Vector3d& direction) const;
-  // max over views of SafeStep (a segment outside any one silhouette is outside the hull).
+  // Largest s >= 0 such that the segment from the point along `direction` (unit) stays below the
+  // support plane: 0 when the point is on or above it (or there is none), +inf when the ray
+  // never comes up.
+  double SupportPlaneSafeStep(const Eigen::Vector3d& point_world, const Eigen::Vector3d& direction) const;
+  // max over views (and the support plane) of SafeStep: a segment outside any one silhouette,
+  // or below the support plane, is outside the hull.
   double SafeStepAll(const Eigen::Vector3d& point_world, const Eigen::Vector3d& direction,
                      std::uint64_t* projections = nullptr) const;
 
