@@ -60,6 +60,9 @@ int main(int argc, char** argv) {
   double prior_translation_mm = options.bundle.prior_center_sigma_m * 1e3;
   double expected_translation_mm = options.matching.expected_translation_error_m * 1e3;
   double table_inlier_mm = options.table_inlier_m * 1e3;
+  double hand_eye_prior_mm = options.bundle.hand_eye_prior_translation_m * 1e3;
+  std::string hand_eye = options.bundle.estimate_hand_eye ? "on" : "off";
+  std::string keypoint_refinement = options.keypoint_refinement.enabled ? "on" : "off";
   bool no_table = false, copy_only = false, keep_input = false, write_points = false, use_true = false;
 
   auto configure = [&](CLI::App& app) {
@@ -85,7 +88,21 @@ int main(int argc, char** argv) {
     app.add_option("--prior-translation-mm", prior_translation_mm,
                    "Prior stiffness: camera-centre standard deviation of each given pose (mm)")
         ->capture_default_str();
-    app.add_option("--outlier-px", options.outlier_threshold_px, "Observation outlier threshold (px)")
+    app.add_option("--keypoint-refinement", keypoint_refinement,
+                   "Re-locate each track's observations by affine patch alignment (ECC): on or off")
+        ->capture_default_str();
+    app.add_option("--hand-eye", hand_eye,
+                   "Estimate one shared camera-frame (hand-eye) correction for all views: on or off")
+        ->capture_default_str();
+    app.add_option("--hand-eye-prior-deg", options.bundle.hand_eye_prior_rotation_deg,
+                   "Weak prior of the hand-eye correction about the identity: rotation sigma (deg, <= 0: none)")
+        ->capture_default_str();
+    app.add_option("--hand-eye-prior-mm", hand_eye_prior_mm,
+                   "Weak prior of the hand-eye correction: translation sigma (mm, <= 0: none)")->capture_default_str();
+    app.add_option("--outlier-px", options.outlier_threshold_px, "Observation outlier threshold after round 1 (px; at least outlier-sigmas x the robust noise estimate)")
+        ->capture_default_str();
+    app.add_option("--outlier-sigmas", options.outlier_sigmas,
+                   "Outlier threshold in robust noise sigmas (the larger of this and --outlier-px applies)")
         ->capture_default_str();
     app.add_option("--initial-outlier-px", options.initial_outlier_threshold_px,
                    "Outlier threshold after the first round (px)")->capture_default_str();
@@ -113,6 +130,12 @@ int main(int argc, char** argv) {
     options.matching.expected_translation_error_m = expected_translation_mm * 1e-3;
     options.table_inlier_m = table_inlier_mm * 1e-3;
     options.use_table_plane = !no_table;
+    options.bundle.hand_eye_prior_translation_m = hand_eye_prior_mm * 1e-3;
+    fvg::Require(hand_eye == "on" || hand_eye == "off", "--hand-eye must be on or off, not '" + hand_eye + "'");
+    options.bundle.estimate_hand_eye = hand_eye == "on";
+    fvg::Require(keypoint_refinement == "on" || keypoint_refinement == "off",
+                 "--keypoint-refinement must be on or off, not '" + keypoint_refinement + "'");
+    options.keypoint_refinement.enabled = keypoint_refinement == "on";
     std::string why;
     fvg::Require(options.Check(&why), "options: ", why);
     fvg::Require(align.empty() || align == "rigid" || align == "similarity",
@@ -209,6 +232,11 @@ int main(int argc, char** argv) {
         {"prior_rotation_sigma_deg", options.bundle.prior_rotation_sigma_deg},
         {"prior_center_sigma_m", options.bundle.prior_center_sigma_m},
         {"table_plane", options.use_table_plane},
+        {"hand_eye", options.bundle.estimate_hand_eye},
+        {"keypoint_refinement", options.keypoint_refinement.enabled},
+        {"hand_eye_prior_rotation_sigma_deg", options.bundle.hand_eye_prior_rotation_deg},
+        {"hand_eye_prior_translation_sigma_m", options.bundle.hand_eye_prior_translation_m},
+        {"outlier_threshold_px", options.outlier_threshold_px},
         {"min_rms_improvement", options.min_rms_improvement}};
     summary_json["dataset"] = (out / "dataset.json").string();
     summary_json["input"] = (input.root / "dataset.json").string();

@@ -1,7 +1,8 @@
 # Camera pose refinement (SPEC stage 4). Ceres lives only in src/bundle_adjustment.cpp,
-# OpenCV feature code only in src/features.cpp; the public headers are Eigen/std (+ cv::Mat).
+# OpenCV feature code in src/features.cpp and src/tracks.cpp (masks, ECC re-location); the
+# public headers are Eigen/std (+ cv::Mat).
 fvg_add_library(NAME fvg_calib
   SOURCES src/features.cpp src/tracks.cpp src/bundle_adjustment.cpp src/pose_refinement.cpp
           src/pose_errors.cpp src/refine_dataset.cpp
   DEPS fvg_core fvg_io opencv_core
-  PRIVATE_DEPS Ceres::ceres opencv_imgproc opencv_features2d opencv_calib3d opencv_flann)
+  PRIVATE_DEPS Ceres::ceres opencv_imgproc opencv_features2d opencv_calib3d opencv_flann opencv_video)

@@ -60,6 +60,58 @@ struct TableReprojectionResidual {
   ReprojectionResidual base_;
 };
 
+// With the shared hand-eye correction H: x_cam = H * (P_i * x).
+struct HandEyeReprojectionResidual {
+  explicit HandEyeReprojectionResidual(const ReprojectionResidual& base) : base_(base) {}
+  template <typename T>
+  bool operator()(const T* he_rotation_xyzw, const T* he_translation, const T* rotation_xyzw,
+                  const T* translation, const T* point, T* residual) const {
+    const Eigen::Matrix<T, 3, 1> x = Eigen::Map<const Eigen::Matrix<T, 3, 1>>(point);
+    return Compose<T>(he_rotation_xyzw, he_translation, rotation_xyzw, translation, x, residual);
+  }
+  template <typename T>
+  bool Compose(const T* he_rotation_xyzw, const T* he_translation, const T* rotation_xyzw,
+               const T* translation, const Eigen::Matrix<T, 3, 1>& x, T* residual) const {
+    const Eigen::Quaternion<T> he_rotation = Eigen::Map<const Eigen::Quaternion<T>>(he_rotation_xyzw);
+    const Eigen::Matrix<T, 3, 1> he_t = Eigen::Map<const Eigen::Matrix<T, 3, 1>>(he_translation);
+    const Eigen::Quaternion<T> rotation = Eigen::Map<const Eigen::Quaternion<T>>(rotation_xyzw);
+    const Eigen::Matrix<T, 3, 1> t = Eigen::Map<const Eigen::Matrix<T, 3, 1>>(translation);
+    // (H * P) x = R_H (R_P x + t_P) + t_H = (R_H R_P) x + (R_H t_P + t_H)
+    return base_.Project<T>(he_rotation * rotation, he_rotation * t + he_t, x, residual);
+  }
+  ReprojectionResidual base_;
+};
+
+struct HandEyeTableReprojectionResidual {
+  explicit HandEyeTableReprojectionResidual(const ReprojectionResidual& base) : base_(base) {}
+  template <typename T>
+  bool operator()(const T* he_rotation_xyzw, const T* he_translation, const T* rotation_xyzw,
+                  const T* translation, const T* point_xy, T* residual) const {
+    const Eigen::Matrix<T, 3, 1> x(point_xy[0], point_xy[1], T(0));
+    return base_.Compose<T>(he_rotation_xyzw, he_translation, rotation_xyzw, translation, x, residual);
+  }
+  HandEyeReprojectionResidual base_;
+};
+
+// Weak prior of the hand-eye correction about the identity: rotation vector and translation.
+struct HandEyePriorResidual {
+  HandEyePriorResidual(double rotation_sigma_rad, double translation_sigma_m)
+      : inv_rotation_sigma_(1.0 / rotation_sigma_rad), inv_translation_sigma_(1.0 / translation_sigma_m) {}
+  template <typename T>
+  bool operator()(const T* rotation_xyzw, const T* translation, T* residual) const {
+    const Eigen::Map<const Eigen::Quaternion<T>> rotation(rotation_xyzw);
+    Eigen::Matrix<T, 3, 1> v = T(2.0) * rotation.vec();
+    if (rotation.w() < T(0)) v = -v;
+    for (int k = 0; k < 3; ++k) {
+      residual[k] = v[k] * T(inv_rotation_sigma_);
+      residual[3 + k] = translation[k] * T(inv_translation_sigma_);
+    }
+    return true;
+  }
+  double inv_rotation_sigma_;
+  double inv_translation_sigma_;
+};
+
 // Prior on one pose: rotation (small-angle vector of q_prior^-1 q) and camera centre.
 struct PosePriorResidual {
   PosePriorResidual(const Rigid3d& prior, double rotation_sigma_rad, double center_sigma_m)
@@ -149,6 +201,8 @@ bool BundleOptions::Check(std::string* why) const {
   if (!(loss_scale > 0)) return fail("loss_scale must be > 0");
   if (!(prior_rotation_sigma_deg > 0)) return fail("prior_rotation_sigma_deg must be > 0");
   if (!(prior_center_sigma_m > 0)) return fail("prior_center_sigma_m must be > 0");
+  if (!std::isfinite(hand_eye_prior_rotation_deg) || !std::isfinite(hand_eye_prior_translation_m))
+    return fail("hand-eye prior sigmas must be finite (<= 0: no prior)");
   if (max_iterations < 1) return fail("max_iterations must be >= 1");
   if (num_threads < 1) return fail("num_threads must be >= 1");
   return true;
@@ -201,13 +255,35 @@ BundleSummary BundleAdjust(const BundleOptions& options, BundleProblem* problem)
   const std::size_t num_points = problem->points.size();
   auto on_table = [&](std::size_t j) { return !problem->on_table.empty() && problem->on_table[j]; };
 
+  // Which cameras are held at their input, and whether the shared hand-eye correction H is
+  // estimated (only for refined cameras: a held camera must not move with H).
+  auto is_fixed = [&](std::size_t i) {
+    return !options.refine_poses || (!problem->camera_fixed.empty() && problem->camera_fixed[i]);
+  };
+  const bool with_hand_eye = options.estimate_hand_eye && options.refine_poses;
+  Require(problem->hand_eye.IsValid(&why), "bundle adjustment: hand-eye: ", why);
+  const Rigid3d hand_eye_initial = with_hand_eye ? problem->hand_eye : Rigid3d();
+  const Rigid3d hand_eye_inverse = hand_eye_initial.Inverse();
+  std::array<double, 4> he_rotation;
+  std::array<double, 3> he_translation;
+  {
+    const Eigen::Quaterniond q = hand_eye_initial.rotation.normalized();
+    he_rotation = {q.x(), q.y(), q.z(), q.w()};
+    const Eigen::Vector3d& t = hand_eye_initial.translation;
+    he_translation = {t.x(), t.y(), t.z()};
+  }
+
   // Parameter storage: Eigen quaternion order (x, y, z, w) for EigenQuaternionManifold.
+  // With H, refined cameras store P_i = H^-1 * cam_from_world_i.
   std::vector<std::array<double, 4>> rotations(num_cameras);
   std::vector<std::array<double, 3>> translations(num_cameras);
   for (std::size_t i = 0; i < num_cameras; ++i) {
-    const Eigen::Quaterniond q = problem->cameras[i].cam_from_world.rotation.normalized();
+    const Rigid3d pose = (with_hand_eye && !is_fixed(i))
+                             ? hand_eye_inverse * problem->cameras[i].cam_from_world
+                             : problem->cameras[i].cam_from_world;
+    const Eigen::Quaterniond q = pose.rotation.normalized();
     rotations[i] = {q.x(), q.y(), q.z(), q.w()};
-    const Eigen::Vector3d& t = problem->cameras[i].cam_from_world.translation;
+    const Eigen::Vector3d& t = pose.translation;
     translations[i] = {t.x(), t.y(), t.z()};
   }
   std::vector<std::array<double, 3>> points(num_points);
@@ -238,7 +314,19 @@ BundleSummary BundleAdjust(const BundleOptions& options, BundleProblem* problem)
                                     camera.intrinsics.fx, camera.intrinsics.fy, options.pixel_sigma);
     double* rotation = rotations[obs.view].data();
     double* translation = translations[obs.view].data();
-    if (on_table(obs.point)) {
+    if (with_hand_eye && !is_fixed(obs.view)) {
+      if (on_table(obs.point)) {
+        auto* cost = new ceres::AutoDiffCostFunction<HandEyeTableReprojectionResidual, 2, 4, 3, 4, 3, 2>(
+            new HandEyeTableReprojectionResidual(base));
+        ceres_problem.AddResidualBlock(cost, make_loss(), he_rotation.data(), he_translation.data(), rotation,
+                                       translation, points[obs.point].data());
+      } else {
+        auto* cost = new ceres::AutoDiffCostFunction<HandEyeReprojectionResidual, 2, 4, 3, 4, 3, 3>(
+            new HandEyeReprojectionResidual(base));
+        ceres_problem.AddResidualBlock(cost, make_loss(), he_rotation.data(), he_translation.data(), rotation,
+                                       translation, points[obs.point].data());
+      }
+    } else if (on_table(obs.point)) {
       auto* cost = new ceres::AutoDiffCostFunction<TableReprojectionResidual, 2, 4, 3, 2>(
           new TableReprojectionResidual(base));
       ceres_problem.AddResidualBlock(cost, make_loss(), rotation, translation, points[obs.point].data());
@@ -255,8 +343,7 @@ BundleSummary BundleAdjust(const BundleOptions& options, BundleProblem* problem)
     if (!camera_used[i]) continue;  // unobserved: nothing to refine, left as it is
     double* rotation = rotations[i].data();
     double* translation = translations[i].data();
-    const bool fixed = !options.refine_poses ||
-                       (!problem->camera_fixed.empty() && problem->camera_fixed[i]);
+    const bool fixed = is_fixed(i);
     if (!fixed) {
       auto* prior = new ceres::AutoDiffCostFunction<PosePriorResidual, 6, 4, 3>(new PosePriorResidual(
           problem->prior_cam_from_world[i], rotation_sigma_rad, options.prior_center_sigma_m));
@@ -266,6 +353,19 @@ BundleSummary BundleAdjust(const BundleOptions& options, BundleProblem* problem)
     if (fixed) {
       ceres_problem.SetParameterBlockConstant(rotation);
       ceres_problem.SetParameterBlockConstant(translation);
+    }
+  }
+
+  bool hand_eye_used = false;
+  if (with_hand_eye) {
+    for (std::size_t i = 0; i < num_cameras; ++i) hand_eye_used = hand_eye_used || (camera_used[i] && !is_fixed(i));
+  }
+  if (hand_eye_used) {
+    ceres_problem.SetManifold(he_rotation.data(), new ceres::EigenQuaternionManifold());
+    if (options.hand_eye_prior_rotation_deg > 0 && options.hand_eye_prior_translation_m > 0) {
+      auto* prior = new ceres::AutoDiffCostFunction<HandEyePriorResidual, 6, 4, 3>(new HandEyePriorResidual(
+          options.hand_eye_prior_rotation_deg * kPi / 180.0, options.hand_eye_prior_translation_m));
+      ceres_problem.AddResidualBlock(prior, nullptr, he_rotation.data(), he_translation.data());
     }
   }
 
@@ -304,12 +404,18 @@ BundleSummary BundleAdjust(const BundleOptions& options, BundleProblem* problem)
   summary.time_ms = watch.ElapsedMs();
   if (!summary.solved) return summary;  // inputs untouched
 
+  const Rigid3d hand_eye_final =
+      hand_eye_used ? Rigid3d(Eigen::Quaterniond(he_rotation[3], he_rotation[0], he_rotation[1], he_rotation[2]).normalized(),
+                              Eigen::Vector3d(he_translation[0], he_translation[1], he_translation[2]))
+                    : hand_eye_initial;
   for (std::size_t i = 0; i < num_cameras; ++i) {
+    if (!camera_used[i] || is_fixed(i)) continue;  // parameters untouched: keep the exact input
     const auto& r = rotations[i];
-    problem->cameras[i].cam_from_world.rotation = Eigen::Quaterniond(r[3], r[0], r[1], r[2]).normalized();
     const auto& t = translations[i];
-    problem->cameras[i].cam_from_world.translation = Eigen::Vector3d(t[0], t[1], t[2]);
+    const Rigid3d pose(Eigen::Quaterniond(r[3], r[0], r[1], r[2]).normalized(), Eigen::Vector3d(t[0], t[1], t[2]));
+    problem->cameras[i].cam_from_world = with_hand_eye ? hand_eye_final * pose : pose;
   }
+  if (with_hand_eye) problem->hand_eye = hand_eye_final;
   for (std::size_t j = 0; j < num_points; ++j) {
     problem->points[j] = Eigen::Vector3d(points[j][0], points[j][1], on_table(j) ? 0.0 : points[j][2]);
   }

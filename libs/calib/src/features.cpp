@@ -155,6 +155,7 @@ ViewFeatures DetectFeatures(const cv::Mat& image, const FeatureOptions& options)
   for (const cv::KeyPoint& k : keypoints) {
     features.keypoints.emplace_back(k.pt.x, k.pt.y);
     features.sizes.push_back(k.size);
+    features.angles.push_back(k.angle);
   }
   return features;
 }
@@ -182,6 +183,7 @@ int RemoveFeaturesNearContour(const cv::Mat& mask, double margin_px, ViewFeature
   for (std::size_t j = 0; j < keep.size(); ++j) {
     kept.keypoints.push_back(features->keypoints[keep[j]]);
     if (!features->sizes.empty()) kept.sizes.push_back(features->sizes[keep[j]]);
+    if (!features->angles.empty()) kept.angles.push_back(features->angles[keep[j]]);
     features->descriptors.row(keep[j]).copyTo(kept.descriptors.row(static_cast<int>(j)));
   }
   *features = std::move(kept);

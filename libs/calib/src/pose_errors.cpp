@@ -28,6 +28,8 @@ PoseErrorStats Errors(const std::vector<Rigid3d>& estimated, const std::vector<R
         offset.scale * (offset.rotation * estimated[i].Inverse().translation) + offset.translation;
     const double angle = AngleBetweenRotations(r_est, truth[i].RotationMatrix()) * kRadToDeg;
     const double dist = (c_est - truth[i].Inverse().translation).norm();
+    stats.per_view_rotation_deg.push_back(angle);
+    stats.per_view_center_m.push_back(dist);
     stats.rotation_mean_deg += angle / n;
     stats.rotation_rms_deg += angle * angle / n;
     stats.rotation_max_deg = std::max(stats.rotation_max_deg, angle);
@@ -88,7 +90,8 @@ Json SharedOffset::ToJson() const {
 Json PoseErrorStats::ToJson() const {
   return Json{{"rotation_mean_deg", rotation_mean_deg}, {"rotation_rms_deg", rotation_rms_deg},
               {"rotation_max_deg", rotation_max_deg},   {"center_mean_m", center_mean_m},
-              {"center_rms_m", center_rms_m},           {"center_max_m", center_max_m}};
+              {"center_rms_m", center_rms_m},           {"center_max_m", center_max_m},
+              {"per_view_rotation_deg", per_view_rotation_deg}, {"per_view_center_m", per_view_center_m}};
 }
 
 Json PoseComparison::ToJson() const {

@@ -180,11 +180,13 @@ bool PoseRefinementOptions::Check(std::string* why) const {
   std::string sub;
   if (!features.Check(&sub)) return fail("features: " + sub);
   if (!matching.Check(&sub)) return fail("matching: " + sub);
+  if (!keypoint_refinement.Check(&sub)) return fail(sub);
   if (!bundle.Check(&sub)) return fail("bundle: " + sub);
   if (min_tracks < 1) return fail("min_tracks must be >= 1");
   if (min_observations_per_view < 1) return fail("min_observations_per_view must be >= 1");
   if (!(outlier_threshold_px > 0)) return fail("outlier_threshold_px must be > 0");
   if (!(initial_outlier_threshold_px > 0)) return fail("initial_outlier_threshold_px must be > 0");
+  if (!(outlier_sigmas > 0)) return fail("outlier_sigmas must be > 0");
   if (rounds < 1) return fail("rounds must be >= 1");
   if (!(table_search_m > 0)) return fail("table_search_m must be > 0");
   if (!(max_table_tilt_deg > 0 && max_table_tilt_deg < 90)) return fail("max_table_tilt_deg must be in (0, 90)");
@@ -223,10 +225,18 @@ Json PoseRefinementSummary::ToJson() const {
               {"pairs_matched", pairs_matched},
               {"pairs", pair_list},
               {"tracks", tracks},
+              {"keypoint_refinement", Json{{"observations", keypoint_refinement.observations},
+                                           {"refined", keypoint_refinement.refined},
+                                           {"rejected", keypoint_refinement.rejected},
+                                           {"mean_shift_px", keypoint_refinement.mean_shift_px}}},
               {"tracks_triangulated", tracks_triangulated},
               {"table_points", table_points},
               {"observations", observations},
               {"table_constraint_used", table_constraint_used},
+              {"hand_eye_estimated", hand_eye_estimated},
+              {"hand_eye", Json{{"cam_from_cam_robot", fvg::ToJson(hand_eye)},
+                                {"rotation_deg", RotationAngle(Eigen::Quaterniond::Identity(), hand_eye.rotation) * kRadToDeg},
+                                {"translation_m", hand_eye.translation.norm()}}},
               {"table_tilt_before_deg", table_tilt_before_deg},
               {"table_height_before_m", table_height_before_m},
               {"rms_before_px", rms_before_px},
@@ -236,6 +246,7 @@ Json PoseRefinementSummary::ToJson() const {
               {"error_quantiles_after_px", error_quantiles_after_px},
               {"solver", final_solve.ToJson()},
               {"rounds", round_list},
+              {"outlier_thresholds_px", outlier_thresholds_px},
               {"views", view_list},
               {"time_ms", time_ms},
               {"features_ms", features_ms},
@@ -363,9 +374,15 @@ PoseRefinementResult RefinePosesFromTracks(const std::vector<Camera>& given_came
                         "the bundle adjustment failed (" + solve.termination + ": " + solve.message +
                             "); the input poses are kept unchanged");
     }
-    RemoveOutliers(round == 0 ? std::max(options.initial_outlier_threshold_px, options.outlier_threshold_px)
-                              : options.outlier_threshold_px,
-                   &problem, &point_track);
+    double threshold = std::max(options.initial_outlier_threshold_px, options.outlier_threshold_px);
+    if (round > 0) {
+      std::vector<double> errors = ReprojectionErrors(problem);
+      std::nth_element(errors.begin(), errors.begin() + errors.size() / 2, errors.end());
+      const double sigma = errors.empty() ? 0.0 : errors[errors.size() / 2] / 1.1774;
+      threshold = std::max(options.outlier_threshold_px, options.outlier_sigmas * sigma);
+    }
+    summary.outlier_thresholds_px.push_back(threshold);
+    RemoveOutliers(threshold, &problem, &point_track);
     if (static_cast<int>(problem.points.size()) < options.min_tracks || update_fixed() < 2) {
       summary.bundle_ms = bundle_watch.ElapsedMs();
       return too_few("after outlier removal in round " + std::to_string(round + 1));
@@ -383,6 +400,8 @@ PoseRefinementResult RefinePosesFromTracks(const std::vector<Camera>& given_came
   }
   summary.bundle_ms = bundle_watch.ElapsedMs();
   summary.observations = static_cast<int>(problem.observations.size());
+  summary.hand_eye_estimated = options.bundle.estimate_hand_eye;
+  summary.hand_eye = problem.hand_eye;
   if (!summary.table_constraint_used) summary.table_points = 0;
 
   // "Before": the same observations and model with the given poses, points re-fitted.

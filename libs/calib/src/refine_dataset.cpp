@@ -44,11 +44,14 @@ PoseRefinementResult RefinePoses(const std::vector<Camera>& given_cameras, const
   const double features_ms = watch.ElapsedMs();
   const std::vector<PairMatches> matches = MatchAllPairs(features, given_cameras, options.matching);
   std::vector<Track> tracks = BuildTracks(features, matches, 2);
+  const KeypointRefinementStats keypoint_stats =
+      RefineTrackKeypoints(images, features, options.keypoint_refinement, &tracks);
   if (!masks.empty()) LabelTracksWithMasks(masks, options.mask_margin_px, &tracks);
   const double matching_ms = watch.ElapsedMs() - features_ms;
 
   PoseRefinementResult result = RefinePosesFromTracks(given_cameras, tracks, options);
   result.summary.pairs_matched = static_cast<int>(matches.size());
+  result.summary.keypoint_refinement = keypoint_stats;
   for (const PairMatches& pair : matches) {
     result.summary.pairs.push_back(pair);
     result.summary.pairs.back().matches.clear();

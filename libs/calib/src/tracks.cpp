@@ -6,6 +6,7 @@
 #include <map>
 #include <numeric>
 #include <opencv2/imgproc.hpp>
+#include <opencv2/video/tracking.hpp>
 
 #include "fvg/core/error.h"
 
@@ -91,6 +92,128 @@ std::vector<Track> BuildTracks(const std::vector<ViewFeatures>& features,
   local.kept = static_cast<int>(tracks.size());
   if (stats) *stats = local;
   return tracks;
+}
+
+bool KeypointRefinementOptions::Check(std::string* why) const {
+  auto fail = [&](const std::string& m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (!(size_factor > 0)) return fail("keypoint refinement: size_factor must be > 0");
+  if (min_half_size_px < 2 || max_half_size_px < min_half_size_px)
+    return fail("keypoint refinement: need 2 <= min_half_size_px <= max_half_size_px");
+  if (!(max_shift_px > 0)) return fail("keypoint refinement: max_shift_px must be > 0");
+  if (!(min_correlation > 0 && min_correlation < 1)) return fail("keypoint refinement: min_correlation must be in (0, 1)");
+  if (max_iterations < 1) return fail("keypoint refinement: max_iterations must be >= 1");
+  return true;
+}
+
+KeypointRefinementStats RefineTrackKeypoints(const std::vector<cv::Mat>& images,
+                                             const std::vector<ViewFeatures>& features,
+                                             const KeypointRefinementOptions& options,
+                                             std::vector<Track>* tracks) {
+  std::string why;
+  Require(options.Check(&why), why);
+  Require(images.size() == features.size(), "keypoint refinement: one feature set per image is required");
+  KeypointRefinementStats stats;
+  if (!options.enabled) return stats;
+  std::vector<cv::Mat> grey(images.size());
+  for (std::size_t i = 0; i < images.size(); ++i) {
+    Require(!images[i].empty(), "keypoint refinement: view " + std::to_string(i) + " has no image");
+    cv::Mat g;
+    if (images[i].channels() == 3) cv::cvtColor(images[i], g, cv::COLOR_BGR2GRAY);
+    else if (images[i].channels() == 4) cv::cvtColor(images[i], g, cv::COLOR_BGRA2GRAY);
+    else g = images[i];
+    g.convertTo(grey[i], CV_32F);
+  }
+  auto size_of = [&](const TrackObservation& o) {
+    const auto& f = features[o.view];
+    return (o.feature >= 0 && o.feature < static_cast<int>(f.sizes.size())) ? f.sizes[o.feature] : 0.0f;
+  };
+  auto angle_of = [&](const TrackObservation& o) {
+    const auto& f = features[o.view];
+    return (o.feature >= 0 && o.feature < static_cast<int>(f.angles.size())) ? f.angles[o.feature] : 0.0f;
+  };
+  const cv::TermCriteria criteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, options.max_iterations, 1e-5);
+  double shift_sum = 0.0;
+  for (Track& track : *tracks) {
+    if (track.observations.size() < 2) continue;
+    std::size_t ref = 0;
+    for (std::size_t k = 1; k < track.observations.size(); ++k) {
+      if (size_of(track.observations[k]) > size_of(track.observations[ref])) ref = k;
+    }
+    const TrackObservation& r = track.observations[ref];
+    if (r.feature < 0 || size_of(r) <= 0) continue;
+    const int h = std::clamp(static_cast<int>(std::lround(options.size_factor * size_of(r))),
+                             options.min_half_size_px, options.max_half_size_px);
+    const cv::Mat& image_r = grey[r.view];
+    if (r.pixel.x() < h + 1 || r.pixel.y() < h + 1 || r.pixel.x() > image_r.cols - h - 2 ||
+        r.pixel.y() > image_r.rows - h - 2) {
+      continue;
+    }
+    cv::Mat templ;
+    cv::getRectSubPix(image_r, cv::Size(2 * h + 1, 2 * h + 1), cv::Point2f(r.pixel.x(), r.pixel.y()), templ, CV_32F);
+    for (std::size_t k = 0; k < track.observations.size(); ++k) {
+      if (k == ref) continue;
+      TrackObservation& o = track.observations[k];
+      if (o.feature < 0 || size_of(o) <= 0) continue;
+      ++stats.observations;
+      const double scale = size_of(o) / size_of(r);
+      const int margin = static_cast<int>(std::ceil(h * std::max(1.0, scale) * 1.5)) + 3;
+      const cv::Mat& image_o = grey[o.view];
+      if (o.pixel.x() < margin + 1 || o.pixel.y() < margin + 1 || o.pixel.x() > image_o.cols - margin - 2 ||
+          o.pixel.y() > image_o.rows - margin - 2) {
+        ++stats.rejected;
+        continue;
+      }
+      cv::Mat input;
+      cv::getRectSubPix(image_o, cv::Size(2 * margin + 1, 2 * margin + 1), cv::Point2f(o.pixel.x(), o.pixel.y()),
+                        input, CV_32F);
+      // Initial warp (template -> input coordinates): the similarity of the two keypoints. The
+      // sign convention of OpenCV's keypoint angle is not relied upon: both are tried.
+      double best_correlation = -1.0;
+      cv::Mat best_warp;
+      for (const double sign : {1.0, -1.0}) {
+        const double delta = sign * (angle_of(o) - angle_of(r)) * kPi / 180.0;
+        cv::Mat warp = cv::Mat::zeros(2, 3, CV_32F);
+        const double c = scale * std::cos(delta), s = scale * std::sin(delta);
+        warp.at<float>(0, 0) = static_cast<float>(c);
+        warp.at<float>(0, 1) = static_cast<float>(-s);
+        warp.at<float>(1, 0) = static_cast<float>(s);
+        warp.at<float>(1, 1) = static_cast<float>(c);
+        warp.at<float>(0, 2) = static_cast<float>(margin - (c * h - s * h));
+        warp.at<float>(1, 2) = static_cast<float>(margin - (s * h + c * h));
+        try {
+          const double correlation =
+              cv::findTransformECC(templ, input, warp, cv::MOTION_AFFINE, criteria, cv::noArray(), 1);
+          if (correlation > best_correlation) {
+            best_correlation = correlation;
+            best_warp = warp.clone();
+          }
+        } catch (const cv::Exception&) {
+          // Did not converge from this start.
+        }
+        if (std::abs(angle_of(o) - angle_of(r)) < 1e-3f) break;  // both starts are the same
+      }
+      if (best_warp.empty() || best_correlation < options.min_correlation) {
+        ++stats.rejected;
+        continue;
+      }
+      const double u = best_warp.at<float>(0, 0) * h + best_warp.at<float>(0, 1) * h + best_warp.at<float>(0, 2);
+      const double v = best_warp.at<float>(1, 0) * h + best_warp.at<float>(1, 1) * h + best_warp.at<float>(1, 2);
+      const Eigen::Vector2d refined(o.pixel.x() - margin + u, o.pixel.y() - margin + v);
+      const double shift = (refined - o.pixel).norm();
+      if (!refined.allFinite() || shift > options.max_shift_px) {
+        ++stats.rejected;
+        continue;
+      }
+      o.pixel = refined;
+      ++stats.refined;
+      shift_sum += shift;
+    }
+  }
+  if (stats.refined > 0) stats.mean_shift_px = shift_sum / stats.refined;
+  return stats;
 }
 
 void LabelTracksWithMasks(const std::vector<cv::Mat>& masks, double margin_px,

@@ -8,6 +8,13 @@
 // known table plane fixes the tilt and height of the shared (gauge) transform. Yaw, x, y and
 // scale of that transform are invisible in the images; only the priors hold them.
 // Rotations live on ceres::EigenQuaternionManifold.
+//
+// Optional shared hand-eye correction (estimate_hand_eye): cam_from_world_i = H * P_i with one
+// rigid H (camera frame, shared by every refined view: the robot's hand-eye error) and per-view
+// poses P_i carrying the priors above. A camera-frame offset shared by all views is not a world
+// transform: with poses that vary it is observable from the images (what hand-eye calibration
+// exploits), so H takes the common part of the pose errors and the priors only hold the
+// independent per-view rest. H has its own weak prior about the identity (optional).
 #include <Eigen/Core>
 #include <string>
 #include <vector>
@@ -22,13 +29,22 @@ RobustLoss ParseRobustLoss(const std::string& name);  // "none", "huber", "cauch
 std::string RobustLossName(RobustLoss loss);
 
 struct BundleOptions {
-  double pixel_sigma = 1.0;             // standard deviation of a keypoint position (px)
+  // Standard deviation of a keypoint position (px). 0.25: SIFT keypoints re-located by affine
+  // patch alignment (RefineTrackKeypoints) reach 0.04-0.1 px RMS on rendered scenes, raw SIFT
+  // ~0.2 px (docs/pose-refinement.md); it sets the weight of the images against the priors.
+  double pixel_sigma = 0.25;
   RobustLoss loss = RobustLoss::kCauchy;
-  double loss_scale = 1.0;              // in units of pixel_sigma
+  // In units of pixel_sigma: 4 x 0.25 = 1 px. Wide enough that the first round, with poses still
+  // pixels off, converges; outliers are removed by threshold between rounds.
+  double loss_scale = 4.0;
   // Prior stiffness: standard deviation of each given pose about the truth.
   double prior_rotation_sigma_deg = 1.0;
   double prior_center_sigma_m = 0.01;
   bool refine_poses = true;             // false: structure only (poses held at the input)
+  // Shared camera-frame correction H (see above); prior sigmas about the identity, <= 0: none.
+  bool estimate_hand_eye = false;
+  double hand_eye_prior_rotation_deg = 5.0;
+  double hand_eye_prior_translation_m = 0.05;
   int max_iterations = 100;
   double function_tolerance = 1e-10;
   double gradient_tolerance = 1e-12;
@@ -51,6 +67,10 @@ struct BundleProblem {
   std::vector<Eigen::Vector3d> points;         // in: initial; out: refined
   std::vector<bool> on_table;                  // empty or one per point: z = 0 constraint
   std::vector<BundleObservation> observations;
+  // Shared hand-eye correction H (in: initial; out: estimated, with estimate_hand_eye):
+  // cam_from_world_i = hand_eye * P_i where P_i is what the prior of view i constrains.
+  // The cameras hold the composed poses both in and out.
+  Rigid3d hand_eye;
 };
 
 struct BundleSummary {

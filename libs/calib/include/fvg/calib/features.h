@@ -31,6 +31,7 @@ struct FeatureOptions {
 struct ViewFeatures {
   std::vector<Eigen::Vector2d> keypoints;  // pixel coordinates (SPEC convention)
   std::vector<float> sizes;                // keypoint support diameter (px), OpenCV KeyPoint::size
+  std::vector<float> angles;               // keypoint orientation (deg), OpenCV KeyPoint::angle
   cv::Mat descriptors;                     // one row per keypoint (CV_32F SIFT, CV_8U ORB)
   std::size_t size() const { return keypoints.size(); }
 };

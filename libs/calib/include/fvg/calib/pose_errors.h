@@ -19,6 +19,8 @@ struct PoseErrorStats {
   double center_mean_m = 0.0;  // distance between camera centres
   double center_rms_m = 0.0;
   double center_max_m = 0.0;
+  std::vector<double> per_view_rotation_deg;  // one per view (which views are bad)
+  std::vector<double> per_view_center_m;
   Json ToJson() const;
 };
 

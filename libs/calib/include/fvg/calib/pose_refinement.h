@@ -7,6 +7,7 @@
 //
 // Stages (each usable on its own):
 //   DetectFeatures / MatchAllPairs / BuildTracks   (features.h, tracks.h)
+//   RefineTrackKeypoints                           (tracks.h: affine re-location, images only)
 //   RefinePosesFromTracks                          (this file: triangulation, table, BA rounds)
 //   RefinePoses                                    (images + masks -> tracks -> the above)
 //   RefineDatasetPoses                             (a dataset folder; checks its files)
@@ -28,6 +29,7 @@ struct PoseRefinementOptions {
   FeatureOptions features;
   MatchOptions matching;
   TriangulationOptions triangulation;
+  KeypointRefinementOptions keypoint_refinement;  // images only (RefinePoses)
   BundleOptions bundle;
 
   // Too few features: fewer usable tracks than this keeps the input poses.
@@ -39,8 +41,13 @@ struct PoseRefinementOptions {
   // outlier_threshold_px. The tight final threshold matters: on rendered scenes 1-3 px
   // mismatches (~1% of observations) otherwise pull weakly constrained views by tenths of a
   // degree (docs/pose-refinement.md).
+  // Later thresholds adapt to the noise: max(outlier_threshold_px, outlier_sigmas x sigma) with
+  // sigma estimated robustly from the median error (median / 1.1774 for 2-D Gaussian errors).
+  // 0.5 px suits re-located keypoints (0.04-0.1 px RMS): 1 px left ~0.5-1 px mismatches that
+  // pulled weak views by 0.1-0.3 deg on the paper's stations.
   double initial_outlier_threshold_px = 3.0;
-  double outlier_threshold_px = 1.0;
+  double outlier_threshold_px = 0.5;
+  double outlier_sigmas = 3.0;
   int rounds = 3;  // round 1 without the table constraint, then with it
 
   // Table plane (z = 0): candidates are tracks not on the object (masks) whose triangulated
@@ -92,10 +99,15 @@ struct PoseRefinementSummary {
   int pairs_matched = 0;
   std::vector<PairMatches> pairs;  // matched pairs (counts only; `matches` emptied)
   int tracks = 0;              // built from matches
+  KeypointRefinementStats keypoint_refinement;  // images only
   int tracks_triangulated = 0; // usable in the bundle adjustment
   int table_points = 0;        // constrained to z = 0
   int observations = 0;
   bool table_constraint_used = false;
+  // The shared camera-frame hand-eye correction H (cam_from_world = H * P_i), when estimated
+  // (options.bundle.estimate_hand_eye): the identity otherwise.
+  bool hand_eye_estimated = false;
+  Rigid3d hand_eye;
   // The table plane as the *given* poses (first round) see it: its tilt and height say how
   // far the shared offset's tilt and height were off.
   double table_tilt_before_deg = 0.0;
@@ -107,6 +119,7 @@ struct PoseRefinementSummary {
   std::vector<double> error_quantiles_after_px;
   std::vector<ViewRefinementStats> views;
   std::vector<BundleSummary> rounds;  // one per bundle-adjustment round
+  std::vector<double> outlier_thresholds_px;  // applied after each round
   BundleSummary final_solve;          // the last round (what summary.json's "solver" shows)
   double time_ms = 0.0;
   double features_ms = 0.0;

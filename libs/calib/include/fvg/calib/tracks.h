@@ -3,6 +3,7 @@
 // and their multi-view triangulation (linear DLT, then Gauss-Newton on the reprojection error).
 #include <Eigen/Core>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "fvg/calib/features.h"
@@ -45,6 +46,41 @@ std::vector<Track> BuildTracks(const std::vector<ViewFeatures>& features,
 // mask, kObject when most observations fall inside it, kUnknown otherwise.
 void LabelTracksWithMasks(const std::vector<cv::Mat>& masks, double margin_px,
                           std::vector<Track>* tracks);
+
+// Sub-pixel refinement of the observations of each track by affine patch alignment (OpenCV's
+// ECC, cv::findTransformECC with MOTION_AFFINE). Detector keypoints of one scene point seen
+// from viewpoints 45 degrees apart are not at the same surface point: a blob detector localises
+// the foreshortened pattern differently in each view (tenths of a pixel, systematic per track),
+// which biases weakly determined poses by tenths of a degree. Here every observation of a
+// track is re-located by aligning a patch around the track's reference observation (the one
+// with the largest keypoint, i.e. the least foreshortened view) to its image, starting from the
+// similarity given by the two keypoints' sizes and orientations: all observations then name
+// the surface point under the reference keypoint. Needs locally planar, textured surfaces
+// (true at patch scale for the rendered scenes and most objects); failures keep the keypoint.
+struct KeypointRefinementOptions {
+  bool enabled = true;
+  double size_factor = 0.75;      // template half-size = size_factor * reference keypoint size
+  int min_half_size_px = 6;
+  int max_half_size_px = 15;
+  double max_shift_px = 2.0;      // larger corrections are rejected (keypoint kept)
+  double min_correlation = 0.8;   // ECC correlation coefficient to accept
+  int max_iterations = 30;
+  bool Check(std::string* why = nullptr) const;
+};
+
+struct KeypointRefinementStats {
+  int observations = 0;  // non-reference observations considered
+  int refined = 0;       // moved to the aligned position
+  int rejected = 0;      // ECC failed, low correlation, large shift or near the border: kept
+  double mean_shift_px = 0.0;  // over the refined ones
+};
+
+// `images` are the views' 8-bit grey or BGR images; `features` the keypoints the tracks refer to
+// (TrackObservation::feature; observations without a feature index are left alone).
+KeypointRefinementStats RefineTrackKeypoints(const std::vector<cv::Mat>& images,
+                                             const std::vector<ViewFeatures>& features,
+                                             const KeypointRefinementOptions& options,
+                                             std::vector<Track>* tracks);
 
 struct TriangulationOptions {
   double min_triangulation_angle_deg = 1.0;  // largest angle between the rays of the track
