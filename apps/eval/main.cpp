@@ -38,6 +38,9 @@ int main(int argc, char** argv) {
         app.add_option("--simplify-px", options.simplify_px, "Exact hull polygon tolerance (px)")->capture_default_str();
         app.add_option("--hull-threads", options.hull_threads, "Threads of the exact hull (0 = all)")->capture_default_str();
         app.add_flag("--true-poses", options.use_true_poses, "Reconstruct with cam_from_world_true where present");
+        app.add_option("--exact-hull-max-edges", options.exact_hull_max_edges,
+                       "Skip exact-hull (row status 'skipped') above this many polygon edges in all views (0 = no limit)")
+            ->capture_default_str();
       },
       [&] {
         options.methods = fvg::ParseMethodList(methods);
@@ -48,22 +51,42 @@ int main(int argc, char** argv) {
         std::vector<std::unique_ptr<fvg::EvalInputs>> inputs;
         std::vector<fvg::EvalInputs*> input_ptrs;
         std::vector<fvg::MethodEvaluation> results;
+        // A dataset that cannot be loaded, or a method that fails on it, gives error rows (status
+        // "error" + message) and the run goes on; only when every row failed is it an error (exit 1, nothing written).
         for (const std::string& d : datasets) {
           fvg::LogInfo("dataset " + d);
-          inputs.push_back(std::make_unique<fvg::EvalInputs>(fvg::LoadEvalInputs(d, options)));
-          input_ptrs.push_back(inputs.back().get());
-          auto rows = fvg::EvaluateDataset(*inputs.back(), options);
+          std::vector<fvg::MethodEvaluation> rows;
+          try {
+            auto loaded = std::make_unique<fvg::EvalInputs>(fvg::LoadEvalInputs(d, options));
+            rows = fvg::EvaluateDataset(*loaded, options);
+            inputs.push_back(std::move(loaded));
+            input_ptrs.push_back(inputs.back().get());
+          } catch (const std::exception& e) {
+            std::string name = fs::path(d).lexically_normal().filename().string();
+            if (name.empty()) name = fs::path(d).lexically_normal().parent_path().filename().string();
+            fvg::LogInfo("dataset " + d + " failed: " + e.what());
+            rows = fvg::ErrorRows(name, options, e.what());
+          }
           for (auto& r : rows) {
             fvg::LogInfo(r.dataset + " / " + r.method + ": " + r.result.status + ", " +
-                         std::to_string(r.result.time_ms) + " ms");
+                         std::to_string(r.result.time_ms) + " ms" +
+                         (r.result.status == "ok" ? "" : " (" + r.result.message + ")"));
             results.push_back(std::move(r));
           }
         }
+        std::size_t errors = 0;
+        for (const auto& r : results) errors += r.result.status == "error";
+        // Nothing worked: a plain failure (one line naming the first failure), no outputs.
+        fvg::Require(!results.empty(), "nothing to evaluate (no dataset or method)");
+        if (errors == results.size())
+          throw fvg::Error("every dataset/method failed (" + std::to_string(errors) +
+                           " error rows); first: " + results.front().result.message);
         fvg::WriteEvaluationReport(out, input_ptrs, results, command.str());
         fvg::Json summary;
         summary["datasets"] = datasets;
         summary["methods"] = options.methods;
         summary["rows"] = results.size();
+        summary["error_rows"] = errors;
         summary["metrics_csv"] = "metrics.csv";
         summary["metrics_json"] = "metrics.json";
         summary["report"] = "report.html";

@@ -5,6 +5,7 @@
 
 #include "../hull/synthetic_views.h"
 #include "fvg/core/error.h"
+#include "fvg/eval/evaluation.h"
 #include "fvg/eval/metrics.h"
 #include "fvg/hull/exact_hull.h"
 #include "fvg_test.h"
@@ -156,17 +157,64 @@ TEST(Metrics, FastExactHullMatchesCorefinementInHausdorff) {
   ExactHullSummary fs, ss;
   const TriangleMesh fast = ComputeExactVisualHullFaces(views, box, 1, &fs);
   const TriangleMesh slow = ComputeExactVisualHullCorefinement(views, box, true, &ss);
-  ASSERT_FALSE(fast.empty()) << fs.message;
+  ASSERT_TRUE(fs.Ok()) << fs.message;
   ASSERT_TRUE(ss.Ok()) << ss.message;
   SurfaceComparisonOptions o;
   o.samples = 5000;
   o.iou_samples = 2000;
   const SurfaceComparison cmp = CompareMeshes(fast, slow, o);
-  // Both lie on the same cone faces: samples of one are on the other to rounding (95%); the
-  // per-face mesh may miss a few small pieces (known limitation, see docs/exact-hull.md).
+  // Both are the same polyhedron: every sample of one lies on the other to rounding.
   EXPECT_LT(cmp.result_to_truth.p95, 1e-7);
   EXPECT_LT(cmp.truth_to_result.p95, 1e-7);
-  if (fs.Ok()) EXPECT_LT(cmp.hausdorff, 1e-7);
+  EXPECT_LT(cmp.hausdorff, 1e-7);
+}
+
+// fvg-eval's failure handling: error rows carry the status and message and no metric values.
+TEST(Eval, ErrorRowsHaveStatusMessageAndNoMetrics) {
+  EvalOptions o;
+  o.methods = {"sphere", "voxel"};
+  const auto rows = ErrorRows("broken_set", o, "cannot read masks/000.png");
+  ASSERT_EQ(rows.size(), 2u);
+  for (const auto& r : rows) {
+    EXPECT_EQ(r.dataset, "broken_set");
+    EXPECT_EQ(r.metrics.at("status"), "error");
+    EXPECT_EQ(r.metrics.at("message"), "cannot read masks/000.png");
+    EXPECT_TRUE(std::isnan(r.metrics.at("chamfer").get<double>()));
+  }
+  EXPECT_EQ(rows[1].method, "voxel");
+  EXPECT_THROW(LoadEvalInputs("/nonexistent/fvg-dataset", o), Error);
+}
+
+// Two analytic sphere views: exact-hull above the edge limit is skipped with its reason while
+// voxel carving still runs; methods that throw become error rows.
+TEST(Eval, SkippedAndFailingMethodsGiveRowsAndTheRunGoesOn) {
+  const Eigen::Vector3d c(0.0, 0.0, 0.05);
+  EvalInputs in;
+  in.name = "two_views";
+  in.cameras = testing::Stations(c, 0.4, 1, 0, 80, 60, 100.0);
+  for (const auto& cam : in.cameras) in.masks.push_back(testing::SphereMask(cam, c, 0.05));
+  in.center = c;
+  in.radius = 0.08;
+  EvalOptions o;
+  o.methods = {"exact-hull", "voxel"};
+  o.folds = 0;
+  o.voxel_resolution = 16;
+  o.exact_hull_max_edges = 5;
+  const auto rows = EvaluateDataset(in, o);
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[0].metrics.at("status"), "skipped");
+  EXPECT_NE(rows[0].result.message.find("--exact-hull-max-edges"), std::string::npos);
+  EXPECT_EQ(rows[1].metrics.at("status"), "ok") << rows[1].result.message;
+  // A mask of the wrong size makes every method throw: one error row each, no exception.
+  in.masks[0] = cv::Mat(10, 10, CV_8UC1, cv::Scalar(255));
+  o.exact_hull_max_edges = 0;
+  std::vector<MethodEvaluation> failing;
+  ASSERT_NO_THROW(failing = EvaluateDataset(in, o));
+  ASSERT_EQ(failing.size(), 2u);
+  for (const auto& r : failing) {
+    EXPECT_EQ(r.metrics.at("status"), "error");
+    EXPECT_NE(r.result.message.find("10x10"), std::string::npos) << r.result.message;
+  }
 }
 
 }  // namespace

@@ -73,9 +73,9 @@ TEST(ExactHull, SphereFromStationsContainsTheSphereAndIsClosed) {
   }
 }
 
-// Disabled: the process ends (segfault) in this configuration (box 3 r, fallback to
-// corefinement); under investigation, see docs/exact-hull.md.
-TEST(ExactHull, DISABLED_SphereVolumeDecreasesTowardTheSphereWithMoreViews) {
+// Was a segfault: the per-face mesh was not closed, and the EPICK corefinement fallback crashed
+// on the rounded intermediate mesh (now EPECK; the per-face mesh is closed).
+TEST(ExactHull, SphereVolumeDecreasesTowardTheSphereWithMoreViews) {
   const AxisBox box = AxisBox::AroundSphere(kCenter, 3.0 * kRadius);
   const double sphere_volume = 4.0 / 3.0 * M_PI * std::pow(kRadius, 3);
   double previous = 1e9;
@@ -115,9 +115,8 @@ TEST(ExactHull, CubeFromThreeFarOrthogonalViewsIsTheCube) {
   EXPECT_EQ(mesh.CountNonManifoldOrBoundaryEdges(), 0u);
 }
 
-// The per-face algorithm against the corefinement reference on the same polygons and box.
-// Known limitation (docs/exact-hull.md): the per-face mesh may keep a few open edges; its volume
-// must still match, and where it is closed it must match to rounding.
+// The per-face algorithm against the corefinement reference on the same polygons and box: both
+// closed, volumes and areas equal up to rounding of the output coordinates.
 TEST(ExactHull, FastAgreesWithCorefinement) {
   for (auto policy : {OutsideImagePolicy::kOutside}) {
     const auto views = SphereViews(1, 2, policy);
@@ -126,27 +125,66 @@ TEST(ExactHull, FastAgreesWithCorefinement) {
     const TriangleMesh a = ComputeExactVisualHullFaces(views, box, 1, &fast);
     const TriangleMesh b = ComputeExactVisualHullCorefinement(views, box, true, &slow);
     ASSERT_TRUE(slow.Ok()) << slow.message;
-    ASSERT_FALSE(a.empty());
-    EXPECT_NEAR(fast.volume, slow.volume, 5e-3 * slow.volume) << ToString(policy);
-    EXPECT_NEAR(fast.area, slow.area, 5e-3 * slow.area) << ToString(policy);
+    ASSERT_TRUE(fast.Ok()) << fast.message;
+    EXPECT_EQ(a.CountNonManifoldOrBoundaryEdges(), 0u);
+    EXPECT_NEAR(fast.volume, slow.volume, 1e-9 * slow.volume) << ToString(policy);
+    EXPECT_NEAR(fast.area, slow.area, 1e-9 * slow.area) << ToString(policy);
     EXPECT_LT((a.BoundingMin() - b.BoundingMin()).norm(), 1e-6);
     EXPECT_LT((a.BoundingMax() - b.BoundingMax()).norm(), 1e-6);
-    if (fast.Ok()) EXPECT_NEAR(fast.volume, slow.volume, 1e-9 * slow.volume);
-    // The public entry point always returns a closed mesh (falling back to corefinement).
+    // The public entry point gives the same closed mesh.
     ExactHullSummary def;
     ComputeExactVisualHull(views, box, {}, &def);
     EXPECT_TRUE(def.Ok()) << def.message;
+    EXPECT_EQ(def.algorithm, ExactHullAlgorithm::kFaces) << def.message;
     EXPECT_NEAR(def.volume, slow.volume, 1e-9 * slow.volume);
   }
 }
 
-// Documents the open defect: on generic (non-symmetric) views the per-face mesh is not always
-// closed yet. Enable when fixed.
-TEST(ExactHull, DISABLED_FacesAlgorithmIsClosed) {
+// The per-face mesh itself (no fallback) is closed, also for views with exactly opposite
+// cameras (top / bottom, the two 80-degree rings), where more than three cone planes meet in
+// one point; its volume lies between the sphere's and the corefinement reference's bounds.
+TEST(ExactHull, FacesAlgorithmIsClosed) {
   const auto views = SphereViews(2, 3, OutsideImagePolicy::kOutside);
   ExactHullSummary fast;
-  ComputeExactVisualHullFaces(views, AxisBox::AroundSphere(kCenter, 1.5 * kRadius), 1, &fast);
+  const TriangleMesh mesh = ComputeExactVisualHullFaces(views, AxisBox::AroundSphere(kCenter, 1.5 * kRadius), 1, &fast);
   EXPECT_TRUE(fast.Ok()) << fast.message;
+  EXPECT_TRUE(mesh.IsClosed());
+  const double sphere_volume = 4.0 / 3.0 * M_PI * std::pow(kRadius, 3);
+  EXPECT_GT(fast.volume, 0.97 * sphere_volume);
+  EXPECT_LT(fast.volume, 1.5 * sphere_volume);
+}
+
+// The same with the `inside` outside-image policy (regions are complements of background
+// contours, cut by the image frusta).
+TEST(ExactHull, FacesAlgorithmIsClosedWithInsidePolicy) {
+  const auto views = SphereViews(1, 3, OutsideImagePolicy::kInside);
+  ExactHullSummary fast;
+  const TriangleMesh mesh = ComputeExactVisualHullFaces(views, AxisBox::AroundSphere(kCenter, 1.5 * kRadius), 1, &fast);
+  EXPECT_TRUE(fast.Ok()) << fast.message;
+  const double sphere_volume = 4.0 / 3.0 * M_PI * std::pow(kRadius, 3);
+  EXPECT_GT(fast.volume, 0.97 * sphere_volume);
+  EXPECT_LT(fast.volume, 1.6 * sphere_volume);
+}
+
+// Silhouettes cut by the image border with the `inside` policy (the object goes on outside the
+// image): 40x30 images of a sphere ~31 px across. The region continues beyond the border (no
+// zero-width background strip along the padded border, the Middlebury-dino defect); the per-face
+// mesh is closed and contains the sphere.
+TEST(ExactHull, FacesAlgorithmIsClosedWhenSilhouettesTouchTheBorder) {
+  auto cams = Stations(kCenter, 0.4, 1, 3, 40, 30, 125.0);
+  cams.push_back(testing::MakeCamera(kCenter - Eigen::Vector3d(0, 0, 0.4), kCenter, 40, 30, 125.0, Eigen::Vector3d::UnitY()));
+  std::vector<ViewPolygons> views;
+  for (const Camera& c : cams) {
+    views.push_back(PolygonsFromMask(c, SphereMask(c, kCenter, kRadius), SilhouettePolygonOptions{0.5, OutsideImagePolicy::kInside, 0.0}));
+    ASSERT_TRUE(views.back().touches_border);
+  }
+  ExactHullSummary fast;
+  const TriangleMesh mesh = ComputeExactVisualHullFaces(views, AxisBox::AroundSphere(kCenter, 1.5 * kRadius), 1, &fast);
+  EXPECT_TRUE(fast.Ok()) << fast.message;
+  EXPECT_EQ(mesh.CountNonManifoldOrBoundaryEdges(), 0u);
+  const double sphere_volume = 4.0 / 3.0 * M_PI * std::pow(kRadius, 3);
+  EXPECT_GT(fast.volume, 0.97 * sphere_volume);
+  EXPECT_LT(fast.volume, std::pow(3.0 * kRadius, 3));
 }
 
 TEST(ExactHull, ParallelEqualsSerial) {
@@ -208,8 +246,8 @@ TEST(ExactHull, InvalidInputThrows) {
   EXPECT_THROW(PolygonsFromMask(views[0].camera, cv::Mat(10, 10, CV_8UC1, cv::Scalar(0))), Error);
 }
 
-// Disabled: segfaults (rc 139) in this configuration; under investigation (see report).
-TEST(VoxelCarving, DISABLED_SphereVolumeAndClosedSurface) {
+// Was a segfault: in the EPICK corefinement fallback of the exact hull used for comparison.
+TEST(VoxelCarving, SphereVolumeAndClosedSurface) {
   std::vector<Camera> cams;
   SphereViews(2, 3, OutsideImagePolicy::kInside, &cams);
   std::vector<cv::Mat> masks;

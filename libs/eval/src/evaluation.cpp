@@ -61,11 +61,33 @@ EvalInputs LoadEvalInputs(const std::filesystem::path& dir, const EvalOptions& o
   SphereSetupOptions so;
   so.hull.outside_image = options.outside_image;
   so.use_true_poses = options.use_true_poses;
-  const SphereSetup setup = PrepareSphereSetup(in.dataset, so);
-  in.cameras = setup.cameras;
-  in.masks = setup.masks;
-  in.center = setup.sphere.center;
-  in.radius = setup.sphere.radius;
+  try {
+    const SphereSetup setup = PrepareSphereSetup(in.dataset, so);
+    in.cameras = setup.cameras;
+    in.masks = setup.masks;
+    in.center = setup.sphere.center;
+    in.radius = setup.sphere.radius;
+    in.sphere_note = setup.sphere.message;
+  } catch (const Error& e) {
+    // Silhouettes that leave the frame in every view (DTU) leave the hull unbounded under the
+    // ignore/inside policies, so no sphere can be verified from them. An importer that knows
+    // the object's sphere (fvg-import --format dtu-npz: source.unit_sphere_world) gives it.
+    const Json& source = in.dataset.extra.contains("source") ? in.dataset.extra["source"] : Json();
+    if (!source.is_object() || !source.contains("unit_sphere_world")) throw;
+    const Json& sphere = source["unit_sphere_world"];
+    const auto c = sphere.at("center").get<std::vector<double>>();
+    Require(c.size() == 3, "source.unit_sphere_world.center must have 3 numbers");
+    in.center = Eigen::Vector3d(c[0], c[1], c[2]);
+    in.radius = sphere.at("radius").get<double>();
+    Require(in.radius > 0.0, "source.unit_sphere_world.radius must be positive");
+    in.cameras = options.use_true_poses ? in.dataset.TrueCameras() : in.dataset.GivenCameras();
+    for (std::size_t i = 0; i < in.dataset.views.size(); ++i) {
+      cv::Mat m = ReadViewMask(in.dataset, i);
+      in.masks.push_back(m > 0);
+    }
+    in.sphere_note = std::string("sphere from the dataset (source.unit_sphere_world), since the silhouettes gave none: ") +
+                     e.what();
+  }
   const auto gt = in.dataset.GroundTruthMeshPath();
   if (!gt.empty() && std::filesystem::exists(gt)) {
     in.truth = ReadMesh(gt);
@@ -123,6 +145,18 @@ Reconstruction RunMethod(const std::string& method, const EvalInputs& in, const 
     std::vector<ViewPolygons> views;
     for (std::size_t i = 0; i < cams.size(); ++i) views.push_back(PolygonsFromMask(cams[i], masks[i], po));
     const double polygons_ms = watch.ElapsedMs();
+    std::size_t edges = 0;
+    for (const ViewPolygons& v : views) edges += v.NumEdges();
+    if (options.exact_hull_max_edges > 0 && edges > options.exact_hull_max_edges) {
+      r.is_mesh = true;
+      r.time_ms = watch.ElapsedMs();
+      r.status = "skipped";
+      r.message = "too slow to run here: " + std::to_string(views.size()) + " views with " + std::to_string(edges) +
+                  " polygon edges > --exact-hull-max-edges " + std::to_string(options.exact_hull_max_edges) +
+                  " (time grows with edges x crossing segments)";
+      r.details = {{"polygons_ms", polygons_ms}, {"polygon_edges", edges}};
+      return r;
+    }
     ExactHullOptions ho;
     ho.num_threads = options.hull_threads;
     ExactHullSummary s;
@@ -177,14 +211,39 @@ cv::Mat RenderResultMask(const Reconstruction& r, const Camera& cam) {
 const double kNaN = std::numeric_limits<double>::quiet_NaN();
 }  // namespace
 
-std::vector<MethodEvaluation> EvaluateDataset(const EvalInputs& in, const EvalOptions& options) {
-  std::string why;
-  Require(options.Check(&why), "evaluation options: ", why);
-  std::vector<MethodEvaluation> out;
-  Progress progress("eval " + in.name, options.methods.size());
-  std::size_t done = 0;
+namespace {
+const char* const kMetricKeys[] = {"acc_mean", "acc_median", "acc_p95", "acc_max", "comp_mean", "comp_median",
+                                   "comp_p95", "hausdorff", "chamfer", "normal_err_mean_deg", "normal_err_median_deg",
+                                   "volume_iou", "sil_iou_kfold", "sil_iou_min", "dist_to_hull_mean",
+                                   "dist_to_hull_p95", "dist_to_hull_max"};
+}  // namespace
+
+std::vector<MethodEvaluation> ErrorRows(const std::string& dataset, const EvalOptions& options,
+                                        const std::string& message) {
+  std::vector<MethodEvaluation> rows;
   for (const std::string& method : options.methods) {
-    progress.Step(done, method);
+    MethodEvaluation ev;
+    ev.dataset = dataset;
+    ev.method = method;
+    ev.result.method = method;
+    ev.result.status = "error";
+    ev.result.message = message;
+    Json& m = ev.metrics;
+    m["dataset"] = dataset;
+    m["method"] = method;
+    m["status"] = "error";
+    m["message"] = message;
+    m["time_ms"] = kNaN;
+    m["volume"] = kNaN;
+    for (const char* key : kMetricKeys) m[key] = kNaN;
+    rows.push_back(std::move(ev));
+  }
+  return rows;
+}
+
+namespace {
+MethodEvaluation EvaluateMethod(const EvalInputs& in, const std::string& method, const EvalOptions& options) {
+  {
     MethodEvaluation ev;
     ev.dataset = in.name;
     ev.method = method;
@@ -196,6 +255,7 @@ std::vector<MethodEvaluation> EvaluateDataset(const EvalInputs& in, const EvalOp
     m["status"] = r.status;
     m["message"] = r.message;
     m["views"] = in.cameras.size();
+    m["sphere"] = in.sphere_note;
     m["time_ms"] = r.time_ms;
     m["peak_rss_mb"] = PeakRssMb();
     m["points"] = r.is_mesh ? r.mesh.vertices.size() : r.points.size();
@@ -203,10 +263,7 @@ std::vector<MethodEvaluation> EvaluateDataset(const EvalInputs& in, const EvalOp
     const bool closed = r.is_mesh && r.mesh.IsClosed();
     m["closed"] = closed;
     m["volume"] = closed ? r.mesh.SignedVolume() : kNaN;
-    for (const char* key : {"acc_mean", "acc_median", "acc_p95", "acc_max", "comp_mean", "comp_median", "comp_p95",
-                            "hausdorff", "chamfer", "normal_err_mean_deg", "normal_err_median_deg", "volume_iou",
-                            "sil_iou_kfold", "sil_iou_min", "dist_to_hull_mean", "dist_to_hull_p95", "dist_to_hull_max"})
-      m[key] = kNaN;
+    for (const char* key : kMetricKeys) m[key] = kNaN;
     if (in.has_truth && !r.empty()) {
       const SurfaceComparison c = r.is_mesh ? CompareMeshes(r.mesh, in.truth, options.compare)
                                             : ComparePoints(r.points, r.normals, in.truth, options.compare);
@@ -250,8 +307,29 @@ std::vector<MethodEvaluation> EvaluateDataset(const EvalInputs& in, const EvalOp
       }
     }
     m["details"] = r.details;
-    out.push_back(std::move(ev));
-    progress.Step(++done, method + " done");
+    return ev;
+  }
+}
+}  // namespace
+
+std::vector<MethodEvaluation> EvaluateDataset(const EvalInputs& in, const EvalOptions& options) {
+  std::string why;
+  Require(options.Check(&why), "evaluation options: ", why);
+  std::vector<MethodEvaluation> out;
+  Progress progress("eval " + in.name, options.methods.size());
+  std::size_t done = 0;
+  for (const std::string& method : options.methods) {
+    progress.Step(done, method);
+    try {
+      out.push_back(EvaluateMethod(in, method, options));
+    } catch (const std::exception& e) {
+      // One failing method does not end the run: an error row, then the next method.
+      EvalOptions one = options;
+      one.methods = {method};
+      out.push_back(ErrorRows(in.name, one, e.what()).front());
+      out.back().metrics["views"] = in.cameras.size();
+    }
+    progress.Step(++done, method + " " + out.back().result.status);
   }
   // Sphere points against the exact hull of the same silhouettes.
   const MethodEvaluation* exact = nullptr;

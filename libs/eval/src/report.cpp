@@ -18,7 +18,7 @@ const std::vector<std::string> kColumns{
     "dataset", "method", "status", "views", "time_ms", "peak_rss_mb", "points", "faces", "closed", "volume",
     "acc_mean", "acc_median", "acc_p95", "acc_max", "comp_mean", "comp_median", "comp_p95", "hausdorff", "chamfer",
     "normal_err_mean_deg", "normal_err_median_deg", "volume_iou", "sil_iou_kfold", "sil_iou_min",
-    "dist_to_hull_mean", "dist_to_hull_p95", "dist_to_hull_max"};
+    "dist_to_hull_mean", "dist_to_hull_p95", "dist_to_hull_max", "message"};
 
 std::string Cell(const Json& v) {
   if (v.is_null()) return "";
@@ -206,7 +206,11 @@ void WriteEvaluationReport(const std::filesystem::path& out, const std::vector<E
   for (const auto& e : results) {
     for (std::size_t c = 0; c < kColumns.size(); ++c) {
       std::string cell = e.metrics.contains(kColumns[c]) ? Cell(e.metrics[kColumns[c]]) : "";
-      if (cell.find(',') != std::string::npos) cell = "\"" + cell + "\"";
+      if (cell.find_first_of(",\"\n") != std::string::npos) {
+        std::string quoted = "\"";
+        for (char ch : cell) quoted += ch == '"' ? std::string("\"\"") : std::string(1, ch == '\n' ? ' ' : ch);
+        cell = quoted + "\"";
+      }
       csv << (c ? "," : "") << cell;
     }
     csv << "\n";
@@ -241,7 +245,7 @@ void WriteEvaluationReport(const std::filesystem::path& out, const std::vector<E
   const std::vector<std::string> shown{"dataset", "method", "status", "views", "time_ms", "peak_rss_mb", "points", "faces",
                                        "volume", "acc_mean", "acc_p95", "comp_mean", "comp_p95", "hausdorff", "chamfer",
                                        "normal_err_mean_deg", "volume_iou", "sil_iou_kfold", "dist_to_hull_mean",
-                                       "dist_to_hull_max"};
+                                       "dist_to_hull_max", "message"};
   for (const auto& c : shown) html << "<th>" << c << "</th>";
   html << "</tr>";
   auto is_distance = [](const std::string& k) {

@@ -1,6 +1,7 @@
 // Exact visual hull, slow reference: chained CGAL corefinement of closed cone polyhedra.
 // The only translation unit with CGAL Polygon_mesh_processing corefinement (compiles slowly).
 #include <CGAL/Constrained_Delaunay_triangulation_2.h>
+#include <CGAL/Exact_predicates_exact_constructions_kernel.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/clip.h>
 #include <CGAL/Polygon_mesh_processing/corefinement.h>
@@ -18,56 +19,31 @@
 #include "fvg/core/error.h"
 #include "fvg/core/progress.h"
 #include "fvg/hull/exact_hull.h"
+#include "mark_domains.h"
 
 namespace fvg {
 namespace {
 
 namespace PMP = CGAL::Polygon_mesh_processing;
-using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+// Exact constructions for the mesh: chaining corefinements with EPICK rounds every new
+// intersection point, the rounded intermediate mesh can self-intersect or get (near-)degenerate
+// coplanar faces, and the next corefinement then crashes (segfaults in CGAL's coplanar-face and
+// constrained-triangulation code were the cause of the disabled tests). CGAL only guarantees a
+// valid chained result with an exact-constructions kernel. The cap triangulation needs no
+// constructions: EPICK.
+using K = CGAL::Exact_predicates_exact_constructions_kernel;
+using CK = CGAL::Exact_predicates_inexact_constructions_kernel;
 using Point3 = K::Point_3;
 using Mesh = CGAL::Surface_mesh<Point3>;
 
 struct FaceInfo {
   int nesting = -1;
 };
-using Vb = CGAL::Triangulation_vertex_base_with_info_2<int, K>;
-using Fbb = CGAL::Triangulation_face_base_with_info_2<FaceInfo, K>;
-using Fb = CGAL::Constrained_triangulation_face_base_2<K, Fbb>;
+using Vb = CGAL::Triangulation_vertex_base_with_info_2<int, CK>;
+using Fbb = CGAL::Triangulation_face_base_with_info_2<FaceInfo, CK>;
+using Fb = CGAL::Constrained_triangulation_face_base_2<CK, Fbb>;
 using Tds = CGAL::Triangulation_data_structure_2<Vb, Fb>;
-using CDT = CGAL::Constrained_Delaunay_triangulation_2<K, Tds, CGAL::Exact_predicates_tag>;
-
-void MarkDomains(CDT& cdt, CDT::Face_handle start, int index, std::list<CDT::Edge>& border) {
-  if (start->info().nesting != -1) return;
-  std::list<CDT::Face_handle> queue{start};
-  while (!queue.empty()) {
-    CDT::Face_handle fh = queue.front();
-    queue.pop_front();
-    if (fh->info().nesting != -1) continue;
-    fh->info().nesting = index;
-    for (int i = 0; i < 3; ++i) {
-      CDT::Edge e(fh, i);
-      CDT::Face_handle nb = fh->neighbor(i);
-      if (nb->info().nesting == -1) {
-        if (cdt.is_constrained(e))
-          border.push_back(e);
-        else
-          queue.push_back(nb);
-      }
-    }
-  }
-}
-
-void MarkDomains(CDT& cdt) {
-  for (auto f = cdt.all_faces_begin(); f != cdt.all_faces_end(); ++f) f->info().nesting = -1;
-  std::list<CDT::Edge> border;
-  MarkDomains(cdt, cdt.infinite_face(), 0, border);
-  while (!border.empty()) {
-    CDT::Edge e = border.front();
-    border.pop_front();
-    CDT::Face_handle nb = e.first->neighbor(e.second);
-    if (nb->info().nesting == -1) MarkDomains(cdt, nb, e.first->info().nesting + 1, border);
-  }
-}
+using CDT = CGAL::Constrained_Delaunay_triangulation_2<CK, Tds, CGAL::Exact_predicates_tag>;
 
 // Closed frustum over the view's polygons between the near and far depths.
 Mesh BuildCone(const ViewPolygons& view, double near_depth, double far_depth) {
@@ -81,7 +57,7 @@ Mesh BuildCone(const ViewPolygons& view, double near_depth, double far_depth) {
     std::vector<CDT::Vertex_handle> hs;
     for (const Eigen::Vector2d& px : poly.points) {
       const Eigen::Vector2d q((px.x() - k.cx) / k.fx, (px.y() - k.cy) / k.fy);
-      CDT::Vertex_handle vh = cdt.insert(K::Point_2(q.x(), q.y()));
+      CDT::Vertex_handle vh = cdt.insert(CK::Point_2(q.x(), q.y()));
       hs.push_back(vh);
     }
     handles.push_back(hs);
@@ -95,7 +71,7 @@ Mesh BuildCone(const ViewPolygons& view, double near_depth, double far_depth) {
     for (std::size_t i = 0; i < hs.size(); ++i) cdt.insert_constraint(hs[i], hs[(i + 1) % hs.size()]);
   if (cdt.number_of_vertices() != dirs.size() || static_cast<int>(dirs.size()) != next)
     throw Error("exact hull (corefinement): polygon constraints intersect (self-intersecting silhouette polygon)");
-  MarkDomains(cdt);
+  hull_detail::MarkDomains(cdt);
   std::vector<Point3> points;
   for (const auto& d : dirs) {
     const Eigen::Vector3d p = center + near_depth * d;
@@ -199,7 +175,7 @@ TriangleMesh ComputeExactVisualHullCorefinement(const std::vector<ViewPolygons>&
   for (auto vtx : result.vertices()) {
     const Point3& p = result.point(vtx);
     index[vtx.idx()] = static_cast<int>(mesh.vertices.size());
-    mesh.vertices.emplace_back(p.x(), p.y(), p.z());
+    mesh.vertices.emplace_back(CGAL::to_double(p.x()), CGAL::to_double(p.y()), CGAL::to_double(p.z()));
   }
   for (auto f : result.faces()) {
     std::vector<int> ids;

@@ -24,6 +24,7 @@
 #include "fvg/core/error.h"
 #include "fvg/core/progress.h"
 #include "fvg/hull/exact_hull.h"
+#include "mark_domains.h"
 
 namespace fvg {
 namespace {
@@ -188,6 +189,19 @@ Chart MakeChart(const ExactPlane& plane) {
   c.sign = CGAL::sign(plane.n[c.drop]) == CGAL::NEGATIVE ? -1 : 1;
   if (c.sign < 0) std::swap(c.a0, c.a1);
   return c;
+}
+
+// The exact point of the chart's plane above (x, y), rounded to doubles. The same exact point
+// reached by different constructions (on different faces) rounds to the same doubles, so these
+// coordinates identify hull vertices across faces (forces exact evaluation: output vertices only).
+Eigen::Vector3d LiftExact(const Chart& c, const Point2& p) {
+  const auto& n = c.plane.n;
+  const FT z = -(n[c.a0] * p.x() + n[c.a1] * p.y() + c.plane.h0) / n[c.drop];
+  Eigen::Vector3d X;
+  X[c.a0] = CGAL::to_double(p.x().exact());
+  X[c.a1] = CGAL::to_double(p.y().exact());
+  X[c.drop] = CGAL::to_double(z.exact());
+  return X;
 }
 
 Eigen::Vector3d Lift(const Chart& c, double x, double y) {
@@ -397,45 +411,12 @@ void CullEdges(const ViewData& v, const std::vector<Eigen::Vector2d>& poly, std:
   }
 }
 
-void MarkDomains(CDT& cdt, CDT::Face_handle start, int index, std::list<CDT::Edge>& border) {
-  if (start->info().nesting != -1) return;
-  std::list<CDT::Face_handle> queue;
-  queue.push_back(start);
-  while (!queue.empty()) {
-    CDT::Face_handle fh = queue.front();
-    queue.pop_front();
-    if (fh->info().nesting == -1) {
-      fh->info().nesting = index;
-      for (int i = 0; i < 3; ++i) {
-        CDT::Edge e(fh, i);
-        CDT::Face_handle nb = fh->neighbor(i);
-        if (nb->info().nesting == -1) {
-          if (cdt.is_constrained(e))
-            border.push_back(e);
-          else
-            queue.push_back(nb);
-        }
-      }
-    }
-  }
-}
-
-void MarkDomains(CDT& cdt) {
-  for (auto f = cdt.all_faces_begin(); f != cdt.all_faces_end(); ++f) f->info().nesting = -1;
-  std::list<CDT::Edge> border;
-  MarkDomains(cdt, cdt.infinite_face(), 0, border);
-  while (!border.empty()) {
-    CDT::Edge e = border.front();
-    border.pop_front();
-    CDT::Face_handle nb = e.first->neighbor(e.second);
-    if (nb->info().nesting == -1) MarkDomains(cdt, nb, e.first->info().nesting + 1, border);
-  }
-}
-
 // Segment of cone face `plane` (view j) in the chart, clipped to the rectangle `outer` (which
-// contains W with a margin, so the segment crosses W's edges transversally) and to its wedge;
-// ends on the wedge's rays are extended by `eps_len` so that consecutive segments of a chain
-// cross instead of sharing an endpoint (exact degeneracies would force exact evaluation).
+// contains W with a margin, so the segment crosses W's edges transversally) and to its wedge.
+// `eps_len` is unused: extending the ends on the wedge's rays by it (so that consecutive
+// segments of a chain cross instead of sharing an endpoint, which forces exact evaluation in
+// the sweep) was tried in session 2 and re-opened the mesh where a third curve passes close to
+// the shared ray.
 bool LiftSegment(const Problem& pb, const Chart& ch, const std::vector<Line2>& outer, int plane, double eps_len,
                  Segment2* seg) {
   const PlaneDef& def = pb.planes[plane];
@@ -573,6 +554,9 @@ FaceOutput ProcessFace(const Problem& pb, const Candidate& cand) {
     if (j == cand.own_view) continue;
     const ViewData& v = pb.views[j];
     for (const auto& hp : v.hull) {
+      // Only hull planes that are polygon edges clip W (see docs/exact-hull.md: clipping by the
+      // other supporting planes of the convex hull left cracks in near-degenerate configurations).
+      if (hp.label == kFake) continue;
       const Eigen::Vector3d nd = hp.da.cross(hp.db);
       bool clearly_inside = true;
       for (const Eigen::Vector3d& X : w3) {
@@ -696,7 +680,7 @@ FaceOutput ProcessFace(const Problem& pb, const Candidate& cand) {
       key.erase(std::unique(key.begin(), key.end()), key.end());
       ids.push_back(static_cast<int>(out.keys.size()));
       out.keys.push_back(std::move(key));
-      out.positions.push_back(w3[k]);
+      out.positions.push_back(LiftExact(ch, W.vertices[k]));
     }
     for (std::size_t k = 1; k + 1 < n; ++k) {
       std::array<int, 3> t{ids[0], ids[k], ids[k + 1]};
@@ -802,7 +786,7 @@ FaceOutput ProcessFace(const Problem& pb, const Candidate& cand) {
     key.erase(std::unique(key.begin(), key.end()), key.end());
     const int id = static_cast<int>(out.keys.size());
     out.keys.push_back(std::move(key));
-    out.positions.push_back(Lift(ch, Approx(v->point().x()), Approx(v->point().y())));
+    out.positions.push_back(LiftExact(ch, v->point()));
     local.emplace(&*v, id);
     return id;
   };
@@ -829,7 +813,7 @@ FaceOutput ProcessFace(const Problem& pb, const Candidate& cand) {
     if (faces[f]->has_outer_ccb()) add_ccb(faces[f]->outer_ccb());
     for (auto ic = faces[f]->inner_ccbs_begin(); ic != faces[f]->inner_ccbs_end(); ++ic) add_ccb(*ic);
   }
-  MarkDomains(cdt);
+  hull_detail::MarkDomains(cdt);
   for (auto fh = cdt.finite_faces_begin(); fh != cdt.finite_faces_end(); ++fh) {
     if (fh->info().nesting % 2 != 1) continue;
     std::array<int, 3> t{fh->vertex(0)->info(), fh->vertex(1)->info(), fh->vertex(2)->info()};
@@ -1079,17 +1063,21 @@ TriangleMesh ComputeExactVisualHullFaces(const std::vector<ViewPolygons>& views,
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, candidates.size(), 8),
                       [&](const tbb::blocked_range<std::size_t>& r) { run(r.begin(), r.end()); });
   }
-  // Stitch by vertex keys (the planes each vertex lies on).
+  // Stitch by exact vertex coordinates (see LiftExact; `keys` only count local vertices).
   TriangleMesh mesh;
-  std::map<std::vector<int>, int> global;
+  // Vertices are identified by their exact coordinates (rounded once, see LiftExact): the set
+  // of planes through a vertex read from one face's arrangement is not enough where more than
+  // three planes meet (symmetric views), since faces may see different subsets of them.
+  std::map<std::array<double, 3>, int> global;
   for (const FaceOutput& fo : outputs) {
     s.segments += fo.segments;
     if (fo.triangles.empty()) continue;
     ++s.faces_on_hull;
     std::vector<int> ids(fo.keys.size());
     for (std::size_t k = 0; k < fo.keys.size(); ++k) {
-      const auto [it, inserted] = global.emplace(fo.keys[k], static_cast<int>(mesh.vertices.size()));
-      if (inserted) mesh.vertices.push_back(fo.positions[k]);
+      const Eigen::Vector3d& X = fo.positions[k];
+      const auto [it, inserted] = global.emplace(std::array<double, 3>{X.x(), X.y(), X.z()}, static_cast<int>(mesh.vertices.size()));
+      if (inserted) mesh.vertices.push_back(X);
       ids[k] = it->second;
     }
     for (const auto& t : fo.triangles) {

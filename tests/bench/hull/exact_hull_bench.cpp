@@ -1,12 +1,16 @@
 // Exact hull speed (target: 13 views of a YCB object at 640x480 in <= 1 s, one core).
 //   FVG_BENCH_DATASET=DIR  a dataset folder with masks (e.g. fvg-render --object mug_visual.obj);
+//   FVG_BENCH_VIEWS=0,3,5  only these views of that dataset (same bounding sphere);
 //   without it: 13 analytic sphere silhouettes at 640x480 (paper stations).
 #include <benchmark/benchmark.h>
 
 #include <cstdlib>
 #include <memory>
+#include <sstream>
+#include <string>
 
 #include "../../hull/synthetic_views.h"
+#include "fvg/eval/evaluation.h"
 #include "fvg/hull/exact_hull.h"
 #include "fvg/hull/voxel_carving.h"
 #include "fvg/io/dataset.h"
@@ -27,11 +31,25 @@ const Input& GetInput() {
   if (in) return *in;
   in = std::make_unique<Input>();
   if (const char* dir = std::getenv("FVG_BENCH_DATASET")) {
-    const fvg::Dataset d = fvg::ReadDataset(dir);
-    const fvg::SphereSetup s = fvg::PrepareSphereSetup(d);
-    in->cameras = s.cameras;
-    in->masks = s.masks;
-    in->box = fvg::AxisBox::AroundSphere(s.sphere.center, s.sphere.radius);
+    // The same inputs as fvg-eval (also datasets whose sphere comes from the importer, DTU).
+    const fvg::EvalInputs e = fvg::LoadEvalInputs(dir, fvg::EvalOptions{});
+    in->cameras = e.cameras;
+    in->masks = e.masks;
+    // FVG_BENCH_VIEWS=0,3,5: only these views (to isolate a configuration).
+    if (const char* list = std::getenv("FVG_BENCH_VIEWS")) {
+      std::vector<fvg::Camera> cams;
+      std::vector<cv::Mat> masks;
+      std::stringstream ss(list);
+      std::string item;
+      while (std::getline(ss, item, ',')) {
+        const std::size_t i = std::stoul(item);
+        cams.push_back(in->cameras.at(i));
+        masks.push_back(in->masks.at(i));
+      }
+      in->cameras = cams;
+      in->masks = masks;
+    }
+    in->box = fvg::AxisBox::AroundSphere(e.center, e.radius);
     in->name = dir;
   } else {
     const Eigen::Vector3d c(0, 0, 0.05);

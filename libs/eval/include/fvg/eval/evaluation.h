@@ -32,6 +32,9 @@ struct EvalOptions {
   OutsideImagePolicy outside_image = OutsideImagePolicy::kIgnoreView;  // as fvg-reconstruct
   double simplify_px = 0.5;       // exact hull polygon tolerance
   int hull_threads = 1;
+  // exact-hull is skipped (status "skipped", with the reason) when the views' polygons have more
+  // edges than this in total (0 = no limit): its time grows with edges x crossings.
+  std::size_t exact_hull_max_edges = 0;
   bool use_true_poses = false;    // reconstruct with cam_from_world_true when present
   SurfaceComparisonOptions compare;
   bool Check(std::string* why = nullptr) const;
@@ -45,11 +48,14 @@ struct EvalInputs {
   std::vector<cv::Mat> masks;
   Eigen::Vector3d center = Eigen::Vector3d::Zero();  // bounding sphere (all views)
   double radius = 0.0;
+  std::string sphere_note;  // how the bounding sphere was obtained
   bool has_truth = false;
   TriangleMesh truth;
 };
 // Reads the dataset, its masks (every view must have one: run fvg-silhouettes first), the
-// ground-truth mesh when present, and the bounding sphere (recon's centre and radius).
+// ground-truth mesh when present, and the bounding sphere (recon's centre and radius; when the
+// silhouettes give none, e.g. every view cut by the frame, the dataset's
+// source.unit_sphere_world written by fvg-import for DTU).
 EvalInputs LoadEvalInputs(const std::filesystem::path& dataset_dir, const EvalOptions& options);
 
 // One reconstruction: a mesh (exact-hull, voxel) or oriented points (sphere methods).
@@ -76,8 +82,14 @@ struct MethodEvaluation {
 };
 
 // Runs every method on the dataset and measures it; exact-hull results, when present, also give
-// the sphere methods' distance to the exact hull. Progress on stderr.
+// the sphere methods' distance to the exact hull. Progress on stderr. A method that throws gets
+// a row with status "error" and the exception's message (no metrics); the others still run.
 std::vector<MethodEvaluation> EvaluateDataset(const EvalInputs& inputs, const EvalOptions& options);
+
+// Rows with status "error" and `message` for every method of `options` on `dataset` (a dataset
+// that could not be loaded).
+std::vector<MethodEvaluation> ErrorRows(const std::string& dataset, const EvalOptions& options,
+                                        const std::string& message);
 
 // metrics.csv, metrics.json, report.html and its PNG figures in `out_dir`.
 void WriteEvaluationReport(const std::filesystem::path& out_dir, const std::vector<EvalInputs*>& inputs,

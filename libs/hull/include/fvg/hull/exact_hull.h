@@ -9,11 +9,14 @@
 //    faces that cross it are lifted into the plane as segments, a 2D arrangement of them is built
 //    with CGAL (exact predicates and exact constructions, EPECK), each arrangement cell is
 //    classified by parity from one tested seed point, and the cells inside every cone are the
-//    hull's faces there. Vertices are identified across faces by the set of planes they lie on,
-//    so the mesh is closed by construction (checked afterwards).
+//    hull's faces there. Vertices are identified across faces by their exact coordinates
+//    (evaluated exactly once per output vertex, then rounded), so the mesh is closed by
+//    construction (checked afterwards; ComputeExactVisualHull falls back to kCorefinement
+//    if a degenerate input ever defeats it).
 //  - kCorefinement (slow, obviously correct): each cone is built as a closed polyhedron
 //    (truncated before the box and beyond it) and the box is intersected with the cones one
-//    after the other with CGAL PMP::corefine_and_compute_intersection (EPICK Surface_mesh).
+//    after the other with CGAL PMP::corefine_and_compute_intersection (EPECK Surface_mesh: a
+//    chain of EPICK corefinements rounds intermediate points and crashed on degenerate input).
 // Volumes are computed from the rounded double coordinates of the result.
 #include <Eigen/Core>
 #include <array>
