@@ -15,6 +15,7 @@
 #include "fvg/calib/tracks.h"
 #include "fvg/core/error.h"
 #include "synthetic_scene.h"
+#include "textured_plane.h"
 
 namespace fvg {
 namespace {
@@ -26,22 +27,6 @@ using testing::TestIntrinsics;
 
 constexpr double kDeg = testing::kTestPi / 180.0;
 
-// A bundle problem from a synthetic scene: observations of the true cameras, points started at
-// the truth, cameras and priors at `given`.
-BundleProblem ProblemFrom(const testing::SyntheticScene& scene, const std::vector<Camera>& given) {
-  BundleProblem problem;
-  problem.cameras = given;
-  problem.prior_cam_from_world = PosesOf(given);
-  for (std::size_t k = 0; k < scene.tracks.size(); ++k) {
-    const int p = scene.track_point[k];
-    problem.points.push_back(scene.points[p]);
-    problem.on_table.push_back(scene.on_table[p]);
-    for (const auto& o : scene.tracks[k].observations) {
-      problem.observations.push_back({o.view, static_cast<int>(k), o.pixel});
-    }
-  }
-  return problem;
-}
 
 // Given poses with only a shared camera-frame offset E (cam_true = E * cam_given) and optional
 // independent per-view errors applied on top.
@@ -70,7 +55,7 @@ TEST(HandEyeBundle, SharedCameraFrameOffsetIsRecoveredExactlyFromExactTracks) {
   const auto truth = StationCameras(TestIntrinsics(), 4, 8);
   const auto scene = MakeSyntheticScene(truth, 300, 300, 0.0, 41);
   const auto given = WithHandEye(truth, kInjectedHandEye, 0.0, 0.0, 1);
-  BundleProblem problem = ProblemFrom(scene, given);
+  BundleProblem problem = testing::BundleProblemFromScene(scene, given);
   BundleOptions options;
   options.estimate_hand_eye = true;
   options.hand_eye_prior_rotation_deg = 0;  // no prior: the images alone
@@ -87,7 +72,7 @@ TEST(HandEyeBundle, SharedCameraFrameOffsetIsRecoveredExactlyFromExactTracks) {
   EXPECT_LT(after.absolute.center_max_m, 1e-6);
 
   // Without the block, the same problem keeps most of the offset (the priors hold it).
-  BundleProblem plain = ProblemFrom(scene, given);
+  BundleProblem plain = testing::BundleProblemFromScene(scene, given);
   ASSERT_TRUE(BundleAdjust(BundleOptions{}, &plain).solved);
   EXPECT_GT(ComparePoses(PosesOf(plain.cameras), PosesOf(truth)).absolute.rotation_mean_deg, 0.1);
 }
@@ -101,7 +86,7 @@ TEST(HandEyeBundle, RotationOfTheOffsetIsRecoveredUnderPerViewErrorsAndNoise) {
   const auto truth = StationCameras(TestIntrinsics(), 4, 8);
   const auto scene = MakeSyntheticScene(truth, 400, 400, 0.2, 42);
   const auto given = WithHandEye(truth, kInjectedHandEye, 0.3, 0.001, 2);
-  BundleProblem problem = ProblemFrom(scene, given);
+  BundleProblem problem = testing::BundleProblemFromScene(scene, given);
   BundleOptions options;
   options.estimate_hand_eye = true;
   const BundleSummary summary = BundleAdjust(options, &problem);
@@ -115,7 +100,7 @@ TEST(HandEyeBundle, RotationOfTheOffsetIsRecoveredUnderPerViewErrorsAndNoise) {
                                       << " deg";
   EXPECT_LT(problem.hand_eye.translation.norm(), 0.05);
   // Held (fixed) cameras do not move with H: the same problem with view 3 held.
-  BundleProblem held = ProblemFrom(scene, given);
+  BundleProblem held = testing::BundleProblemFromScene(scene, given);
   held.camera_fixed.assign(truth.size(), false);
   held.camera_fixed[3] = true;
   ASSERT_TRUE(BundleAdjust(options, &held).solved);
@@ -125,35 +110,9 @@ TEST(HandEyeBundle, RotationOfTheOffsetIsRecoveredUnderPerViewErrorsAndNoise) {
 
 // --- keypoint re-location on an exactly rendered textured plane -------------------------------
 
-constexpr double kPlaneHalf = 0.3;
-constexpr int kTextureSize = 1024;
-
-Eigen::Matrix3d ImageFromTexture(const Camera& camera) {
-  const double s = 2 * kPlaneHalf / (kTextureSize - 1);
-  Eigen::Matrix3d world_from_texture;
-  world_from_texture << s, 0, -kPlaneHalf, 0, s, -kPlaneHalf, 0, 0, 1;
-  const Eigen::Matrix3d R = camera.cam_from_world.RotationMatrix();
-  Eigen::Matrix3d plane;
-  plane.col(0) = R.col(0);
-  plane.col(1) = R.col(1);
-  plane.col(2) = camera.cam_from_world.translation;
-  return camera.intrinsics.K() * plane * world_from_texture;
-}
-
-cv::Mat RenderPlane(const cv::Mat& texture, const Camera& camera) {
-  const Eigen::Matrix3d H = ImageFromTexture(camera);
-  cv::Mat Hcv(3, 3, CV_64F);
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) Hcv.at<double>(r, c) = H(r, c);
-  cv::Mat image;
-  cv::warpPerspective(texture, image, Hcv, cv::Size(camera.intrinsics.width, camera.intrinsics.height),
-                      cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(0));
-  return image;
-}
-
 // Where the table point seen at `pixel` in camera a appears in camera b (exact, by homography).
 Eigen::Vector2d Transfer(const Camera& a, const Camera& b, const Eigen::Vector2d& pixel) {
-  const Eigen::Matrix3d b_from_a = ImageFromTexture(b) * ImageFromTexture(a).inverse();
+  const Eigen::Matrix3d b_from_a = testing::ImageFromTexture(b) * testing::ImageFromTexture(a).inverse();
   const Eigen::Vector3d h = b_from_a * Eigen::Vector3d(pixel.x(), pixel.y(), 1.0);
   return h.head<2>() / h.z();
 }
@@ -170,18 +129,13 @@ TEST(RefineTrackKeypoints, ObservationsMoveOntoTheReferenceSurfacePoint) {
   const std::vector<Camera> cameras = {
       {intrinsics, LookAt(centre + Eigen::Vector3d(0, 0, 0.4), centre)},
       {intrinsics, LookAt(centre + 0.4 * Eigen::Vector3d(std::sin(35 * kDeg), 0, std::cos(35 * kDeg)), centre)}};
-  cv::Mat noise(kTextureSize, kTextureSize, CV_32F);
-  cv::RNG rng(5);
-  rng.fill(noise, cv::RNG::UNIFORM, 0.0, 1.0);
-  cv::GaussianBlur(noise, noise, cv::Size(0, 0), 4.0);
-  cv::Mat texture;
-  cv::normalize(noise, texture, 0, 255, cv::NORM_MINMAX, CV_8U);
+  const cv::Mat texture = testing::BlobTexture(5, 4.0);
   std::vector<cv::Mat> images;
   std::vector<ViewFeatures> features;
   FeatureOptions feature_options;
   feature_options.max_features_per_view = 800;
   for (const Camera& c : cameras) {
-    images.push_back(RenderPlane(texture, c));
+    images.push_back(testing::RenderTexturedPlane(texture, c));
     features.push_back(DetectFeatures(images.back(), feature_options));
   }
   const std::vector<PairMatches> matches = MatchAllPairs(features, cameras, MatchOptions{});

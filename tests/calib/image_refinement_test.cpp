@@ -10,6 +10,7 @@
 #include "fvg/io/image_io.h"
 #include "fvg_test.h"
 #include "synthetic_scene.h"
+#include "textured_plane.h"
 
 namespace fvg {
 namespace {
@@ -19,49 +20,15 @@ using testing::PosesOf;
 using testing::StationCameras;
 using testing::TestIntrinsics;
 
-constexpr double kTableHalf = 0.3;  // texture covers [-0.3, 0.3]^2 m of the table
-constexpr int kTextureSize = 1024;
-
-cv::Mat BlobTexture(std::uint64_t seed) {
-  cv::Mat noise(kTextureSize, kTextureSize, CV_32F);
-  cv::RNG rng(seed);
-  rng.fill(noise, cv::RNG::UNIFORM, 0.0, 1.0);
-  cv::GaussianBlur(noise, noise, cv::Size(0, 0), 5.0);
-  cv::Mat out;
-  cv::normalize(noise, out, 0, 255, cv::NORM_MINMAX, CV_8U);
-  return out;
-}
-
-// Image of the table plane z = 0 seen by `camera`: H = K [r1 r2 t] composed with the map
-// from texture pixels to table coordinates.
-cv::Mat RenderTable(const cv::Mat& texture, const Camera& camera) {
-  const double s = 2 * kTableHalf / (kTextureSize - 1);
-  Eigen::Matrix3d world_from_texture;
-  world_from_texture << s, 0, -kTableHalf, 0, s, -kTableHalf, 0, 0, 1;
-  const Eigen::Matrix3d R = camera.cam_from_world.RotationMatrix();
-  Eigen::Matrix3d plane;
-  plane.col(0) = R.col(0);
-  plane.col(1) = R.col(1);
-  plane.col(2) = camera.cam_from_world.translation;
-  const Eigen::Matrix3d H = camera.intrinsics.K() * plane * world_from_texture;
-  cv::Mat Hcv(3, 3, CV_64F);
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) Hcv.at<double>(r, c) = H(r, c);
-  cv::Mat image;
-  cv::warpPerspective(texture, image, Hcv, cv::Size(camera.intrinsics.width, camera.intrinsics.height),
-                      cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(0));
-  return image;
-}
-
 std::vector<Camera> TableCameras() {
   return StationCameras(TestIntrinsics(320, 240, 300), 4, 4, 25, 45, 0.4, Eigen::Vector3d::Zero());
 }
 
 TEST(RefinePoses, TexturedTableImagesRecoverRelativePoses) {
   const auto truth = TableCameras();
-  const cv::Mat texture = BlobTexture(3);
+  const cv::Mat texture = testing::BlobTexture(3, 5.0);
   std::vector<cv::Mat> images;
-  for (const Camera& c : truth) images.push_back(RenderTable(texture, c));
+  for (const Camera& c : truth) images.push_back(testing::RenderTexturedPlane(texture, c));
   const auto given = PerturbCameras(truth, 1.0, 0.005, 0.5, 0.0025, 31);
 
   PoseRefinementOptions options;

@@ -103,17 +103,7 @@ TEST(RefinePosesFromTracks, WithoutTableTiltStaysAtThePrior) {
 TEST(BundleAdjust, ExactPosesAndExactObservationsDoNotMove) {
   const auto truth = StationCameras(TestIntrinsics(), 4, 8);
   const auto scene = MakeSyntheticScene(truth, 200, 200, 0.0, 13);
-  BundleProblem problem;
-  problem.cameras = truth;
-  problem.prior_cam_from_world = PosesOf(truth);
-  for (std::size_t k = 0; k < scene.tracks.size(); ++k) {
-    const int p = scene.track_point[k];
-    problem.points.push_back(scene.points[p]);
-    problem.on_table.push_back(scene.on_table[p]);
-    for (const auto& o : scene.tracks[k].observations) {
-      problem.observations.push_back({o.view, static_cast<int>(k), o.pixel});
-    }
-  }
+  BundleProblem problem = testing::BundleProblemFromScene(scene, truth);
   const BundleSummary summary = BundleAdjust(BundleOptions{}, &problem);
   ASSERT_TRUE(summary.solved) << summary.message;
   EXPECT_LT(summary.final_cost, 1e-12);

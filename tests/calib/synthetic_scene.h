@@ -8,6 +8,7 @@
 #include <random>
 #include <vector>
 
+#include "fvg/calib/bundle_adjustment.h"
 #include "fvg/calib/tracks.h"
 #include "fvg/core/camera.h"
 
@@ -138,6 +139,21 @@ inline std::vector<Rigid3d> PosesOf(const std::vector<Camera>& cameras) {
   std::vector<Rigid3d> poses;
   for (const Camera& c : cameras) poses.push_back(c.cam_from_world);
   return poses;
+}
+
+// A bundle problem from a synthetic scene: its exact observations, points started at the
+// truth, cameras and priors at `given`.
+inline BundleProblem BundleProblemFromScene(const SyntheticScene& scene, const std::vector<Camera>& given) {
+  BundleProblem problem;
+  problem.cameras = given;
+  problem.prior_cam_from_world = PosesOf(given);
+  for (std::size_t k = 0; k < scene.tracks.size(); ++k) {
+    const int p = scene.track_point[k];
+    problem.points.push_back(scene.points[p]);
+    problem.on_table.push_back(scene.on_table[p]);
+    for (const auto& o : scene.tracks[k].observations) problem.observations.push_back({o.view, static_cast<int>(k), o.pixel});
+  }
+  return problem;
 }
 
 }  // namespace fvg::testing
