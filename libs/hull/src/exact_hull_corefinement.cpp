@@ -1,6 +1,5 @@
 // Exact visual hull, slow reference: chained CGAL corefinement of closed cone polyhedra.
 // The only translation unit with CGAL Polygon_mesh_processing corefinement (compiles slowly).
-#include <CGAL/Constrained_Delaunay_triangulation_2.h>
 #include <CGAL/Exact_predicates_exact_constructions_kernel.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/clip.h>
@@ -9,8 +8,6 @@
 #include <CGAL/Polygon_mesh_processing/orientation.h>
 #include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
 #include <CGAL/Surface_mesh.h>
-#include <CGAL/Triangulation_face_base_with_info_2.h>
-#include <CGAL/Triangulation_vertex_base_with_info_2.h>
 
 #include <algorithm>
 #include <list>
@@ -36,14 +33,7 @@ using CK = CGAL::Exact_predicates_inexact_constructions_kernel;
 using Point3 = K::Point_3;
 using Mesh = CGAL::Surface_mesh<Point3>;
 
-struct FaceInfo {
-  int nesting = -1;
-};
-using Vb = CGAL::Triangulation_vertex_base_with_info_2<int, CK>;
-using Fbb = CGAL::Triangulation_face_base_with_info_2<FaceInfo, CK>;
-using Fb = CGAL::Constrained_triangulation_face_base_2<CK, Fbb>;
-using Tds = CGAL::Triangulation_data_structure_2<Vb, Fb>;
-using CDT = CGAL::Constrained_Delaunay_triangulation_2<CK, Tds, CGAL::Exact_predicates_tag>;
+using CDT = hull_detail::NestingCdt<CK>;
 
 // Closed frustum over the view's polygons between the near and far depths.
 Mesh BuildCone(const ViewPolygons& view, double near_depth, double far_depth) {

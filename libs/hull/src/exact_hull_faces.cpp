@@ -4,11 +4,8 @@
 #include <CGAL/Arr_naive_point_location.h>
 #include <CGAL/Arr_segment_traits_2.h>
 #include <CGAL/Arrangement_2.h>
-#include <CGAL/Constrained_Delaunay_triangulation_2.h>
 #include <CGAL/Exact_predicates_exact_constructions_kernel.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
-#include <CGAL/Triangulation_face_base_with_info_2.h>
-#include <CGAL/Triangulation_vertex_base_with_info_2.h>
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 
@@ -37,14 +34,7 @@ using SegTraits = CGAL::Arr_segment_traits_2<K>;
 using Traits = CGAL::Arr_consolidated_curve_data_traits_2<SegTraits, int>;
 using Arrangement = CGAL::Arrangement_2<Traits>;
 
-struct FaceInfo {
-  int nesting = -1;
-};
-using Vb = CGAL::Triangulation_vertex_base_with_info_2<int, K>;
-using Fbb = CGAL::Triangulation_face_base_with_info_2<FaceInfo, K>;
-using Fb = CGAL::Constrained_triangulation_face_base_2<K, Fbb>;
-using Tds = CGAL::Triangulation_data_structure_2<Vb, Fb>;
-using CDT = CGAL::Constrained_Delaunay_triangulation_2<K, Tds, CGAL::Exact_predicates_tag>;
+using CDT = hull_detail::NestingCdt<K>;
 
 // ---------------------------------------------------------------------------------------------
 // Double-precision description of the input (shared read-only by all face tasks; exact numbers

@@ -3,10 +3,30 @@
 // (Delaunay) triangulation, as in CGAL's "triangulating a polygonal domain" example. The
 // infinite face has level 0 and every crossing of a constraint adds one, so the faces of a
 // polygon with holes (or an even-odd union of polygons) are those with an odd level.
-// Requires a CDT whose face base carries `info().nesting` (an int, -1 = not yet visited).
+// Requires a CDT whose face base carries `info().nesting` (an int, -1 = not yet visited), such
+// as NestingCdt<Kernel>.
+#include <CGAL/Constrained_Delaunay_triangulation_2.h>
+#include <CGAL/Triangulation_face_base_with_info_2.h>
+#include <CGAL/Triangulation_vertex_base_with_info_2.h>
+
 #include <list>
 
 namespace fvg::hull_detail {
+
+struct NestingInfo {
+  int nesting = -1;
+};
+
+// Constrained Delaunay triangulation over `Kernel` with an int per vertex (an index of the
+// caller's) and a nesting level per face.
+template <class Kernel>
+using NestingCdt = CGAL::Constrained_Delaunay_triangulation_2<
+    Kernel,
+    CGAL::Triangulation_data_structure_2<
+        CGAL::Triangulation_vertex_base_with_info_2<int, Kernel>,
+        CGAL::Constrained_triangulation_face_base_2<Kernel,
+                                                    CGAL::Triangulation_face_base_with_info_2<NestingInfo, Kernel>>>,
+    CGAL::Exact_predicates_tag>;
 
 template <class CDT>
 void MarkDomains(CDT& cdt, typename CDT::Face_handle start, int index, std::list<typename CDT::Edge>& border) {
