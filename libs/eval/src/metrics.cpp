@@ -188,6 +188,22 @@ void NormalErrors(const std::vector<Eigen::Vector3d>& points, const std::vector<
   c->normal_error_mean_deg = s.mean;
   c->normal_error_median_deg = s.median;
 }
+
+// Given c->result_to_truth_distances: samples the truth, measures the samples against the result
+// (`to_result`: a MeshDistance or a PointDistance), and fills both statistics, Hausdorff and
+// chamfer.
+template <class ResultDistance>
+void CompleteWithTruthSamples(const TriangleMesh& truth, const ResultDistance& to_result,
+                              const SurfaceComparisonOptions& options, SurfaceComparison* c) {
+  std::vector<Eigen::Vector3d> pts;
+  SampleSurface(truth, options.samples, options.seed + 1, &pts, nullptr);
+  std::vector<double> back;
+  for (const auto& p : pts) back.push_back(to_result.Distance(p));
+  c->result_to_truth = ComputeDistanceStats(c->result_to_truth_distances);
+  c->truth_to_result = ComputeDistanceStats(back);
+  c->hausdorff = std::max(c->result_to_truth.max, c->truth_to_result.max);
+  c->chamfer = 0.5 * (c->result_to_truth.mean + c->truth_to_result.mean);
+}
 }  // namespace
 
 SurfaceComparison CompareMeshes(const TriangleMesh& result, const TriangleMesh& truth,
@@ -202,13 +218,7 @@ SurfaceComparison CompareMeshes(const TriangleMesh& result, const TriangleMesh& 
   SampleSurface(result, options.samples, options.seed, &pts, &nrm);
   for (const auto& p : pts) c.result_to_truth_distances.push_back(to_truth.Distance(p));
   NormalErrors(pts, nrm, to_truth, &c);
-  SampleSurface(truth, options.samples, options.seed + 1, &pts, nullptr);
-  std::vector<double> back;
-  for (const auto& p : pts) back.push_back(to_result.Distance(p));
-  c.result_to_truth = ComputeDistanceStats(c.result_to_truth_distances);
-  c.truth_to_result = ComputeDistanceStats(back);
-  c.hausdorff = std::max(c.result_to_truth.max, c.truth_to_result.max);
-  c.chamfer = 0.5 * (c.result_to_truth.mean + c.truth_to_result.mean);
+  CompleteWithTruthSamples(truth, to_result, options, &c);
   if (result.IsClosed() && truth.IsClosed()) {
     c.has_volume_iou = true;
     c.volume_iou = VolumeIoU(result, truth, options.iou_samples, options.seed + 2, &c.volume_iou_stderr);
@@ -229,14 +239,7 @@ SurfaceComparison ComparePoints(const std::vector<Eigen::Vector3d>& points, cons
   for (const auto& p : points) c.result_to_truth_distances.push_back(to_truth.Distance(p));
   NormalErrors(points, normals, to_truth, &c);
   const PointDistance to_result(points);
-  std::vector<Eigen::Vector3d> pts;
-  SampleSurface(truth, options.samples, options.seed + 1, &pts, nullptr);
-  std::vector<double> back;
-  for (const auto& p : pts) back.push_back(to_result.Distance(p));
-  c.result_to_truth = ComputeDistanceStats(c.result_to_truth_distances);
-  c.truth_to_result = ComputeDistanceStats(back);
-  c.hausdorff = std::max(c.result_to_truth.max, c.truth_to_result.max);
-  c.chamfer = 0.5 * (c.result_to_truth.mean + c.truth_to_result.mean);
+  CompleteWithTruthSamples(truth, to_result, options, &c);
   c.message = "point result: no volume IoU";
   return c;
 }
