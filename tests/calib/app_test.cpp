@@ -13,7 +13,7 @@ namespace fvg {
 namespace {
 
 Dataset WriteUniformDataset(const std::filesystem::path& root) {
-  const auto cameras = testing::StationCameras(testing::TestIntrinsics(160, 120, 150), 4, 0);
+  const auto cameras = testing::StationCameras(DefaultIntrinsics(160, 120, 150), 4, 0);
   Dataset dataset;
   dataset.root = root;
   std::filesystem::create_directories(root / "images");

@@ -23,7 +23,6 @@ namespace {
 using testing::MakeSyntheticScene;
 using testing::PosesOf;
 using testing::StationCameras;
-using testing::TestIntrinsics;
 
 constexpr double kDeg = testing::kTestPi / 180.0;
 
@@ -52,7 +51,7 @@ const Rigid3d kInjectedHandEye(Eigen::Quaterniond(Eigen::AngleAxisd(1.0 * kDeg, 
 TEST(HandEyeBundle, SharedCameraFrameOffsetIsRecoveredExactlyFromExactTracks) {
   // Exact observations and a pure hand-eye error: H = E, P_i = given is a zero-cost solution
   // and (with poses that vary and the table plane) the only one, so it must be found.
-  const auto truth = StationCameras(TestIntrinsics(), 4, 8);
+  const auto truth = StationCameras(DefaultIntrinsics(), 4, 8);
   const auto scene = MakeSyntheticScene(truth, 300, 300, 0.0, 41);
   const auto given = WithHandEye(truth, kInjectedHandEye, 0.0, 0.0, 1);
   BundleProblem problem = testing::BundleProblemFromScene(scene, given);
@@ -83,7 +82,7 @@ TEST(HandEyeBundle, RotationOfTheOffsetIsRecoveredUnderPerViewErrorsAndNoise) {
   // tolerance is 0.25 deg (of 1 deg injected). Its translation is nearly unobservable for
   // cameras that all look at one point from one distance (along the axes it is a scale, across
   // them an orbit about the centre), so only a bound is checked, with the default weak prior.
-  const auto truth = StationCameras(TestIntrinsics(), 4, 8);
+  const auto truth = StationCameras(DefaultIntrinsics(), 4, 8);
   const auto scene = MakeSyntheticScene(truth, 400, 400, 0.2, 42);
   const auto given = WithHandEye(truth, kInjectedHandEye, 0.3, 0.001, 2);
   BundleProblem problem = testing::BundleProblemFromScene(scene, given);
@@ -124,7 +123,7 @@ double Median(std::vector<double> v) {
 
 TEST(RefineTrackKeypoints, ObservationsMoveOntoTheReferenceSurfacePoint) {
   // Two views of a blob-textured plane 35 deg apart in elevation (foreshortening differs).
-  const CameraIntrinsics intrinsics = TestIntrinsics(320, 240, 300);
+  const CameraIntrinsics intrinsics = DefaultIntrinsics(320, 240, 300);
   const Eigen::Vector3d centre = Eigen::Vector3d::Zero();
   const std::vector<Camera> cameras = {
       {intrinsics, LookAt(centre + Eigen::Vector3d(0, 0, 0.4), centre)},

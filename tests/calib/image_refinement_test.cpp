@@ -18,10 +18,9 @@ namespace {
 using testing::PerturbCameras;
 using testing::PosesOf;
 using testing::StationCameras;
-using testing::TestIntrinsics;
 
 std::vector<Camera> TableCameras() {
-  return StationCameras(TestIntrinsics(320, 240, 300), 4, 4, 25, 45, 0.4, Eigen::Vector3d::Zero());
+  return StationCameras(DefaultIntrinsics(320, 240, 300), 4, 4, 25, 45, 0.4, Eigen::Vector3d::Zero());
 }
 
 TEST(RefinePoses, TexturedTableImagesRecoverRelativePoses) {
@@ -38,11 +37,7 @@ TEST(RefinePoses, TexturedTableImagesRecoverRelativePoses) {
   EXPECT_TRUE(result.summary.table_constraint_used);
   const PoseComparison before = ComparePoses(PosesOf(given), PosesOf(truth));
   const PoseComparison after = ComparePoses(result.cam_from_world, PosesOf(truth));
-  EXPECT_LT(after.relative_rigid.rotation_mean_deg * 5, before.relative_rigid.rotation_mean_deg)
-      << "before " << before.relative_rigid.rotation_mean_deg << " after " << after.relative_rigid.rotation_mean_deg;
-  EXPECT_LT(after.relative_similarity.center_mean_m * 5, before.relative_similarity.center_mean_m)
-      << "before " << before.relative_similarity.center_mean_m << " after "
-      << after.relative_similarity.center_mean_m;
+  testing::ExpectRelativeErrorsShrink(before, after, 5);
   EXPECT_LT(after.similarity_offset.tilt_deg(), 0.1);
   EXPECT_LT(std::abs(after.similarity_offset.height_m()), 0.001);
 }

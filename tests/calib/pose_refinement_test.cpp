@@ -17,7 +17,6 @@ using testing::MakeSyntheticScene;
 using testing::PerturbCameras;
 using testing::PosesOf;
 using testing::StationCameras;
-using testing::TestIntrinsics;
 
 PoseRefinementOptions QuietOptions() {
   PoseRefinementOptions options;
@@ -25,7 +24,7 @@ PoseRefinementOptions QuietOptions() {
 }
 
 TEST(ComparePoses, SharedRigidMotionIsRelativeZeroAndRecoveredAsOffset) {
-  const auto truth = StationCameras(TestIntrinsics(), 4, 8);
+  const auto truth = StationCameras(DefaultIntrinsics(), 4, 8);
   // Move the whole world by a known motion: tilt 2 deg about x, yaw 5 deg, shift (3, -4, 2) mm.
   const Eigen::Matrix3d tilt = Eigen::AngleAxisd(2 * testing::kTestPi / 180, Eigen::Vector3d::UnitX()).toRotationMatrix();
   const Eigen::Matrix3d yaw = Eigen::AngleAxisd(5 * testing::kTestPi / 180, Eigen::Vector3d::UnitZ()).toRotationMatrix();
@@ -55,7 +54,7 @@ class RecoverInjectedErrors : public ::testing::TestWithParam<ErrorLevel> {};
 
 TEST_P(RecoverInjectedErrors, RelativeErrorDropsFiveFoldAndTableFixesTiltAndHeight) {
   const ErrorLevel level = GetParam();
-  const auto truth = StationCameras(TestIntrinsics(), 4, 8);
+  const auto truth = StationCameras(DefaultIntrinsics(), 4, 8);
   const auto scene = MakeSyntheticScene(truth, 400, 400, 0.3, 11);
   const auto given = PerturbCameras(truth, level.rotation_deg, level.center_m, level.hand_eye_deg,
                                     level.hand_eye_m, 21);
@@ -66,14 +65,9 @@ TEST_P(RecoverInjectedErrors, RelativeErrorDropsFiveFoldAndTableFixesTiltAndHeig
 
   const PoseComparison before = ComparePoses(PosesOf(given), PosesOf(truth));
   const PoseComparison after = ComparePoses(result.cam_from_world, PosesOf(truth));
-  EXPECT_LT(after.relative_rigid.rotation_mean_deg * 5, before.relative_rigid.rotation_mean_deg)
-      << "before " << before.relative_rigid.rotation_mean_deg << " after " << after.relative_rigid.rotation_mean_deg;
-  // Centres: scale is invisible to images and table alike (a hand-eye shift along the optical
-  // axes of cameras all looking at one centre is exactly a scale), so positions are compared
-  // after the similarity alignment.
-  EXPECT_LT(after.relative_similarity.center_mean_m * 5, before.relative_similarity.center_mean_m)
-      << "before " << before.relative_similarity.center_mean_m << " after "
-      << after.relative_similarity.center_mean_m;
+  // Centres after the similarity alignment: scale is invisible to images and table alike (a
+  // hand-eye shift along the optical axes of cameras all looking at one centre is exactly a scale).
+  testing::ExpectRelativeErrorsShrink(before, after, 5);
   // The table plane pins tilt and height of the shared offset.
   EXPECT_LT(after.similarity_offset.tilt_deg(), 0.05);
   EXPECT_LT(after.similarity_offset.tilt_deg() * 5, before.similarity_offset.tilt_deg() + 0.05);
@@ -89,7 +83,7 @@ INSTANTIATE_TEST_SUITE_P(Levels, RecoverInjectedErrors,
 TEST(RefinePosesFromTracks, WithoutTableTiltStaysAtThePrior) {
   // Only object points: the shared tilt is invisible, so the refinement cannot fix it, but the
   // relative poses still improve.
-  const auto truth = StationCameras(TestIntrinsics(), 4, 8);
+  const auto truth = StationCameras(DefaultIntrinsics(), 4, 8);
   const auto scene = MakeSyntheticScene(truth, 600, 0, 0.3, 12);
   const auto given = PerturbCameras(truth, 1.0, 0.005, 0.5, 0.0025, 22);
   const PoseRefinementResult result = RefinePosesFromTracks(given, scene.tracks, QuietOptions());
@@ -101,7 +95,7 @@ TEST(RefinePosesFromTracks, WithoutTableTiltStaysAtThePrior) {
 }
 
 TEST(BundleAdjust, ExactPosesAndExactObservationsDoNotMove) {
-  const auto truth = StationCameras(TestIntrinsics(), 4, 8);
+  const auto truth = StationCameras(DefaultIntrinsics(), 4, 8);
   const auto scene = MakeSyntheticScene(truth, 200, 200, 0.0, 13);
   BundleProblem problem = testing::BundleProblemFromScene(scene, truth);
   const BundleSummary summary = BundleAdjust(BundleOptions{}, &problem);
@@ -114,7 +108,7 @@ TEST(BundleAdjust, ExactPosesAndExactObservationsDoNotMove) {
 }
 
 TEST(RefinePosesFromTracks, ExactPosesWithNoisyFeaturesAreKeptAndBarelyMove) {
-  const auto truth = StationCameras(TestIntrinsics(), 4, 8);
+  const auto truth = StationCameras(DefaultIntrinsics(), 4, 8);
   const auto scene = MakeSyntheticScene(truth, 400, 400, 0.3, 14);
   const PoseRefinementResult result = RefinePosesFromTracks(truth, scene.tracks, QuietOptions());
   EXPECT_EQ(result.summary.status, PoseRefinementStatus::kKeptAlreadyConsistent) << result.summary.message;
@@ -129,7 +123,7 @@ TEST(RefinePosesFromTracks, ExactPosesWithNoisyFeaturesAreKeptAndBarelyMove) {
 }
 
 TEST(RefinePosesFromTracks, TooFewTracksKeepInputAndSaySo) {
-  const auto truth = StationCameras(TestIntrinsics(), 4, 8);
+  const auto truth = StationCameras(DefaultIntrinsics(), 4, 8);
   auto scene = MakeSyntheticScene(truth, 12, 8, 0.3, 15);
   const auto given = PerturbCameras(truth, 1.0, 0.005, 0.0, 0.0, 23);
   const PoseRefinementResult result = RefinePosesFromTracks(given, scene.tracks, QuietOptions());
@@ -145,7 +139,7 @@ TEST(RefinePosesFromTracks, TooFewTracksKeepInputAndSaySo) {
 }
 
 TEST(RefinePosesFromTracks, BadInputIsAClearError) {
-  const auto truth = StationCameras(TestIntrinsics(), 4, 8);
+  const auto truth = StationCameras(DefaultIntrinsics(), 4, 8);
   const auto scene = MakeSyntheticScene(truth, 100, 100, 0.3, 16);
   auto nan_cameras = truth;
   nan_cameras[3].cam_from_world.translation.x() = std::nan("");

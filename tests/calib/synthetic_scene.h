@@ -4,27 +4,20 @@
 // table z = 0, points on both, projections with the true cameras, and robot-like pose errors
 // (per-view random plus a shared camera-frame hand-eye offset).
 #include <Eigen/Geometry>
+#include <gtest/gtest.h>
 #include <cmath>
 #include <random>
 #include <vector>
 
 #include "fvg/calib/bundle_adjustment.h"
+#include "fvg/calib/pose_errors.h"
 #include "fvg/calib/tracks.h"
 #include "fvg/core/camera.h"
+#include "fvg/sim/render_dataset.h"  // DefaultIntrinsics
 
 namespace fvg::testing {
 
 constexpr double kTestPi = 3.14159265358979323846;
-
-inline CameraIntrinsics TestIntrinsics(int width = 640, int height = 480, double focal = 800) {
-  CameraIntrinsics c;
-  c.width = width;
-  c.height = height;
-  c.fx = c.fy = focal;
-  c.cx = (width - 1) / 2.0;
-  c.cy = (height - 1) / 2.0;
-  return c;
-}
 
 // Top view plus rings (n1 at alpha1, n2 at alpha2), `distance` from `center`.
 inline std::vector<Camera> StationCameras(const CameraIntrinsics& intrinsics, int n1, int n2,
@@ -154,6 +147,17 @@ inline BundleProblem BundleProblemFromScene(const SyntheticScene& scene, const s
     for (const auto& o : scene.tracks[k].observations) problem.observations.push_back({o.view, static_cast<int>(k), o.pixel});
   }
   return problem;
+}
+
+// The target: relative rotation (after the best rigid alignment) and relative camera
+// centres (after the best similarity alignment: scale is invisible to images and table alike)
+// at least `factor` times smaller after refinement.
+inline void ExpectRelativeErrorsShrink(const PoseComparison& before, const PoseComparison& after, double factor) {
+  EXPECT_LT(after.relative_rigid.rotation_mean_deg * factor, before.relative_rigid.rotation_mean_deg)
+      << "before " << before.relative_rigid.rotation_mean_deg << " after " << after.relative_rigid.rotation_mean_deg;
+  EXPECT_LT(after.relative_similarity.center_mean_m * factor, before.relative_similarity.center_mean_m)
+      << "before " << before.relative_similarity.center_mean_m << " after "
+      << after.relative_similarity.center_mean_m;
 }
 
 }  // namespace fvg::testing

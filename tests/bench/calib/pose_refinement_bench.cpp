@@ -8,7 +8,7 @@ namespace {
 
 void BM_RefinePosesFromTracks(benchmark::State& state) {
   using namespace fvg::testing;
-  const auto truth = StationCameras(TestIntrinsics(), 4, 8);
+  const auto truth = StationCameras(fvg::DefaultIntrinsics(), 4, 8);
   const auto scene = MakeSyntheticScene(truth, static_cast<int>(state.range(0)) / 2,
                                         static_cast<int>(state.range(0)) / 2, 0.3, 1);
   const auto given = PerturbCameras(truth, 1.0, 0.005, 0.5, 0.0025, 2);
