@@ -323,16 +323,20 @@ PipelineResult RunPipeline(const PipelineOptions& options) {
       contours.push_back(std::move(outer));
     }
     result.center = TriangulateCentroidRays(result.cameras, centroids, &result.center_rms_ray_distance);
-    const VisualHullTest real_views(result.cameras, masks, options.hull);
-    result.sphere = EstimateBoundingSphere(real_views, result.center, contours, options.bounding);
+    // The bounding sphere is verified on the views alone; without the table plane the
+    // compression uses the same hull test (its distance fields are built once).
+    auto real_views = std::make_shared<const VisualHullTest>(result.cameras, masks, options.hull);
+    result.sphere = EstimateBoundingSphere(*real_views, result.center, contours, options.bounding);
     const bool table = options.table_plane.value_or(!options.object.empty());
-    VisualHullTestOptions hull_options = options.hull;
+    result.table_plane = table;
     if (table) {
+      VisualHullTestOptions hull_options = options.hull;
       hull_options.support_plane = Eigen::Vector4d(0.0, 0.0, 1.0, 0.0);
       log("table plane z = 0 bounds the visual hull (nothing below the table is object)");
+      hull = std::make_shared<const VisualHullTest>(result.cameras, masks, hull_options);
+    } else {
+      hull = std::move(real_views);
     }
-    result.table_plane = table;
-    hull = std::make_shared<const VisualHullTest>(result.cameras, masks, hull_options);
     std::ostringstream msg;
     msg << "centre (" << result.center.transpose() << "), rays rms " << result.center_rms_ray_distance * 1000
         << " mm; bounding sphere radius " << result.sphere.radius << " m (" << result.sphere.grow_steps << " grow steps)";
