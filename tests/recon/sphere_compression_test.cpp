@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
+#include <string>
 
 #include "analytic_scene.h"
 #include "fvg/core/error.h"
@@ -193,45 +195,78 @@ TEST(SphereCompression, TorusLosesPointsThroughItsHoleAndEnds) {
   }
 }
 
-// The fast mode's certified jumps (polar tables, distance-field steps) must never jump over
-// the first entry into the hull: compare every fixed point with the first inside sample of a
-// dense march (0.05 px-equivalent) with VisualHullTest::Contains from the sphere inward, on a
-// non-convex hull (torus: rays that cross it twice, rays through the hole).
-TEST(SphereCompression, FastModeFindsTheFirstCrossingAlongEachRay) {
-  const testing::Torus torus{Eigen::Vector3d(0.003, -0.002, 0.03), 0.045, 0.015};
-  const AnalyticScene scene = MakeScene(torus.AsHit(), Eigen::Vector3d(0, 0, 0.03), 240, 180, 300);
-  const double tol = 0.5;
-  SphereCompression sc(scene.hull, scene.sphere.center, scene.sphere.radius, Options(CompressionMode::kFast, 10, tol));
+// Fast-mode fixed points against the first inside sample of a dense march (0.05 px-equivalent)
+// with VisualHullTest::Contains from the sphere inward: the certified jumps (polar tables,
+// distance-field steps) must never jump over the first entry into the hull. Returns the number
+// of rays checked.
+int ExpectFirstCrossings(const std::shared_ptr<VisualHullTest>& hull, const Eigen::Vector3d& c, double radius,
+                         double tol, const std::string& label) {
+  SphereCompression sc(hull, c, radius, Options(CompressionMode::kFast, 10, tol));
   sc.Run();
   const auto& dirs = sc.Topology()->directions;
   int checked = 0;
   for (std::size_t i = 0; i < dirs.size(); ++i) {
-    const Eigen::Vector3d& c = scene.sphere.center;
     double first = -1.0;  // distance from c of the first inside sample
-    double t = scene.sphere.radius;
+    double t = radius;
     while (t > 0.0) {
       const Eigen::Vector3d p = c + t * dirs[i];
-      if (scene.hull->Contains(p)) {
+      if (hull->Contains(p)) {
         first = t;
         break;
       }
-      t -= 0.05 / scene.hull->PixelsPerMetre(p, -dirs[i]);
+      t -= 0.05 / hull->PixelsPerMetre(p, -dirs[i]);
     }
     if (first < 0.0) {
-      EXPECT_EQ(sc.States()[i], PointState::kLost) << "point " << i;
+      EXPECT_EQ(sc.States()[i], PointState::kLost) << label << " point " << i;
       continue;
     }
     // Documented limit: uncertified steps (2 * tolerance) may step over hull slivers thinner
     // than that along the ray; only rays whose first inside run is thicker are checked.
     double t2 = first;
-    while (t2 > 0 && scene.hull->Contains(c + t2 * dirs[i])) t2 -= 0.05 / scene.hull->PixelsPerMetre(c + t2 * dirs[i], -dirs[i]);
-    if ((first - t2) * scene.hull->PixelsPerMetre(c + first * dirs[i], dirs[i]) < 2.5 * tol) continue;
-    ASSERT_EQ(sc.States()[i], PointState::kFixed) << "point " << i;
-    const double ppm = scene.hull->PixelsPerMetre(c + first * dirs[i], dirs[i]);
-    EXPECT_LE(std::abs(sc.Distances()[i] - first) * ppm, tol + 0.1) << "point " << i;
+    while (t2 > 0 && hull->Contains(c + t2 * dirs[i])) t2 -= 0.05 / hull->PixelsPerMetre(c + t2 * dirs[i], -dirs[i]);
+    if ((first - t2) * hull->PixelsPerMetre(c + first * dirs[i], dirs[i]) < 2.5 * tol) continue;
+    EXPECT_EQ(sc.States()[i], PointState::kFixed) << label << " point " << i;
+    const double ppm = hull->PixelsPerMetre(c + first * dirs[i], dirs[i]);
+    EXPECT_LE(std::abs(sc.Distances()[i] - first) * ppm, tol + 0.1) << label << " point " << i;
     ++checked;
   }
-  EXPECT_GT(checked, static_cast<int>(dirs.size()) / 3);
+  return checked;
+}
+
+// On a non-convex hull (torus: rays that cross it twice, rays through the hole).
+TEST(SphereCompression, FastModeFindsTheFirstCrossingAlongEachRay) {
+  const testing::Torus torus{Eigen::Vector3d(0.003, -0.002, 0.03), 0.045, 0.015};
+  const AnalyticScene scene = MakeScene(torus.AsHit(), Eigen::Vector3d(0, 0, 0.03), 240, 180, 300);
+  const int rays = 6 * 10 * 10;
+  EXPECT_GT(ExpectFirstCrossings(scene.hull, scene.sphere.center, scene.sphere.radius, 0.5, "sub-pixel"), rays / 3);
+  // The nearest-pixel boundary has its own polar tables (outline pixels instead of sub-cells).
+  VisualHullTestOptions pixel;
+  pixel.boundary = SilhouetteBoundary::kPixel;
+  auto pixel_hull = std::make_shared<VisualHullTest>(scene.cameras, scene.masks, pixel);
+  EXPECT_GT(ExpectFirstCrossings(pixel_hull, scene.sphere.center, scene.sphere.radius, 0.5, "pixel"), rays / 3);
+}
+
+// Silhouettes cut by the image border (cameras close to a large torus): the tables certify
+// nothing near the border, and what lies outside an image follows the policy.
+TEST(SphereCompression, FastModeFindsTheFirstCrossingWhereViewsAreCut) {
+  const testing::Torus torus{Eigen::Vector3d(0.002, 0.001, 0.03), 0.07, 0.02};
+  const Eigen::Vector3d target(0, 0, 0.03);
+  const std::vector<Camera> cameras = testing::PaperStations(target, 0.2, 160, 120, 150);
+  std::vector<cv::Mat> masks;
+  int cut = 0;
+  for (const Camera& cam : cameras) {
+    masks.push_back(testing::RasteriseMask(cam, torus.AsHit()));
+    const cv::Mat& m = masks.back();
+    cut += cv::countNonZero(m.row(0)) + cv::countNonZero(m.row(m.rows - 1)) + cv::countNonZero(m.col(0)) +
+                   cv::countNonZero(m.col(m.cols - 1)) > 0;
+  }
+  ASSERT_GE(cut, 3) << "the scene should cut some silhouettes";
+  for (OutsideImagePolicy policy : {OutsideImagePolicy::kInside, OutsideImagePolicy::kIgnoreView}) {
+    VisualHullTestOptions options;
+    options.outside_image = policy;
+    auto hull = std::make_shared<VisualHullTest>(cameras, masks, options);
+    EXPECT_GT(ExpectFirstCrossings(hull, target, 0.1, 0.5, ToString(policy)), 6 * 10 * 10 / 4) << ToString(policy);
+  }
 }
 
 // Rays solved a chunk per iteration: one snapshot per chunk, same result as one pass.

@@ -36,6 +36,14 @@ struct HullView {
   std::vector<float> boundary_px;
   std::vector<float> background_boundary_px;
   cv::Mat outside_set;  // T', CV_8UC1 (non-zero: in T')
+  // kSubpixel: centres (image pixels) of the 1/kContourSubdivision pixel sub-cells
+  // that the classification boundary (the iso-0.5 line of the bilinear blurred mask) may cross;
+  // every boundary point lies within kContourPad of one. Tighter polar tables than the outline
+  // pixels (about 0.2 px instead of about 2 px).
+  static constexpr int kContourSubdivision = 4;
+  static constexpr double kContourPad = 0.70710678118654752 / kContourSubdivision + 1e-4;  // + float rounding
+  std::vector<float> contour_x, contour_y;
+  std::vector<float> edge_px;  // pixels of S' on the image edge (x, y pairs)
 };
 
 struct VisualHullTest::Impl {

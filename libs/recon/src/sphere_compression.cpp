@@ -48,13 +48,16 @@ bool SphereCompressionOptions::Check(std::string* why) const {
 //  - rmax[k] bounds the distance from c's image of every image point that the hull test can
 //    classify inside (directions in bin k): beyond it the view certifies "outside";
 //  - rmin[k]: every image point closer than it (direction in bin k) is classified inside.
-// Built from outline pixels (HullView::boundary_px / background_boundary_px) as disks of radius
-// pad: the sub-pixel outline lies within margin + sqrt(2) + 0.54 px of a pixel centre of the
-// other class, and the first point of a union of pixel squares along a direction lies on a
-// square of an outline pixel (within sqrt(2)/2 of its centre). Valid in the image shrunk by
-// pad (the frame outside the image may count as object); rmin needs c's image inside the
-// silhouette and away from every background disk.
-constexpr int kPolarBins = 1024;
+// Built from disks that cover the classification boundary, filled into every bin their
+// directions reach. kSubpixel: the boundary's 1/4-pixel sub-cells (HullView::contour_x/y,
+// radius sqrt(2)/8): walking outward from an inside point, or inward from c's image, along a
+// direction, the class changes only on the boundary, or where the walk leaves the image (S'
+// pixels on the image edge, radius 0.75); the tables are then within about 0.2 px of the
+// boundary. kPixel: the outline pixels of the unions of pixel squares S' and T'
+// (HullView::boundary_px / background_boundary_px, radius 0.75), within about 2 px. Valid in
+// the image shrunk by 2 px (the frame outside the image may count as object); rmin needs c's
+// image inside the silhouette and away from every disk.
+constexpr int kPolarBins = 1024;  // a power of two (cyclic indices by masking)
 
 struct PolarTable {
   bool valid = false;     // c in front of the camera and its image inside the certified rectangle
@@ -64,6 +67,7 @@ struct PolarTable {
   std::vector<float> r;   // per bin: rmin, rmax
   std::vector<float> r2;  // per bin: rmin^2, rmax^2 (rounded outward)
   double r_rect2 = 0;     // r_rect^2 (rounded inward)
+  std::vector<double> inv_rmin, inv_rmax;  // per bin: 1 / rmin, 1 / rmax (+inf for 0): the block pass
 };
 
 // Monotone in the angle of (x, y), in [0, 4); no trigonometry.
@@ -93,7 +97,9 @@ bool ForDiskBins(double dx, double dy, double rho, double pad, Fill&& fill) {
   return true;
 }
 
-void BuildPolarTable(const HullView& view, bool subpixel, const Eigen::Vector3d& center, PolarTable* table) {
+__attribute__((target_clones("arch=x86-64-v3", "default"))) void BuildPolarTable(const HullView& view, bool subpixel,
+                                                                                  const Eigen::Vector3d& center,
+                                                                                  PolarTable* table) {
   table->hc = view.M * center + view.m;
   table->valid = false;
   if (!(table->hc.z() > 1e-12)) return;
@@ -101,7 +107,6 @@ void BuildPolarTable(const HullView& view, bool subpixel, const Eigen::Vector3d&
   table->cy = table->hc.y() / table->hc.z();
   // The first point of a union of unit squares along a direction lies on an outline pixel's
   // square, within sqrt(2)/2 of its centre; the rectangle keeps the frame's cells out.
-  (void)subpixel;
   const double pad_out = 0.75;
   const double pad_in = 0.75;
   const double pad = 2.0;
@@ -115,27 +120,74 @@ void BuildPolarTable(const HullView& view, bool subpixel, const Eigen::Vector3d&
     r[2 * k] = static_cast<float>(table->r_rect * (1.0 - 1e-6));
     r[2 * k + 1] = 0.0f;
   }
-  const std::size_t n_out = view.boundary_px.size() / 2;
-  for (std::size_t j = 0; j < n_out; ++j) {
-    const double dx = view.boundary_px[2 * j] - table->cx;
-    const double dy = view.boundary_px[2 * j + 1] - table->cy;
-    const double rho = std::sqrt(dx * dx + dy * dy);
-    const float value = static_cast<float>((rho + pad_out) * (1.0 + 1e-6) + 1e-3);
-    auto fill = [&](int k) { r[2 * k + 1] = std::max(r[2 * k + 1], value); };
-    if (!ForDiskBins(dx, dy, rho, pad_out, fill))
-      for (int k = 0; k < kPolarBins; ++k) fill(k);
-  }
-  // Inner extent: only when c's image is an object pixel away from every background disk.
   const int px = static_cast<int>(std::lround(table->cx));
   const int py = static_cast<int>(std::lround(table->cy));
+  // Inner extent: only when c's image is an object pixel away from every item of the outline.
   bool inner = view.outside_set.at<std::uint8_t>(py, px) == 0;
-  const std::size_t n_in = view.background_boundary_px.size() / 2;
-  for (std::size_t j = 0; j < n_in && inner; ++j) {
-    const double dx = view.background_boundary_px[2 * j] - table->cx;
-    const double dy = view.background_boundary_px[2 * j + 1] - table->cy;
+  auto fill_outer = [&](double dx, double dy, double item_pad) {
     const double rho = std::sqrt(dx * dx + dy * dy);
-    const float value = static_cast<float>(std::max(0.0, (rho - pad_in) * (1.0 - 1e-6) - 1e-3));
-    inner = ForDiskBins(dx, dy, rho, pad_in, [&](int k) { r[2 * k] = std::min(r[2 * k], value); });
+    const float value = static_cast<float>((rho + item_pad) * (1.0 + 1e-6) + 1e-3);
+    auto fill = [&](int k) { r[2 * k + 1] = std::max(r[2 * k + 1], value); };
+    if (!ForDiskBins(dx, dy, rho, item_pad, fill))
+      for (int k = 0; k < kPolarBins; ++k) fill(k);
+  };
+  auto fill_inner = [&](double dx, double dy, double item_pad) {
+    const double rho = std::sqrt(dx * dx + dy * dy);
+    const float value = static_cast<float>(std::max(0.0, (rho - item_pad) * (1.0 - 1e-6) - 1e-3));
+    inner = ForDiskBins(dx, dy, rho, item_pad, [&](int k) { r[2 * k] = std::min(r[2 * k], value); }) && inner;
+  };
+  if (subpixel) {
+    // The boundary's sub-cells (HullView::contour_x/y) bound both extents, plus the S' pixels
+    // on the image edge the outer one. Far items (their disk within one bin's angle) take the
+    // bins around their centre's from a vectorised pass; near ones the exact disk bins.
+    const std::size_t n = view.contour_x.size();
+    thread_local std::vector<float> rho_scratch;
+    thread_local std::vector<int> bin_scratch;
+    rho_scratch.resize(n);
+    bin_scratch.resize(n);
+    const float* __restrict xs = view.contour_x.data();
+    const float* __restrict ys = view.contour_y.data();
+    float* __restrict rhos = rho_scratch.data();
+    int* __restrict bins = bin_scratch.data();
+    const float cx = static_cast<float>(table->cx), cy = static_cast<float>(table->cy);
+    for (std::size_t j = 0; j < n; ++j) {
+      const float dx = xs[j] - cx, dy = ys[j] - cy;
+      rhos[j] = std::sqrt(dx * dx + dy * dy);
+      const float sum = std::abs(dx) + std::abs(dy);
+      const float ratio = dx / (sum > 0.0f ? sum : 1.0f);
+      const float pseudo = dy < 0.0f ? 3.0f + ratio : 1.0f - ratio;
+      bins[j] = static_cast<int>(std::min(std::max(pseudo * (kPolarBins / 4.0f), 0.0f), kPolarBins - 1.0f));
+    }
+    // A disk of radius pad at distance rho spans asin(pad / rho) <= 0.9 / 256 rad when
+    // rho >= 256 pad / 0.9 (+ margin); the pseudo-angle moves no faster than the angle and a bin
+    // is 1/256 of it, so the disk's bins are within 0.9 bins of its centre's pseudo-angle, i.e.
+    // one bin either side of the centre's bin even with the float rounding (~1e-3 bins).
+    constexpr double kPad = HullView::kContourPad;
+    constexpr float kFar = static_cast<float>(256.0 * kPad / 0.9 * 1.01 + 1.0);
+    for (std::size_t j = 0; j < n; ++j) {
+      if (rhos[j] >= kFar) {
+        const double rho = rhos[j];
+        const float outer = static_cast<float>((rho + kPad) * (1.0 + 1e-6) + 2e-3);
+        const float inner_value = static_cast<float>(std::max(0.0, (rho - kPad) * (1.0 - 1e-6) - 2e-3));
+        for (int k = bins[j] - 1; k <= bins[j] + 1; ++k) {
+          const int kk = k & (kPolarBins - 1);  // cyclic (a power of two)
+          r[2 * kk + 1] = std::max(r[2 * kk + 1], outer);
+          r[2 * kk] = std::min(r[2 * kk], inner_value);
+        }
+      } else {
+        const double dx = xs[j] - table->cx, dy = ys[j] - table->cy;
+        fill_outer(dx, dy, kPad);
+        fill_inner(dx, dy, kPad);
+      }
+    }
+    for (std::size_t j = 0; j + 1 < view.edge_px.size(); j += 2)
+      fill_outer(view.edge_px[j] - table->cx, view.edge_px[j + 1] - table->cy, pad_out);
+  } else {
+    // kPixel: disks around the outline pixels of S' (outer) and T' (inner).
+    for (std::size_t j = 0; j + 1 < view.boundary_px.size(); j += 2)
+      fill_outer(view.boundary_px[j] - table->cx, view.boundary_px[j + 1] - table->cy, pad_out);
+    for (std::size_t j = 0; j + 1 < view.background_boundary_px.size() && inner; j += 2)
+      fill_inner(view.background_boundary_px[j] - table->cx, view.background_boundary_px[j + 1] - table->cy, pad_in);
   }
   if (!inner)
     for (int k = 0; k < kPolarBins; ++k) r[2 * k] = 0.0f;
@@ -146,6 +198,12 @@ void BuildPolarTable(const HullView& view, bool subpixel, const Eigen::Vector3d&
     table->r2[2 * k + 1] = static_cast<float>(rmax * rmax * (1.0 + 1e-6));
   }
   table->r_rect2 = table->r_rect * table->r_rect * (1.0 - 1e-9);
+  table->inv_rmin.resize(kPolarBins);
+  table->inv_rmax.resize(kPolarBins);
+  for (int k = 0; k < kPolarBins; ++k) {
+    table->inv_rmin[k] = r[2 * k] > 0.0f ? 1.0 / r[2 * k] : std::numeric_limits<double>::infinity();
+    table->inv_rmax[k] = r[2 * k + 1] > 0.0f ? 1.0 / r[2 * k + 1] : std::numeric_limits<double>::infinity();
+  }
 }
 
 struct SphereCompression::Impl {
@@ -170,6 +228,30 @@ struct SphereCompression::Impl {
   int hint_view = 0;               // view that rejected the previous ray last (tested first)
   double speed_hint = 0;           // largest image speed (px / m) at the previous ray's crossing
   std::size_t next_ray = 0;        // rays [0, next_ray) are solved
+  // Ray blocks (fast mode): every view's polar-table bounds for kBlock rays at once, in plain
+  // loops over the rays that the compiler vectorises (structure of arrays).
+  static constexpr int kBlock = 256;
+  struct ViewCoefficients {  // q = A u (image direction of ray u), b = B . u, a = hc.z^2
+    double ax[3], ay[3], bz[3];
+    double a = 0;
+    bool valid = false;
+  };
+  std::vector<ViewCoefficients> coefficients;
+  struct RayBlock {
+    double ux[kBlock], uy[kBlock], uz[kBlock];
+    double t0[kBlock];             // start (the sphere, or where the ray comes up through the plane)
+    double t_hi[kBlock];           // (t_hi, t0] is certified outside (by one view's table)
+    int decider[kBlock];           // that view (-1: none, t_hi = t0)
+    std::uint64_t active[kBlock];  // views not certified inside over (0, t_hi]
+    double speed2[kBlock];         // max over views of the squared image speed at t_hi
+    double s_best[kBlock];         // 1 / t_hi while the views are scanned
+    double s_lo[kBlock];           // 1 / t_hi
+    // per view (view-major): certified inside for 1 / t > sigma_in (NaN: never); |q|; b
+    std::vector<double> sigma_in, qn, b;
+    std::vector<int> bins;  // per view (view-major): polar-table bin (-1: no table)
+    double inv_rmin[kBlock], inv_rmax[kBlock];
+  };
+  RayBlock block_data;
 
   double paper_min_step = 0;  // floor of the paper's coarse step (lost points must reach c)
   int iteration = 0;
@@ -271,62 +353,188 @@ struct SphereCompression::Impl {
       return qn2 * a * a / (d2 * d2);
     }
   };
-  void MakeRayView(int v, const double* hu, RayView* ray) {
-    const PolarTable& table = tables[v];
-    const Eigen::Vector3d& hc = table.hc;
-    const double qx = hu[0] * hc.z() - hc.x() * hu[2];
-    const double qy = hu[1] * hc.z() - hc.y() * hu[2];
-    ray->qn2 = qx * qx + qy * qy;
-    ray->a = hc.z() * hc.z();
-    ray->b = hc.z() * hu[2];
-    if (!table.valid || !(ray->qn2 > 1e-24 * ray->a * ray->a)) {
-      ray->rmin2 = 0.0;
-      ray->rmax2 = 0.0;
-      ray->rect2 = -1.0;
-      return;
+  // Per block of rays [begin, end), from every view's polar table: per ray, the lowest t_hi
+  // such that one view (the decider) certifies all of (t_hi, t0] outside, the views that
+  // certify the whole ray inside up to t_hi (inactive: SolveRay never looks at them), and the
+  // largest image speed at t_hi. Plain loops over the block's rays, one view at a time,
+  // without branches: the compiler vectorises them, and target_clones adds an AVX2/FMA build
+  // of this function that is picked at run time where the CPU has it (the project's flags
+  // stay generic x86-64).
+  __attribute__((target_clones("arch=x86-64-v3", "default"))) void PrepareBlock(std::size_t begin, std::size_t end) {
+    RayBlock& blk = block_data;
+    const int n = static_cast<int>(end - begin);
+    const int nv = num_views;
+    blk.sigma_in.resize(static_cast<std::size_t>(nv) * kBlock);
+    blk.qn.resize(static_cast<std::size_t>(nv) * kBlock);
+    blk.b.resize(static_cast<std::size_t>(nv) * kBlock);
+    blk.bins.resize(static_cast<std::size_t>(nv) * kBlock);
+    for (int j = 0; j < n; ++j) {
+      const Eigen::Vector3d& u = topology->directions[begin + j];
+      blk.ux[j] = u.x();
+      blk.uy[j] = u.y();
+      blk.uz[j] = u.z();
+      double t_start = t[begin + j];
+      if (hull->has_plane) {
+        // Below the support plane is outside: start where the ray comes up through it (the
+        // centre is above it, so everything nearer the centre is above too).
+        const double rise = hull->plane_normal.dot(u);
+        const double height_c = hull->plane_normal.dot(center) + hull->plane_offset;
+        if (rise < 0.0 && t_start * -rise > height_c) t_start = height_c / -rise;
+      }
+      blk.t0[j] = t_start;
+      blk.t_hi[j] = t_start;
+      blk.s_best[j] = 0.0;
+      blk.decider[j] = -1;
+      blk.active[j] = 0;
+      blk.speed2[j] = 0.0;
     }
-    const float* r = &table.r2[2 * PolarBin(qx, qy)];
-    ray->rmin2 = r[0];
-    ray->rmax2 = r[1];
-    ray->rect2 = table.r_rect2;
+    double* __restrict ux = blk.ux;
+    double* __restrict uy = blk.uy;
+    double* __restrict uz = blk.uz;
+    for (int v = 0; v < nv; ++v) {
+      const ViewCoefficients& c = coefficients[v];
+      double* __restrict sigma_in_view = &blk.sigma_in[static_cast<std::size_t>(v) * kBlock];
+      double* __restrict qn = &blk.qn[static_cast<std::size_t>(v) * kBlock];
+      double* __restrict bb = &blk.b[static_cast<std::size_t>(v) * kBlock];
+      if (!c.valid) {  // no table: never certified
+        int* __restrict no_bins = &blk.bins[static_cast<std::size_t>(v) * kBlock];
+        for (int j = 0; j < n; ++j) {
+          no_bins[j] = -1;
+          sigma_in_view[j] = std::numeric_limits<double>::quiet_NaN();
+          qn[j] = 0.0;
+          bb[j] = 0.0;
+        }
+        continue;
+      }
+      int* __restrict bins = &blk.bins[static_cast<std::size_t>(v) * kBlock];
+      for (int j = 0; j < n; ++j) {
+        const double qx = c.ax[0] * ux[j] + c.ax[1] * uy[j] + c.ax[2] * uz[j];
+        const double qy = c.ay[0] * ux[j] + c.ay[1] * uy[j] + c.ay[2] * uz[j];
+        bb[j] = c.bz[0] * ux[j] + c.bz[1] * uy[j] + c.bz[2] * uz[j];
+        const double qn2 = qx * qx + qy * qy;
+        // A ray that hardly moves in the image is not certified.
+        const double root = std::sqrt(qn2);  // (built with -fno-math-errno: vectorised)
+        qn[j] = qn2 > 1e-24 * c.a * c.a ? root : 0.0;
+        // PolarBin without branches.
+        const double sum = std::abs(qx) + std::abs(qy);
+        const double ratio = qx / (sum > 0.0 ? sum : 1.0);
+        const double pseudo = qy < 0.0 ? 3.0 + ratio : 1.0 - ratio;
+        const double scaled = std::min(std::max(pseudo * (kPolarBins / 4.0), 0.0), kPolarBins - 1.0);
+        bins[j] = static_cast<int>(scaled);
+      }
+      {  // the gather (vgatherdpd with AVX2)
+        const double* __restrict table_in = tables[v].inv_rmin.data();
+        const double* __restrict table_out = tables[v].inv_rmax.data();
+        double* __restrict gathered_in = blk.inv_rmin;
+        double* __restrict gathered_out = blk.inv_rmax;
+        const int* __restrict bin_of = bins;
+        for (int j = 0; j < n; ++j) {
+          gathered_in[j] = table_in[bin_of[j]];
+          gathered_out[j] = table_out[bin_of[j]];
+        }
+      }
+      summary.table_lookups += static_cast<std::uint64_t>(n);
+      const double a = c.a, inv_a = 1.0 / c.a;
+      const double r_rect = tables[v].r_rect;
+      const double* __restrict inv_rmin = blk.inv_rmin;
+      const double* __restrict inv_rmax = blk.inv_rmax;
+      const double* __restrict t0 = blk.t0;
+      double* __restrict s_best = blk.s_best;
+      int* __restrict decider = blk.decider;
+      for (int j = 0; j < n; ++j) {
+        // In s = 1 / t: r(t) = t |q| / (a + t b) < R <=> s > (|q| - R b) / (R a) =: sigma(R),
+        // for positive depths (r grows with t while a + t b > 0, and is infinite where it
+        // reaches 0). Certified inside for s > sigma(rmin), outside for s < sigma(rmax) (while
+        // r <= r_rect). Multiplications only (1 / R from the table); rmin = 0 or rmax = 0 give
+        // +inf as they should, a ray that does not move in the image (q = 0) gives NaN, which
+        // certifies nothing. Each sigma is moved by 1e-9 of its terms toward "not certified".
+        const double q = qn[j], b = bb[j];
+        const double sigma_in = (q * inv_rmin[j] * (1.0 + 1e-9) - b + 1e-9 * std::abs(b)) * inv_a;
+        sigma_in_view[j] = q > 0.0 ? sigma_in : std::numeric_limits<double>::quiet_NaN();
+        const double sigma_out = (q * inv_rmax[j] * (1.0 - 1e-9) - b - 1e-9 * std::abs(b)) * inv_a;
+        // (1 / sigma_out, t0] is certified when t0 is in front of the camera and r(t0) <= r_rect.
+        const double depth0 = a + t0[j] * b;
+        const bool in_rect = (depth0 > 0.0) & (t0[j] * q <= r_rect * depth0 * (1.0 - 1e-9));
+        const bool covers = (q > 0.0) & in_rect & (sigma_out * t0[j] > 1.0) & (sigma_out > s_best[j]);
+        s_best[j] = covers ? sigma_out : s_best[j];
+        decider[j] = covers ? v : decider[j];
+      }
+    }
+    for (int j = 0; j < n; ++j) {
+      blk.t_hi[j] = blk.decider[j] >= 0 ? 1.0 / blk.s_best[j] : blk.t0[j];
+      blk.s_lo[j] = 1.0 / blk.t_hi[j];
+    }
+    for (int v = 0; v < nv; ++v) {
+      const double a = coefficients[v].a;
+      const double* __restrict sigma_in = &blk.sigma_in[static_cast<std::size_t>(v) * kBlock];
+      const double* __restrict qn = &blk.qn[static_cast<std::size_t>(v) * kBlock];
+      const double* __restrict bb = &blk.b[static_cast<std::size_t>(v) * kBlock];
+      const double* __restrict t_hi = blk.t_hi;
+      const double* __restrict s_lo = blk.s_lo;
+      double* __restrict speed2 = blk.speed2;
+      std::uint64_t* __restrict active = blk.active;
+      const std::uint64_t bit = std::uint64_t{1} << v;
+      for (int j = 0; j < n; ++j) {
+        // Image speed q a / depth^2 at t_hi (the bisection's pixel-equivalent).
+        const double depth = a + t_hi[j] * bb[j];
+        const double speed_q = qn[j] * a / (depth > 0.0 ? depth * depth : 1.0);
+        const double speed = depth > 0.0 ? speed_q : 0.0;
+        speed2[j] = std::max(speed2[j], speed * speed);
+      }
+      // Inactive: certified inside for every s >= s_lo, i.e. every t <= t_hi.
+      for (int j = 0; j < n; ++j) active[j] |= sigma_in[j] < s_lo[j] ? 0 : bit;
+    }
   }
 
-  // Solves ray i: certified jumps (polar tables, then distance-field safe steps), steps of at
-  // least min_step where nothing is certified, then bisection of the entering bracket with only
-  // the views that are not certified inside over the whole bracket.
-  void SolveRay(std::size_t i) {
+  // Solves ray i (block entry j): from t_hi down, only the block's active views are tested:
+  // certified jumps (polar tables, then distance-field safe steps), steps of at least min_step
+  // where nothing is certified, then bisection of the entering bracket with only the views
+  // that are not certified inside over the whole bracket.
+  void SolveRay(std::size_t i, int j) {
+    const RayBlock& blk = block_data;
     const Eigen::Vector3d& u = topology->directions[i];
     const int nv = num_views;
-    // All views at once, structure of arrays (plain loops the compiler vectorises): hu = M_v u
-    // and the ray's polar-table view.
     double hu[64][3];
     RayView rays[64];
+    std::uint64_t ready = 0;  // active views set up for this ray (hu, RayView)
     const double ux = u.x(), uy = u.y(), uz = u.z();
-    for (int v = 0; v < nv; ++v) {
+    auto setup = [&](int v) {
+      if (ready >> v & 1) return;
+      ready |= std::uint64_t{1} << v;
       const double* M = &view_rows[9 * v];
       hu[v][0] = M[0] * ux + M[1] * uy + M[2] * uz;
       hu[v][1] = M[3] * ux + M[4] * uy + M[5] * uz;
       hu[v][2] = M[6] * ux + M[7] * uy + M[8] * uz;
-    }
-    for (int v = 0; v < nv; ++v) MakeRayView(v, hu[v], &rays[v]);
-    summary.table_lookups += static_cast<std::uint64_t>(nv);
+      // The ray's view from the block pass (image speed |q|, depth slope b, table bin).
+      const std::size_t o = static_cast<std::size_t>(v) * kBlock + j;
+      RayView& ray = rays[v];
+      const double q = blk.qn[o];
+      ray.qn2 = q * q;
+      ray.a = coefficients[v].a;
+      ray.b = blk.b[o];
+      const int bin = blk.bins[o];
+      if (bin < 0 || !(q > 0.0)) {
+        ray.rmin2 = 0.0;
+        ray.rmax2 = 0.0;
+        ray.rect2 = -1.0;
+        return;
+      }
+      const PolarTable& table = tables[v];
+      ray.rmin2 = table.r2[2 * bin];
+      ray.rmax2 = table.r2[2 * bin + 1];
+      ray.rect2 = table.r_rect2;
+    };
+    const std::uint64_t active_views = blk.active[j];
+    // Views certified inside below t_hi: inside their image, so the point is seen.
+    const bool seen_by_certified = active_views != (nv == 64 ? ~std::uint64_t{0} : (std::uint64_t{1} << nv) - 1);
     Eigen::Vector3d h0[64];
     double phi[64];
     ViewTest result[64];
     bool certified_inside[64];
-    double t_cur = t[i];
-    double t_out = t_cur;  // known outside (the verified sphere, then certified or tested)
-    if (hull->has_plane) {
-      // Below the support plane is outside: start where the ray comes up through it (the
-      // centre is above it, so everything nearer the centre is above too).
-      const double rise = hull->plane_normal.dot(u);
-      const double height_c = hull->plane_normal.dot(center) + hull->plane_offset;
-      if (rise < 0.0 && t_cur * -rise > height_c) {
-        t_cur = height_c / -rise;
-        t_out = t_cur * (1.0 + 1e-12);
-      }
-    }
-    int b = hint_view;
+    double t_cur = blk.t_hi[j];
+    double t_out = blk.decider[j] >= 0 ? t_cur : blk.t0[j] * (blk.t0[j] < t[i] ? 1.0 + 1e-12 : 1.0);
+    int b = blk.decider[j] >= 0 && (active_views >> blk.decider[j] & 1) ? blk.decider[j] : hint_view;
+    if (!(active_views >> b & 1)) b = active_views ? __builtin_ctzll(active_views) : 0;
     // Probe step where nothing is certified: 2 tolerances, but at least 1 pixel (the bisection
     // below reaches any finer tolerance in log steps instead of linear ones).
     const double min_step = std::max(2.0 * options.tolerance_px, 1.0) / (1.3 * speed_hint);
@@ -342,8 +550,12 @@ struct SphereCompression::Impl {
       const Eigen::Vector3d h1(-hu[v][0], -hu[v][1], -hu[v][2]);
       return HullAccess::Impl::SafeStepFromImageDistance(h0[v], h1, hull->SafeImageDistance(hull->views[v], phi[v]));
     };
+    if (active_views == 0) {  // every view certifies inside up to t_hi (the support plane)
+      if (!(t_cur > 0.0)) return Lose(i);
+      return Fix(i, t_cur);
+    }
     for (;;) {
-
+      setup(b);
       if (rays[b].Outside(t_cur)) {  // certified outside down to OutsideFrom
         t_cur = rays[b].OutsideFrom();
         t_out = t_cur;
@@ -358,12 +570,18 @@ struct SphereCompression::Impl {
         t_cur -= std::max(safe_step(b), min_step);
         continue;
       }
-      bool seen = result[b] == ViewTest::kInside;
+      bool seen = seen_by_certified || result[b] == ViewTest::kInside;
       int rejecter = -1;
       bool table_rejected = false;
-      for (int k = 1; k < nv; ++k) {
-        const int v = b + k < nv ? b + k : b + k - nv;
-
+      // The other active views in the order b + 1, ..., nv - 1, 0, ..., b - 1.
+      const std::uint64_t others = active_views & ~(std::uint64_t{1} << b);
+      std::uint64_t high = others & (~std::uint64_t{0} << b);
+      std::uint64_t low = others & ((std::uint64_t{1} << b) - 1);
+      while (high | low) {
+        std::uint64_t& bits = high ? high : low;
+        const int v = __builtin_ctzll(bits);
+        bits &= bits - 1;
+        setup(v);
         certified_inside[v] = rays[v].Inside(t_cur);
         if (certified_inside[v]) {
           seen = true;
@@ -396,14 +614,29 @@ struct SphereCompression::Impl {
       break;  // inside every silhouette
     }
     hint_view = b;
-    // Bracket [t_in, t_out]: views certified inside over the whole bracket (polar table, or
-    // inside budget from the distance field moving outward) need no further test.
+    // Bracket [t_in, t_out]: views certified inside over the whole bracket (inactive views,
+    // polar table, or inside budget from the distance field moving outward) need no further
+    // test.
     double t_in = t_cur;
     if (!(t_out > t_in)) return Fix(i, t_in);
-    double speed_max = 0.0;
+    double speed_max = blk.speed2[j];  // every view at t_hi (squared)
+    // The speeds at t_hi stand in for those at t_in when the two are a few pixels apart;
+    // otherwise (no table certified the outer part, or the walk went far) every view's own.
+    std::uint64_t speed_views = active_views;
+    if (blk.decider[j] < 0 || (blk.t_hi[j] - t_in) * std::sqrt(speed_max) > 8.0) {
+      speed_max = 0.0;
+      speed_views = nv == 64 ? ~std::uint64_t{0} : (std::uint64_t{1} << nv) - 1;
+    }
+    for (std::uint64_t bits = speed_views & ~active_views; bits != 0; bits &= bits - 1) {
+      const int v = __builtin_ctzll(bits);
+      setup(v);
+      if (tables[v].hc.z() + t_in * hu[v][2] > 1e-12 * std::abs(tables[v].hc.z()))
+        speed_max = std::max(speed_max, rays[v].Speed2(t_in));
+    }
     std::uint64_t check = 0;
-    bool skipped_inside = false;
-    for (int v = 0; v < nv; ++v) {
+    bool skipped_inside = seen_by_certified;
+    for (std::uint64_t bits = active_views; bits != 0; bits &= bits - 1) {
+      const int v = __builtin_ctzll(bits);
       if (tables[v].hc.z() + t_in * hu[v][2] > 1e-12 * std::abs(tables[v].hc.z()))
         speed_max = std::max(speed_max, rays[v].Speed2(t_in));
       if (certified_inside[v]) {
@@ -423,11 +656,21 @@ struct SphereCompression::Impl {
       }
       check |= std::uint64_t{1} << v;
     }
-    speed_max = std::sqrt(speed_max);  // the loop took squares
+    Bisect(i, t_in, t_out, b, check, skipped_inside, hu, rays, h0, phi, result, speed_max);
+  }
+
+  // Bisects [t_in, t_out] (inside / outside) testing the views in `check` until it projects to
+  // at most 2 tolerances in every view (speed2_max: the largest squared image speed), then fixes
+  // ray i at the midpoint.
+  void Bisect(std::size_t i, double t_in, double t_out, int b, std::uint64_t check, bool skipped_inside,
+              const double (*hu)[3], const RayView* rays, Eigen::Vector3d* h0, double* phi, ViewTest* result,
+              double speed2_max) {
+    const int nv = num_views;
+    const double speed_max = std::sqrt(speed2_max);
     if (speed_max > 0.0) speed_hint = speed_max;
     const double width_limit = 2.0 * options.tolerance_px / (1.02 * std::max(speed_max, 1e-300));
     while (t_out - t_in > width_limit) {
-      t_cur = 0.5 * (t_in + t_out);
+      const double t_cur = 0.5 * (t_in + t_out);
       bool inside = true;
       bool seen = skipped_inside;
       for (int k = 0; k < nv && inside; ++k) {
@@ -437,7 +680,15 @@ struct SphereCompression::Impl {
           seen = true;
           continue;
         }
-        if (rays[v].Outside(t_cur) || eval(v)) {
+        bool outside = rays[v].Outside(t_cur);
+        if (!outside) {
+          const Eigen::Vector3d& hc = tables[v].hc;
+          h0[v] = Eigen::Vector3d(hc.x() + t_cur * hu[v][0], hc.y() + t_cur * hu[v][1], hc.z() + t_cur * hu[v][2]);
+          ++summary.projections_tested;
+          result[v] = hull->Classify(hull->views[v], h0[v], &phi[v]);
+          outside = !hull->CountsAsInside(result[v]);
+        }
+        if (outside) {
           inside = false;
           b = v;
           break;
@@ -492,6 +743,19 @@ SphereCompression::SphereCompression(std::shared_ptr<const VisualHullTest> hull,
       for (int r = 0; r < 3; ++r)
         for (int c = 0; c < 3; ++c) m.view_rows.push_back(view.M(r, c));
     for (int v = 0; v < m.num_views; ++v) BuildPolarTable(m.hull->views[v], m.hull->subpixel, center, &m.tables[v]);
+    m.coefficients.resize(m.num_views);
+    for (int v = 0; v < m.num_views; ++v) {
+      const Eigen::Matrix3d& M = m.hull->views[v].M;
+      const Eigen::Vector3d& hc = m.tables[v].hc;
+      Impl::ViewCoefficients& c = m.coefficients[v];
+      for (int k = 0; k < 3; ++k) {
+        c.ax[k] = hc.z() * M(0, k) - hc.x() * M(2, k);
+        c.ay[k] = hc.z() * M(1, k) - hc.y() * M(2, k);
+        c.bz[k] = hc.z() * M(2, k);
+      }
+      c.a = hc.z() * hc.z();
+      c.valid = m.tables[v].valid;
+    }
     // First ray's minimum step: the largest image speed at the sphere's nearest approach to a camera.
     double speed = 0.0;
     for (const HullView& view : m.hull->views) {
@@ -524,8 +788,12 @@ bool SphereCompression::Step() {
       // iteration (0: all).
       const std::size_t chunk = m.options.rays_per_step > 0 ? static_cast<std::size_t>(m.options.rays_per_step) : count;
       const std::size_t end = std::min(count, m.next_ray + chunk);
-      for (std::size_t i = m.next_ray; i < end; ++i)
-        if (m.states[i] == PointState::kMoving) m.SolveRay(i);
+      for (std::size_t begin = m.next_ray; begin < end; begin += Impl::kBlock) {
+        const std::size_t block_end = std::min(end, begin + Impl::kBlock);
+        m.PrepareBlock(begin, block_end);
+        for (std::size_t i = begin; i < block_end; ++i)
+          if (m.states[i] == PointState::kMoving) m.SolveRay(i, static_cast<int>(i - begin));
+      }
       m.next_ray = end;
     }
     ++m.iteration;

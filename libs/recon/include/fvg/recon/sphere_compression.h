@@ -10,15 +10,19 @@
 //    shrinking; at the first entry the point goes back one step and continues with the fine step
 //    (tolerance_px pixel-equivalents); at the second entry it is fixed where it is (inside the
 //    hull, within tolerance_px of the surface along its ray).
-//  - kFast (default): each ray is solved in one go. Certified jumps: a per-view polar table of
-//    the silhouette's outermost extent around the image of c (built once from the outline
-//    pixels) proves the whole ray segment beyond it outside that view; then safe steps from the
-//    view's signed distance field; where nothing is certified, probe steps of
-//    max(1, 2 * tolerance_px) pixel-equivalents. The step that enters brackets the crossing between the last outside
-//    and the first inside position; views whose distance field proves them inside over the
-//    whole bracket are dropped, the bracket is bisected with the others until it projects to at
-//    most 2 * tolerance_px pixels in every view, and the point is fixed at its midpoint (within
-//    tolerance_px of the surface along its ray). Rays are solved rays_per_step per iteration.
+//  - kFast (default): each ray is solved in one go. Per view, polar tables around the image of
+//    c (built once per reconstruction from the classification boundary's 1/4-pixel sub-cells)
+//    give, per direction, radii below which every point is inside and beyond which every
+//    point is outside that view. A vectorised pass over blocks of 256 rays finds, per ray, the
+//    lowest distance t_hi above which one view proves the whole ray outside, and the views
+//    that prove it inside up to t_hi (most of them: they are never looked at again). From
+//    t_hi down only the others are tested: table jumps, safe steps from the view's signed
+//    distance field, and where nothing is certified probe steps of max(1, 2 * tolerance_px)
+//    pixel-equivalents. The step that enters brackets the crossing between the last outside
+//    and the first inside position; views proven inside over the whole bracket are dropped,
+//    the bracket is bisected with the others until it projects to at most 2 * tolerance_px
+//    pixels in every view, and the point is fixed at its midpoint (within tolerance_px of the
+//    surface along its ray). Rays are solved rays_per_step per iteration.
 // Both reach the first crossing of the ray (from outside) with the hull boundary, to
 // tolerance_px; hull parts thinner than a step along a ray can be stepped over (paper: its
 // coarse step; fast: its probe step, about a pixel). A support plane (VisualHullTestOptions::
@@ -70,7 +74,7 @@ struct SphereCompressionSummary {
   std::size_t points_lost = 0;
   std::size_t points_moving = 0;       // still moving (incl. entered once) when it stopped
   std::uint64_t projections_tested = 0;  // point-in-view projections
-  std::uint64_t table_lookups = 0;       // kFast: polar-table jumps tried (no field access)
+  std::uint64_t table_lookups = 0;       // kFast: polar-table bins read (one per view and ray)
   double time_ms = 0.0;                  // total in Step() calls (and the constructor)
   CompressionTermination termination = CompressionTermination::kRunning;
   std::string message;                   // why it stopped, human readable
