@@ -57,7 +57,20 @@ bool SphereCompressionOptions::Check(std::string* why) const {
 // (HullView::boundary_px / background_boundary_px, radius 0.75), within about 2 px. Valid in
 // the image shrunk by 2 px (the frame outside the image may count as object); rmin needs c's
 // image inside the silhouette and away from every disk.
+// Builds of the vectorised loops for newer CPUs, picked at load time (glibc ifunc); none under
+// the sanitizers, whose run-time starts after ifunc resolution.
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(__SANITIZE_THREAD__) && \
+    !defined(__SANITIZE_ADDRESS__)
+#define FVG_CLONES_V4_V3 __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
+#define FVG_CLONES_V3 __attribute__((target_clones("arch=x86-64-v3", "default")))
+#else
+#define FVG_CLONES_V4_V3
+#define FVG_CLONES_V3
+#endif
+
 constexpr int kPolarBins = 1024;  // a power of two (cyclic indices by masking)
+// A table band (rmin, rmax) this narrow (px) has the boundary right at t_hi (SolveRay).
+constexpr double kNarrowBandPx = 1.5;
 
 struct PolarTable {
   bool valid = false;     // c in front of the camera and its image inside the certified rectangle
@@ -67,7 +80,8 @@ struct PolarTable {
   std::vector<float> r;   // per bin: rmin, rmax
   std::vector<float> r2;  // per bin: rmin^2, rmax^2 (rounded outward)
   double r_rect2 = 0;     // r_rect^2 (rounded inward)
-  std::vector<double> inv_rmin, inv_rmax;  // per bin: 1 / rmin, 1 / rmax (+inf for 0): the block pass
+  // per bin, for the block pass: 1 / rmin rounded up, 1 / rmax rounded down (+inf for 0)
+  std::vector<float> inv_rmin, inv_rmax;
 };
 
 // Monotone in the angle of (x, y), in [0, 4); no trigonometry.
@@ -97,7 +111,7 @@ bool ForDiskBins(double dx, double dy, double rho, double pad, Fill&& fill) {
   return true;
 }
 
-__attribute__((target_clones("arch=x86-64-v3", "default"))) void BuildPolarTable(const HullView& view, bool subpixel,
+FVG_CLONES_V3 void BuildPolarTable(const HullView& view, bool subpixel,
                                                                                   const Eigen::Vector3d& center,
                                                                                   PolarTable* table) {
   table->hc = view.M * center + view.m;
@@ -158,27 +172,34 @@ __attribute__((target_clones("arch=x86-64-v3", "default"))) void BuildPolarTable
       const float pseudo = dy < 0.0f ? 3.0f + ratio : 1.0f - ratio;
       bins[j] = static_cast<int>(std::min(std::max(pseudo * (kPolarBins / 4.0f), 0.0f), kPolarBins - 1.0f));
     }
-    // A disk of radius pad at distance rho spans asin(pad / rho) <= 0.9 / 256 rad when
-    // rho >= 256 pad / 0.9 (+ margin); the pseudo-angle moves no faster than the angle and a bin
-    // is 1/256 of it, so the disk's bins are within 0.9 bins of its centre's pseudo-angle, i.e.
+    // A disk of radius pad at distance rho spans asin(pad / rho) <= 0.9 / B rad when
+    // rho >= B pad / 0.9 (+ margin), B = kPolarBins / 4; the pseudo-angle moves no faster than
+    // the angle and a bin is 1/B of it, so the disk's bins are within 0.9 bins of its centre's
+    // pseudo-angle, i.e.
     // one bin either side of the centre's bin even with the float rounding (~1e-3 bins).
     constexpr double kPad = HullView::kContourPad;
-    constexpr float kFar = static_cast<float>(256.0 * kPad / 0.9 * 1.01 + 1.0);
+    constexpr float kFar = static_cast<float>(kPolarBins / 4.0 * kPad / 0.9 * 1.01 + 1.0);
+    // Far items go into their own bin first; the one-bin spread is one pass over the bins.
+    thread_local std::vector<float> far_scratch;
+    far_scratch.assign(2 * kPolarBins, 0.0f);
+    float* far_r = far_scratch.data();  // per bin: min rho - pad (starts at r_rect), max rho + pad
+    for (int k = 0; k < kPolarBins; ++k) far_r[2 * k] = r[2 * k];
     for (std::size_t j = 0; j < n; ++j) {
       if (rhos[j] >= kFar) {
-        const double rho = rhos[j];
-        const float outer = static_cast<float>((rho + kPad) * (1.0 + 1e-6) + 2e-3);
-        const float inner_value = static_cast<float>(std::max(0.0, (rho - kPad) * (1.0 - 1e-6) - 2e-3));
-        for (int k = bins[j] - 1; k <= bins[j] + 1; ++k) {
-          const int kk = k & (kPolarBins - 1);  // cyclic (a power of two)
-          r[2 * kk + 1] = std::max(r[2 * kk + 1], outer);
-          r[2 * kk] = std::min(r[2 * kk], inner_value);
-        }
+        const float rho = rhos[j];
+        float* bin = &far_r[2 * bins[j]];
+        bin[1] = std::max(bin[1], (rho + static_cast<float>(kPad)) * (1.0f + 1e-6f) + 2e-3f);
+        bin[0] = std::min(bin[0], std::max(0.0f, (rho - static_cast<float>(kPad)) * (1.0f - 1e-6f) - 2e-3f));
       } else {
         const double dx = xs[j] - table->cx, dy = ys[j] - table->cy;
         fill_outer(dx, dy, kPad);
         fill_inner(dx, dy, kPad);
       }
+    }
+    for (int k = 0; k < kPolarBins; ++k) {
+      const int lo = (k - 1) & (kPolarBins - 1), hi = (k + 1) & (kPolarBins - 1);  // cyclic
+      r[2 * k] = std::min({r[2 * k], far_r[2 * lo], far_r[2 * k], far_r[2 * hi]});
+      r[2 * k + 1] = std::max({r[2 * k + 1], far_r[2 * lo + 1], far_r[2 * k + 1], far_r[2 * hi + 1]});
     }
     for (std::size_t j = 0; j + 1 < view.edge_px.size(); j += 2)
       fill_outer(view.edge_px[j] - table->cx, view.edge_px[j + 1] - table->cy, pad_out);
@@ -201,8 +222,9 @@ __attribute__((target_clones("arch=x86-64-v3", "default"))) void BuildPolarTable
   table->inv_rmin.resize(kPolarBins);
   table->inv_rmax.resize(kPolarBins);
   for (int k = 0; k < kPolarBins; ++k) {
-    table->inv_rmin[k] = r[2 * k] > 0.0f ? 1.0 / r[2 * k] : std::numeric_limits<double>::infinity();
-    table->inv_rmax[k] = r[2 * k + 1] > 0.0f ? 1.0 / r[2 * k + 1] : std::numeric_limits<double>::infinity();
+    const float inf = std::numeric_limits<float>::infinity();
+    table->inv_rmin[k] = r[2 * k] > 0.0f ? static_cast<float>(1.0 / r[2 * k] * (1.0 + 1e-6)) : inf;
+    table->inv_rmax[k] = r[2 * k + 1] > 0.0f ? static_cast<float>(1.0 / r[2 * k + 1] * (1.0 - 1e-6)) : inf;
   }
 }
 
@@ -230,26 +252,35 @@ struct SphereCompression::Impl {
   std::size_t next_ray = 0;        // rays [0, next_ray) are solved
   // Ray blocks (fast mode): every view's polar-table bounds for kBlock rays at once, in plain
   // loops over the rays that the compiler vectorises (structure of arrays).
-  static constexpr int kBlock = 256;
+  static constexpr int kBlock = 128;
   struct ViewCoefficients {  // q = A u (image direction of ray u), b = B . u, a = hc.z^2
-    double ax[3], ay[3], bz[3];
-    double a = 0;
+    float ax[3], ay[3], bz[3];
+    float a = 0, inv_a = 0;
+    // Bounds of the float rounding of q (each component) and of b for a unit u, and the
+    // smallest |q| whose image direction is known to 1e-4 rad (smaller: not certified).
+    float q_error = 0, b_error = 0, q_min = 0;
     bool valid = false;
   };
   std::vector<ViewCoefficients> coefficients;
+  std::uint64_t all_views = 0;  // bit v set for every view
+  // The block pass works in float (8 lanes with AVX2): every certificate is moved toward "not
+  // certified" by more than the rounding (bounded per view), SolveRay redoes its own tests in
+  // double.
   struct RayBlock {
-    double ux[kBlock], uy[kBlock], uz[kBlock];
+    float ux[kBlock], uy[kBlock], uz[kBlock];
     double t0[kBlock];             // start (the sphere, or where the ray comes up through the plane)
+    float t0f[kBlock];             // t0 rounded down
     double t_hi[kBlock];           // (t_hi, t0] is certified outside (by one view's table)
     int decider[kBlock];           // that view (-1: none, t_hi = t0)
     std::uint64_t active[kBlock];  // views not certified inside over (0, t_hi]
     double speed2[kBlock];         // max over views of the squared image speed at t_hi
-    double s_best[kBlock];         // 1 / t_hi while the views are scanned
-    double s_lo[kBlock];           // 1 / t_hi
+    float speed2f[kBlock];
+    float s_best[kBlock];          // 1 / t_hi while the views are scanned
+    float s_lo[kBlock], t_hif[kBlock];  // 1 / t_hi (rounded down), t_hi
     // per view (view-major): certified inside for 1 / t > sigma_in (NaN: never); |q|; b
-    std::vector<double> sigma_in, qn, b;
+    std::vector<float> sigma_in, qn, b;
     std::vector<int> bins;  // per view (view-major): polar-table bin (-1: no table)
-    double inv_rmin[kBlock], inv_rmax[kBlock];
+    float inv_rmin[kBlock], inv_rmax[kBlock];
   };
   RayBlock block_data;
 
@@ -357,10 +388,10 @@ struct SphereCompression::Impl {
   // such that one view (the decider) certifies all of (t_hi, t0] outside, the views that
   // certify the whole ray inside up to t_hi (inactive: SolveRay never looks at them), and the
   // largest image speed at t_hi. Plain loops over the block's rays, one view at a time,
-  // without branches: the compiler vectorises them, and target_clones adds an AVX2/FMA build
-  // of this function that is picked at run time where the CPU has it (the project's flags
-  // stay generic x86-64).
-  __attribute__((target_clones("arch=x86-64-v3", "default"))) void PrepareBlock(std::size_t begin, std::size_t end) {
+  // without branches: the compiler vectorises them, and target_clones adds AVX-512 and
+  // AVX2/FMA builds of this function, picked at load time where the CPU has them (the
+  // project's flags stay generic x86-64).
+  FVG_CLONES_V4_V3 void PrepareBlock(std::size_t begin, std::size_t end) {
     RayBlock& blk = block_data;
     const int n = static_cast<int>(end - begin);
     const int nv = num_views;
@@ -368,11 +399,12 @@ struct SphereCompression::Impl {
     blk.qn.resize(static_cast<std::size_t>(nv) * kBlock);
     blk.b.resize(static_cast<std::size_t>(nv) * kBlock);
     blk.bins.resize(static_cast<std::size_t>(nv) * kBlock);
+    const float nan = std::numeric_limits<float>::quiet_NaN();
     for (int j = 0; j < n; ++j) {
       const Eigen::Vector3d& u = topology->directions[begin + j];
-      blk.ux[j] = u.x();
-      blk.uy[j] = u.y();
-      blk.uz[j] = u.z();
+      blk.ux[j] = static_cast<float>(u.x());
+      blk.uy[j] = static_cast<float>(u.y());
+      blk.uz[j] = static_cast<float>(u.z());
       double t_start = t[begin + j];
       if (hull->has_plane) {
         // Below the support plane is outside: start where the ray comes up through it (the
@@ -382,108 +414,115 @@ struct SphereCompression::Impl {
         if (rise < 0.0 && t_start * -rise > height_c) t_start = height_c / -rise;
       }
       blk.t0[j] = t_start;
-      blk.t_hi[j] = t_start;
-      blk.s_best[j] = 0.0;
+      blk.t0f[j] = static_cast<float>(t_start * (1.0 - 1e-6));
+      blk.s_best[j] = 0.0f;
       blk.decider[j] = -1;
       blk.active[j] = 0;
-      blk.speed2[j] = 0.0;
+      blk.speed2f[j] = 0.0f;
     }
-    double* __restrict ux = blk.ux;
-    double* __restrict uy = blk.uy;
-    double* __restrict uz = blk.uz;
+    const float* __restrict ux = blk.ux;
+    const float* __restrict uy = blk.uy;
+    const float* __restrict uz = blk.uz;
     for (int v = 0; v < nv; ++v) {
       const ViewCoefficients& c = coefficients[v];
-      double* __restrict sigma_in_view = &blk.sigma_in[static_cast<std::size_t>(v) * kBlock];
-      double* __restrict qn = &blk.qn[static_cast<std::size_t>(v) * kBlock];
-      double* __restrict bb = &blk.b[static_cast<std::size_t>(v) * kBlock];
+      float* __restrict sigma_in_view = &blk.sigma_in[static_cast<std::size_t>(v) * kBlock];
+      float* __restrict qn = &blk.qn[static_cast<std::size_t>(v) * kBlock];
+      float* __restrict bb = &blk.b[static_cast<std::size_t>(v) * kBlock];
+      int* __restrict bins = &blk.bins[static_cast<std::size_t>(v) * kBlock];
       if (!c.valid) {  // no table: never certified
-        int* __restrict no_bins = &blk.bins[static_cast<std::size_t>(v) * kBlock];
         for (int j = 0; j < n; ++j) {
-          no_bins[j] = -1;
-          sigma_in_view[j] = std::numeric_limits<double>::quiet_NaN();
-          qn[j] = 0.0;
-          bb[j] = 0.0;
+          bins[j] = -1;
+          sigma_in_view[j] = nan;
+          qn[j] = 0.0f;
+          bb[j] = 0.0f;
         }
         continue;
       }
-      int* __restrict bins = &blk.bins[static_cast<std::size_t>(v) * kBlock];
+      const float q_min = c.q_min;
       for (int j = 0; j < n; ++j) {
-        const double qx = c.ax[0] * ux[j] + c.ax[1] * uy[j] + c.ax[2] * uz[j];
-        const double qy = c.ay[0] * ux[j] + c.ay[1] * uy[j] + c.ay[2] * uz[j];
+        const float qx = c.ax[0] * ux[j] + c.ax[1] * uy[j] + c.ax[2] * uz[j];
+        const float qy = c.ay[0] * ux[j] + c.ay[1] * uy[j] + c.ay[2] * uz[j];
         bb[j] = c.bz[0] * ux[j] + c.bz[1] * uy[j] + c.bz[2] * uz[j];
-        const double qn2 = qx * qx + qy * qy;
-        // A ray that hardly moves in the image is not certified.
-        const double root = std::sqrt(qn2);  // (built with -fno-math-errno: vectorised)
-        qn[j] = qn2 > 1e-24 * c.a * c.a ? root : 0.0;
+        const float root = std::sqrt(qx * qx + qy * qy);  // (-fno-math-errno: vectorised)
+        // A ray that hardly moves in the image (direction unknown) is not certified.
+        qn[j] = root > q_min ? root : 0.0f;
         // PolarBin without branches.
-        const double sum = std::abs(qx) + std::abs(qy);
-        const double ratio = qx / (sum > 0.0 ? sum : 1.0);
-        const double pseudo = qy < 0.0 ? 3.0 + ratio : 1.0 - ratio;
-        const double scaled = std::min(std::max(pseudo * (kPolarBins / 4.0), 0.0), kPolarBins - 1.0);
-        bins[j] = static_cast<int>(scaled);
+        const float sum = std::abs(qx) + std::abs(qy);
+        const float ratio = qx / (sum > 0.0f ? sum : 1.0f);
+        const float pseudo = qy < 0.0f ? 3.0f + ratio : 1.0f - ratio;
+        const float scaled = std::min(std::max(pseudo * (kPolarBins / 4.0f), 0.0f), kPolarBins - 1.0f);
+        bins[j] = root > q_min ? static_cast<int>(scaled) : -1;
       }
-      {  // the gather (vgatherdpd with AVX2)
-        const double* __restrict table_in = tables[v].inv_rmin.data();
-        const double* __restrict table_out = tables[v].inv_rmax.data();
-        double* __restrict gathered_in = blk.inv_rmin;
-        double* __restrict gathered_out = blk.inv_rmax;
+      {  // the gather
+        const float* __restrict table_in = tables[v].inv_rmin.data();
+        const float* __restrict table_out = tables[v].inv_rmax.data();
+        float* __restrict gathered_in = blk.inv_rmin;
+        float* __restrict gathered_out = blk.inv_rmax;
         const int* __restrict bin_of = bins;
         for (int j = 0; j < n; ++j) {
-          gathered_in[j] = table_in[bin_of[j]];
-          gathered_out[j] = table_out[bin_of[j]];
+          const int k = bin_of[j] < 0 ? 0 : bin_of[j];
+          gathered_in[j] = table_in[k];
+          gathered_out[j] = table_out[k];
         }
       }
       summary.table_lookups += static_cast<std::uint64_t>(n);
-      const double a = c.a, inv_a = 1.0 / c.a;
-      const double r_rect = tables[v].r_rect;
-      const double* __restrict inv_rmin = blk.inv_rmin;
-      const double* __restrict inv_rmax = blk.inv_rmax;
-      const double* __restrict t0 = blk.t0;
-      double* __restrict s_best = blk.s_best;
+      const float a = c.a, inv_a = c.inv_a;
+      const float q_error = c.q_error, b_error = c.b_error;
+      const float r_rect = static_cast<float>(tables[v].r_rect);
+      const float* __restrict inv_rmin = blk.inv_rmin;
+      const float* __restrict inv_rmax = blk.inv_rmax;
+      const float* __restrict t0 = blk.t0f;
+      float* __restrict s_best = blk.s_best;
       int* __restrict decider = blk.decider;
       for (int j = 0; j < n; ++j) {
         // In s = 1 / t: r(t) = t |q| / (a + t b) < R <=> s > (|q| - R b) / (R a) =: sigma(R),
         // for positive depths (r grows with t while a + t b > 0, and is infinite where it
         // reaches 0). Certified inside for s > sigma(rmin), outside for s < sigma(rmax) (while
         // r <= r_rect). Multiplications only (1 / R from the table); rmin = 0 or rmax = 0 give
-        // +inf as they should, a ray that does not move in the image (q = 0) gives NaN, which
-        // certifies nothing. Each sigma is moved by 1e-9 of its terms toward "not certified".
-        const double q = qn[j], b = bb[j];
-        const double sigma_in = (q * inv_rmin[j] * (1.0 + 1e-9) - b + 1e-9 * std::abs(b)) * inv_a;
-        sigma_in_view[j] = q > 0.0 ? sigma_in : std::numeric_limits<double>::quiet_NaN();
-        const double sigma_out = (q * inv_rmax[j] * (1.0 - 1e-9) - b - 1e-9 * std::abs(b)) * inv_a;
+        // +inf as they should. |q| and b are taken at the ends of their rounding intervals
+        // that make a certificate harder, and each sigma moves by 1e-5 of its terms the same
+        // way (float: 6e-8 per operation).
+        const float q = qn[j], b = bb[j];
+        const float q_hi = q + q_error, q_lo = q - q_error;
+        const float b_lo = b - b_error, b_hi = b + b_error;
+        const float sigma_in = (q_hi * inv_rmin[j] - b_lo) * inv_a + 1e-5f * (q_hi * inv_rmin[j] + std::abs(b) + b_error) * inv_a;
+        sigma_in_view[j] = q > 0.0f ? sigma_in : nan;
+        const float sigma_out = (q_lo * inv_rmax[j] - b_hi) * inv_a - 1e-5f * (q_lo * inv_rmax[j] + std::abs(b) + b_error) * inv_a;
         // (1 / sigma_out, t0] is certified when t0 is in front of the camera and r(t0) <= r_rect.
-        const double depth0 = a + t0[j] * b;
-        const bool in_rect = (depth0 > 0.0) & (t0[j] * q <= r_rect * depth0 * (1.0 - 1e-9));
-        const bool covers = (q > 0.0) & in_rect & (sigma_out * t0[j] > 1.0) & (sigma_out > s_best[j]);
+        const float depth0 = (a + t0[j] * b - t0[j] * b_error) * (1.0f - 1e-5f);
+        const bool in_rect = (depth0 > 0.0f) & (t0[j] * q_hi <= r_rect * depth0);
+        const bool covers = (q > 0.0f) & in_rect & (sigma_out * t0[j] > 1.0f + 1e-5f) & (sigma_out > s_best[j]);
         s_best[j] = covers ? sigma_out : s_best[j];
         decider[j] = covers ? v : decider[j];
       }
     }
     for (int j = 0; j < n; ++j) {
-      blk.t_hi[j] = blk.decider[j] >= 0 ? 1.0 / blk.s_best[j] : blk.t0[j];
-      blk.s_lo[j] = 1.0 / blk.t_hi[j];
+      // (1 / s_best, t0] is certified; t_hi is rounded up, s_lo down.
+      blk.t_hi[j] = blk.decider[j] >= 0 ? 1.0 / blk.s_best[j] * (1.0 + 1e-6) : blk.t0[j];
+      blk.t_hif[j] = static_cast<float>(blk.t_hi[j]);
+      blk.s_lo[j] = static_cast<float>(1.0 / blk.t_hi[j] * (1.0 - 1e-6));
     }
     for (int v = 0; v < nv; ++v) {
-      const double a = coefficients[v].a;
-      const double* __restrict sigma_in = &blk.sigma_in[static_cast<std::size_t>(v) * kBlock];
-      const double* __restrict qn = &blk.qn[static_cast<std::size_t>(v) * kBlock];
-      const double* __restrict bb = &blk.b[static_cast<std::size_t>(v) * kBlock];
-      const double* __restrict t_hi = blk.t_hi;
-      const double* __restrict s_lo = blk.s_lo;
-      double* __restrict speed2 = blk.speed2;
+      const float a = coefficients[v].a;
+      const float* __restrict sigma_in = &blk.sigma_in[static_cast<std::size_t>(v) * kBlock];
+      const float* __restrict qn = &blk.qn[static_cast<std::size_t>(v) * kBlock];
+      const float* __restrict bb = &blk.b[static_cast<std::size_t>(v) * kBlock];
+      const float* __restrict t_hi = blk.t_hif;
+      const float* __restrict s_lo = blk.s_lo;
+      float* __restrict speed2 = blk.speed2f;
       std::uint64_t* __restrict active = blk.active;
       const std::uint64_t bit = std::uint64_t{1} << v;
       for (int j = 0; j < n; ++j) {
         // Image speed q a / depth^2 at t_hi (the bisection's pixel-equivalent).
-        const double depth = a + t_hi[j] * bb[j];
-        const double speed_q = qn[j] * a / (depth > 0.0 ? depth * depth : 1.0);
-        const double speed = depth > 0.0 ? speed_q : 0.0;
+        const float depth = a + t_hi[j] * bb[j];
+        const float speed_q = qn[j] * a / (depth > 0.0f ? depth * depth : 1.0f);
+        const float speed = depth > 0.0f ? speed_q : 0.0f;
         speed2[j] = std::max(speed2[j], speed * speed);
       }
       // Inactive: certified inside for every s >= s_lo, i.e. every t <= t_hi.
       for (int j = 0; j < n; ++j) active[j] |= sigma_in[j] < s_lo[j] ? 0 : bit;
     }
+    for (int j = 0; j < n; ++j) blk.speed2[j] = blk.speed2f[j] * (1.0 + 1e-5);
   }
 
   // Solves ray i (block entry j): from t_hi down, only the block's active views are tested:
@@ -493,7 +532,6 @@ struct SphereCompression::Impl {
   void SolveRay(std::size_t i, int j) {
     const RayBlock& blk = block_data;
     const Eigen::Vector3d& u = topology->directions[i];
-    const int nv = num_views;
     double hu[64][3];
     RayView rays[64];
     std::uint64_t ready = 0;  // active views set up for this ray (hu, RayView)
@@ -505,28 +543,30 @@ struct SphereCompression::Impl {
       hu[v][0] = M[0] * ux + M[1] * uy + M[2] * uz;
       hu[v][1] = M[3] * ux + M[4] * uy + M[5] * uz;
       hu[v][2] = M[6] * ux + M[7] * uy + M[8] * uz;
-      // The ray's view from the block pass (image speed |q|, depth slope b, table bin).
-      const std::size_t o = static_cast<std::size_t>(v) * kBlock + j;
+      // The ray in the view, in double; the table bin from the block pass (its direction known
+      // to 1e-4 rad, well within the tables' one-bin margins).
+      const PolarTable& table = tables[v];
+      const Eigen::Vector3d& hc = table.hc;
+      const double qx = hu[v][0] * hc.z() - hc.x() * hu[v][2];
+      const double qy = hu[v][1] * hc.z() - hc.y() * hu[v][2];
       RayView& ray = rays[v];
-      const double q = blk.qn[o];
-      ray.qn2 = q * q;
-      ray.a = coefficients[v].a;
-      ray.b = blk.b[o];
-      const int bin = blk.bins[o];
-      if (bin < 0 || !(q > 0.0)) {
+      ray.qn2 = qx * qx + qy * qy;
+      ray.a = hc.z() * hc.z();
+      ray.b = hc.z() * hu[v][2];
+      const int bin = blk.bins[static_cast<std::size_t>(v) * kBlock + j];
+      if (bin < 0) {
         ray.rmin2 = 0.0;
         ray.rmax2 = 0.0;
         ray.rect2 = -1.0;
         return;
       }
-      const PolarTable& table = tables[v];
       ray.rmin2 = table.r2[2 * bin];
       ray.rmax2 = table.r2[2 * bin + 1];
       ray.rect2 = table.r_rect2;
     };
     const std::uint64_t active_views = blk.active[j];
     // Views certified inside below t_hi: inside their image, so the point is seen.
-    const bool seen_by_certified = active_views != (nv == 64 ? ~std::uint64_t{0} : (std::uint64_t{1} << nv) - 1);
+    const bool seen_by_certified = active_views != all_views;
     Eigen::Vector3d h0[64];
     double phi[64];
     ViewTest result[64];
@@ -553,6 +593,15 @@ struct SphereCompression::Impl {
     if (active_views == 0) {  // every view certifies inside up to t_hi (the support plane)
       if (!(t_cur > 0.0)) return Lose(i);
       return Fix(i, t_cur);
+    }
+    if (blk.decider[j] == b) {
+      // t_hi is where the decider's table stops proving "outside". Where its band (rmin, rmax)
+      // is narrow the boundary is right below, where the distance field gives no safe step:
+      // the first probe step is taken without testing t_hi itself.
+      setup(b);
+      const RayView& ray = rays[b];
+      const double rmin = std::sqrt(ray.rmin2);
+      if (ray.rmax2 <= (rmin + kNarrowBandPx) * (rmin + kNarrowBandPx)) t_cur -= min_step;
     }
     for (;;) {
       setup(b);
@@ -625,7 +674,7 @@ struct SphereCompression::Impl {
     std::uint64_t speed_views = active_views;
     if (blk.decider[j] < 0 || (blk.t_hi[j] - t_in) * std::sqrt(speed_max) > 8.0) {
       speed_max = 0.0;
-      speed_views = nv == 64 ? ~std::uint64_t{0} : (std::uint64_t{1} << nv) - 1;
+      speed_views = all_views;
     }
     for (std::uint64_t bits = speed_views & ~active_views; bits != 0; bits &= bits - 1) {
       const int v = __builtin_ctzll(bits);
@@ -633,12 +682,19 @@ struct SphereCompression::Impl {
       if (tables[v].hc.z() + t_in * hu[v][2] > 1e-12 * std::abs(tables[v].hc.z()))
         speed_max = std::max(speed_max, rays[v].Speed2(t_in));
     }
-    std::uint64_t check = 0;
-    bool skipped_inside = seen_by_certified;
     for (std::uint64_t bits = active_views; bits != 0; bits &= bits - 1) {
       const int v = __builtin_ctzll(bits);
       if (tables[v].hc.z() + t_in * hu[v][2] > 1e-12 * std::abs(tables[v].hc.z()))
         speed_max = std::max(speed_max, rays[v].Speed2(t_in));
+    }
+    speed_max = std::sqrt(speed_max);  // the loops took squares
+    if (speed_max > 0.0) speed_hint = speed_max;
+    const double width_limit = 2.0 * options.tolerance_px / (1.02 * std::max(speed_max, 1e-300));
+    if (t_out - t_in <= width_limit) return Fix(i, 0.5 * (t_in + t_out));  // (most rays)
+    std::uint64_t check = 0;
+    bool skipped_inside = seen_by_certified;
+    for (std::uint64_t bits = active_views; bits != 0; bits &= bits - 1) {
+      const int v = __builtin_ctzll(bits);
       if (certified_inside[v]) {
         if (rays[v].Inside(t_out)) {
           skipped_inside = true;
@@ -656,19 +712,15 @@ struct SphereCompression::Impl {
       }
       check |= std::uint64_t{1} << v;
     }
-    Bisect(i, t_in, t_out, b, check, skipped_inside, hu, rays, h0, phi, result, speed_max);
+    Bisect(i, t_in, t_out, b, check, skipped_inside, hu, rays, h0, phi, result, width_limit);
   }
 
-  // Bisects [t_in, t_out] (inside / outside) testing the views in `check` until it projects to
-  // at most 2 tolerances in every view (speed2_max: the largest squared image speed), then fixes
-  // ray i at the midpoint.
+  // Bisects [t_in, t_out] (inside / outside) testing the views in `check` until it is at most
+  // width_limit long (2 tolerances in every view), then fixes ray i at the midpoint.
   void Bisect(std::size_t i, double t_in, double t_out, int b, std::uint64_t check, bool skipped_inside,
               const double (*hu)[3], const RayView* rays, Eigen::Vector3d* h0, double* phi, ViewTest* result,
-              double speed2_max) {
+              double width_limit) {
     const int nv = num_views;
-    const double speed_max = std::sqrt(speed2_max);
-    if (speed_max > 0.0) speed_hint = speed_max;
-    const double width_limit = 2.0 * options.tolerance_px / (1.02 * std::max(speed_max, 1e-300));
     while (t_out - t_in > width_limit) {
       const double t_cur = 0.5 * (t_in + t_out);
       bool inside = true;
@@ -727,8 +779,10 @@ SphereCompression::SphereCompression(std::shared_ptr<const VisualHullTest> hull,
   for (std::size_t i = 0; i < count; ++i) m.positions[i] = center + radius * m.topology->directions[i];
   m.states.assign(count, PointState::kMoving);
   m.t.assign(count, radius);
-  m.fine.assign(count, 0.0);
-  m.block.assign(count, 0);
+  if (options.mode == CompressionMode::kPaper) {
+    m.fine.assign(count, 0.0);
+    m.block.assign(count, 0);
+  }
   m.active = count;
   // Floor of the paper's coarse step: the tolerance at the centre's scale (largest f / depth).
   double pixels_per_metre = 0.0;
@@ -743,17 +797,34 @@ SphereCompression::SphereCompression(std::shared_ptr<const VisualHullTest> hull,
       for (int r = 0; r < 3; ++r)
         for (int c = 0; c < 3; ++c) m.view_rows.push_back(view.M(r, c));
     for (int v = 0; v < m.num_views; ++v) BuildPolarTable(m.hull->views[v], m.hull->subpixel, center, &m.tables[v]);
+    m.all_views = m.num_views == 64 ? ~std::uint64_t{0} : (std::uint64_t{1} << m.num_views) - 1;
     m.coefficients.resize(m.num_views);
     for (int v = 0; v < m.num_views; ++v) {
       const Eigen::Matrix3d& M = m.hull->views[v].M;
       const Eigen::Vector3d& hc = m.tables[v].hc;
       Impl::ViewCoefficients& c = m.coefficients[v];
+      double ax1 = 0, ay1 = 0, bz1 = 0;  // 1-norms
       for (int k = 0; k < 3; ++k) {
-        c.ax[k] = hc.z() * M(0, k) - hc.x() * M(2, k);
-        c.ay[k] = hc.z() * M(1, k) - hc.y() * M(2, k);
-        c.bz[k] = hc.z() * M(2, k);
+        const double ax = hc.z() * M(0, k) - hc.x() * M(2, k);
+        const double ay = hc.z() * M(1, k) - hc.y() * M(2, k);
+        const double bz = hc.z() * M(2, k);
+        c.ax[k] = static_cast<float>(ax);
+        c.ay[k] = static_cast<float>(ay);
+        c.bz[k] = static_cast<float>(bz);
+        ax1 += std::abs(ax);
+        ay1 += std::abs(ay);
+        bz1 += std::abs(bz);
       }
-      c.a = hc.z() * hc.z();
+      c.a = static_cast<float>(hc.z() * hc.z());
+      c.inv_a = static_cast<float>(1.0 / (hc.z() * hc.z()));
+      // Rounding of a float dot product with a unit vector given in float: the coefficients and
+      // u (2^-24 each) and three products and two sums, generously 8 * 2^-24 of the 1-norm; the
+      // norm of q (two components, a square root) adds less than doubling it.
+      constexpr double kUnit = 8.0 / 16777216.0;
+      c.q_error = static_cast<float>(2.0 * kUnit * (ax1 + ay1));
+      c.b_error = static_cast<float>(kUnit * bz1);
+      // Direction error ~ q_error / |q|: below 1e-4 rad.
+      c.q_min = static_cast<float>(1e4 * c.q_error);
       c.valid = m.tables[v].valid;
     }
     // First ray's minimum step: the largest image speed at the sphere's nearest approach to a camera.
