@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "fvg/core/error.h"
@@ -156,6 +158,35 @@ TEST(ExactHull, FacesAlgorithmIsClosed) {
 
 // The same with the `inside` outside-image policy (regions are complements of background
 // contours, cut by the image frusta).
+// The direct exact points (evaluated from the input doubles with Mpzf) and CGAL's lazy
+// construction DAGs are two evaluations of the same rationals: the meshes must be identical to
+// the last bit (vertex identification across faces relies on it), on exactly opposite cameras
+// (many planes through one point) and with the border-touching `inside` policy.
+TEST(ExactHull, DirectExactPointsGiveTheSameMeshAsLazyConstructions) {
+  for (const OutsideImagePolicy policy : {OutsideImagePolicy::kOutside, OutsideImagePolicy::kInside}) {
+    const auto views = SphereViews(2, 3, policy);
+    const AxisBox box = AxisBox::AroundSphere(kCenter, 1.5 * kRadius);
+    ExactHullOptions direct, lazy;
+    lazy.direct_exact_points = false;
+    ExactHullSummary sd, sl;
+    const TriangleMesh a = ComputeExactVisualHullFaces(views, box, direct, &sd);
+    const TriangleMesh b = ComputeExactVisualHullFaces(views, box, lazy, &sl);
+    ASSERT_TRUE(sd.Ok()) << sd.message;
+    ASSERT_TRUE(sl.Ok()) << sl.message;
+    EXPECT_EQ(sd.open_edges, 0u);
+    ASSERT_EQ(a.vertices.size(), b.vertices.size());
+    EXPECT_EQ(a.faces.size(), b.faces.size());
+    auto sorted = [](const TriangleMesh& m) {
+      std::vector<std::array<double, 3>> v;
+      for (const Eigen::Vector3d& p : m.vertices) v.push_back({p.x(), p.y(), p.z()});
+      std::sort(v.begin(), v.end());
+      return v;
+    };
+    EXPECT_TRUE(sorted(a) == sorted(b));
+    EXPECT_EQ(sd.volume, sl.volume);
+  }
+}
+
 TEST(ExactHull, FacesAlgorithmIsClosedWithInsidePolicy) {
   const auto views = SphereViews(1, 3, OutsideImagePolicy::kInside);
   ExactHullSummary fast;

@@ -155,7 +155,7 @@ TriangleMesh ComputeExactVisualHull(const std::vector<ViewPolygons>& views, cons
   }
   if (options.algorithm == ExactHullAlgorithm::kCorefinement)
     return ComputeExactVisualHullCorefinement(views, box, options.order_by_area, s);
-  TriangleMesh mesh = ComputeExactVisualHullFaces(views, box, options.num_threads, s);
+  TriangleMesh mesh = ComputeExactVisualHullFaces(views, box, options, s);
   if (s->status != ExactHullStatus::kNotClosed) return mesh;
   // Known limitation of the per-face algorithm (docs/exact-hull.md): in some degenerate
   // configurations a few edges stay open. Fall back to the corefinement reference then.

@@ -80,8 +80,12 @@ struct PolarTable {
   std::vector<float> r;   // per bin: rmin, rmax
   std::vector<float> r2;  // per bin: rmin^2, rmax^2 (rounded outward)
   double r_rect2 = 0;     // r_rect^2 (rounded inward)
-  // per bin, for the block pass: 1 / rmin rounded up, 1 / rmax rounded down (+inf for 0)
-  std::vector<float> inv_rmin, inv_rmax;
+  // per bin, for the block pass: 1 / rmin rounded up, 1 / rmax rounded down (+inf for 0),
+  // side by side so that the gather is one 8-byte load
+  struct InverseRadii {
+    float inv_rmin, inv_rmax;
+  };
+  std::vector<InverseRadii> inv_r;
 };
 
 // Monotone in the angle of (x, y), in [0, 4); no trigonometry.
@@ -111,9 +115,8 @@ bool ForDiskBins(double dx, double dy, double rho, double pad, Fill&& fill) {
   return true;
 }
 
-FVG_CLONES_V3 void BuildPolarTable(const HullView& view, bool subpixel,
-                                                                                  const Eigen::Vector3d& center,
-                                                                                  PolarTable* table) {
+FVG_CLONES_V3 void BuildPolarTable(const HullView& view, bool subpixel, const Eigen::Vector3d& center,
+                                   PolarTable* table) {
   table->hc = view.M * center + view.m;
   table->valid = false;
   if (!(table->hc.z() > 1e-12)) return;
@@ -175,8 +178,8 @@ FVG_CLONES_V3 void BuildPolarTable(const HullView& view, bool subpixel,
     // A disk of radius pad at distance rho spans asin(pad / rho) <= 0.9 / B rad when
     // rho >= B pad / 0.9 (+ margin), B = kPolarBins / 4; the pseudo-angle moves no faster than
     // the angle and a bin is 1/B of it, so the disk's bins are within 0.9 bins of its centre's
-    // pseudo-angle, i.e.
-    // one bin either side of the centre's bin even with the float rounding (~1e-3 bins).
+    // pseudo-angle, i.e. one bin either side of the centre's bin even with the float rounding
+    // (~1e-3 bins).
     constexpr double kPad = HullView::kContourPad;
     constexpr float kFar = static_cast<float>(kPolarBins / 4.0 * kPad / 0.9 * 1.01 + 1.0);
     // Far items go into their own bin first; the one-bin spread is one pass over the bins.
@@ -219,12 +222,11 @@ FVG_CLONES_V3 void BuildPolarTable(const HullView& view, bool subpixel,
     table->r2[2 * k + 1] = static_cast<float>(rmax * rmax * (1.0 + 1e-6));
   }
   table->r_rect2 = table->r_rect * table->r_rect * (1.0 - 1e-9);
-  table->inv_rmin.resize(kPolarBins);
-  table->inv_rmax.resize(kPolarBins);
+  table->inv_r.resize(kPolarBins);
   for (int k = 0; k < kPolarBins; ++k) {
     const float inf = std::numeric_limits<float>::infinity();
-    table->inv_rmin[k] = r[2 * k] > 0.0f ? static_cast<float>(1.0 / r[2 * k] * (1.0 + 1e-6)) : inf;
-    table->inv_rmax[k] = r[2 * k + 1] > 0.0f ? static_cast<float>(1.0 / r[2 * k + 1] * (1.0 - 1e-6)) : inf;
+    table->inv_r[k].inv_rmin = r[2 * k] > 0.0f ? static_cast<float>(1.0 / r[2 * k] * (1.0 + 1e-6)) : inf;
+    table->inv_r[k].inv_rmax = r[2 * k + 1] > 0.0f ? static_cast<float>(1.0 / r[2 * k + 1] * (1.0 - 1e-6)) : inf;
   }
 }
 
@@ -280,7 +282,7 @@ struct SphereCompression::Impl {
     // per view (view-major): certified inside for 1 / t > sigma_in (NaN: never); |q|; b
     std::vector<float> sigma_in, qn, b;
     std::vector<int> bins;  // per view (view-major): polar-table bin (-1: no table)
-    float inv_rmin[kBlock], inv_rmax[kBlock];
+    PolarTable::InverseRadii inv_r[kBlock];
   };
   RayBlock block_data;
 
@@ -454,23 +456,16 @@ struct SphereCompression::Impl {
         bins[j] = root > q_min ? static_cast<int>(scaled) : -1;
       }
       {  // the gather
-        const float* __restrict table_in = tables[v].inv_rmin.data();
-        const float* __restrict table_out = tables[v].inv_rmax.data();
-        float* __restrict gathered_in = blk.inv_rmin;
-        float* __restrict gathered_out = blk.inv_rmax;
+        const PolarTable::InverseRadii* __restrict table_r = tables[v].inv_r.data();
+        PolarTable::InverseRadii* __restrict gathered = blk.inv_r;
         const int* __restrict bin_of = bins;
-        for (int j = 0; j < n; ++j) {
-          const int k = bin_of[j] < 0 ? 0 : bin_of[j];
-          gathered_in[j] = table_in[k];
-          gathered_out[j] = table_out[k];
-        }
+        for (int j = 0; j < n; ++j) gathered[j] = table_r[bin_of[j] < 0 ? 0 : bin_of[j]];
       }
       summary.table_lookups += static_cast<std::uint64_t>(n);
       const float a = c.a, inv_a = c.inv_a;
       const float q_error = c.q_error, b_error = c.b_error;
       const float r_rect = static_cast<float>(tables[v].r_rect);
-      const float* __restrict inv_rmin = blk.inv_rmin;
-      const float* __restrict inv_rmax = blk.inv_rmax;
+      const PolarTable::InverseRadii* __restrict inv_r = blk.inv_r;
       const float* __restrict t0 = blk.t0f;
       float* __restrict s_best = blk.s_best;
       int* __restrict decider = blk.decider;
@@ -485,9 +480,10 @@ struct SphereCompression::Impl {
         const float q = qn[j], b = bb[j];
         const float q_hi = q + q_error, q_lo = q - q_error;
         const float b_lo = b - b_error, b_hi = b + b_error;
-        const float sigma_in = (q_hi * inv_rmin[j] - b_lo) * inv_a + 1e-5f * (q_hi * inv_rmin[j] + std::abs(b) + b_error) * inv_a;
+        const float inv_rmin = inv_r[j].inv_rmin, inv_rmax = inv_r[j].inv_rmax;
+        const float sigma_in = (q_hi * inv_rmin - b_lo) * inv_a + 1e-5f * (q_hi * inv_rmin + std::abs(b) + b_error) * inv_a;
         sigma_in_view[j] = q > 0.0f ? sigma_in : nan;
-        const float sigma_out = (q_lo * inv_rmax[j] - b_hi) * inv_a - 1e-5f * (q_lo * inv_rmax[j] + std::abs(b) + b_error) * inv_a;
+        const float sigma_out = (q_lo * inv_rmax - b_hi) * inv_a - 1e-5f * (q_lo * inv_rmax + std::abs(b) + b_error) * inv_a;
         // (1 / sigma_out, t0] is certified when t0 is in front of the camera and r(t0) <= r_rect.
         const float depth0 = (a + t0[j] * b - t0[j] * b_error) * (1.0f - 1e-5f);
         const bool in_rect = (depth0 > 0.0f) & (t0[j] * q_hi <= r_rect * depth0);

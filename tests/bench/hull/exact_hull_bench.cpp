@@ -4,7 +4,11 @@
 //   without it: 13 analytic sphere silhouettes at 640x480 (paper stations).
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <array>
+#include <cstdint>
 #include <cstdlib>
+#include <cstring>
 #include <memory>
 #include <sstream>
 #include <string>
@@ -73,19 +77,53 @@ void BM_Polygons(benchmark::State& state) {
 }
 BENCHMARK(BM_Polygons)->Unit(benchmark::kMillisecond);
 
+// FNV-1a of the sorted vertex coordinates' bits, 48 bits (exact in a double counter): equal
+// meshes of two runs / code versions / `direct` settings give equal values.
+double VertexSetHash(const fvg::TriangleMesh& mesh) {
+  std::vector<std::array<double, 3>> v;
+  for (const Eigen::Vector3d& p : mesh.vertices) v.push_back({p.x(), p.y(), p.z()});
+  std::sort(v.begin(), v.end());
+  std::uint64_t h = 1469598103934665603ull;
+  for (const auto& p : v)
+    for (double c : p) {
+      std::uint64_t bits = 0;
+      std::memcpy(&bits, &c, sizeof bits);
+      for (int b = 0; b < 8; ++b) {
+        h ^= (bits >> (8 * b)) & 0xffu;
+        h *= 1099511628211ull;
+      }
+    }
+  return static_cast<double>(h >> 16);
+}
+
 void BM_ExactHullFaces(benchmark::State& state) {
   const Input& in = GetInput();
   const auto views = Polygons(in);
   fvg::ExactHullOptions o;
   o.num_threads = static_cast<int>(state.range(0));
+  o.direct_exact_points = state.range(1) != 0;  // 0: the session-2 lazy DAG points
   fvg::ExactHullSummary s;
-  for (auto _ : state) benchmark::DoNotOptimize(fvg::ComputeExactVisualHull(views, in.box, o, &s));
+  fvg::TriangleMesh mesh;
+  for (auto _ : state) {
+    mesh = fvg::ComputeExactVisualHull(views, in.box, o, &s);
+    benchmark::DoNotOptimize(mesh);
+  }
   state.counters["faces"] = static_cast<double>(s.num_faces);
+  state.counters["vertex_set_hash"] = VertexSetHash(mesh);
   state.counters["polygon_edges"] = static_cast<double>(s.polygon_edges);
   state.counters["closed"] = s.Ok() ? 1 : 0;
+  state.counters["open_edges"] = static_cast<double>(s.open_edges);
+  state.counters["volume_mm3"] = s.volume * 1e9;
   state.SetLabel(in.name);
 }
-BENCHMARK(BM_ExactHullFaces)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->Iterations(2);
+// Args: threads, direct exact points (1) or lazy construction DAGs (0).
+BENCHMARK(BM_ExactHullFaces)
+    ->ArgNames({"threads", "direct"})
+    ->Args({1, 1})
+    ->Args({2, 1})
+    ->Args({1, 0})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(2);
 
 void BM_ExactHullCorefinement(benchmark::State& state) {
   const Input& in = GetInput();

@@ -47,6 +47,10 @@ struct ExactHullOptions {
   int num_threads = 1;  // kFaces: faces are independent; 0 = all hardware threads (TBB)
   // kCorefinement: intersect the cones in order of increasing polygon area (smallest cone first).
   bool order_by_area = true;
+  // kFaces: the arrangements' input points evaluate exactly from the input doubles (Mpzf, one
+  // rational division per coordinate) instead of through CGAL's lazy construction DAGs. Same
+  // exact values, same mesh; false = the session-2 path, kept to compare against.
+  bool direct_exact_points = true;
   bool Check(std::string* why = nullptr) const;
 };
 
@@ -86,6 +90,8 @@ TriangleMesh ComputeExactVisualHull(const std::vector<ViewPolygons>& views, cons
 // The two algorithms directly.
 TriangleMesh ComputeExactVisualHullFaces(const std::vector<ViewPolygons>& views, const AxisBox& box,
                                          int num_threads, ExactHullSummary* summary);
+TriangleMesh ComputeExactVisualHullFaces(const std::vector<ViewPolygons>& views, const AxisBox& box,
+                                         const ExactHullOptions& options, ExactHullSummary* summary);
 TriangleMesh ComputeExactVisualHullCorefinement(const std::vector<ViewPolygons>& views,
                                                 const AxisBox& box, bool order_by_area,
                                                 ExactHullSummary* summary);

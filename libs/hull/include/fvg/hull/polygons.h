@@ -2,21 +2,32 @@
 // Silhouette polygons for the exact visual hull (SPEC stage 6): a mask's contours (outer and
 // inner) become polygons in the ideal pinhole image of the view.
 //
-// Boundary. The mask (0/1) is upsampled 4x with bilinear interpolation and thresholded at 0.5:
-// cv::findContours then follows the bilinear iso-0.5 outline (VisualHullTest's sub-pixel
-// boundary, half-way between object and background pixel centres, corners cut diagonally) to
-// within 1/8 px. cv::approxPolyDP simplifies each contour with epsilon `simplify_px` (default
-// 0.5 px, in original pixels), so every polygon lies within 0.125 + simplify_px pixels of that
-// outline and within simplify_px of the unsimplified contour.
+// Boundary. The iso-0.5 line of the mask's bilinear interpolation (0/1 values at pixel centres)
+// is traced by marching squares: vertices at the midpoints between an object and a background
+// pixel centre, one straight segment per cell (corners cut diagonally). These chords are within
+// 0.061 px of the bilinear level line; in a saddle cell (object pixels only diagonally adjacent,
+// where the level set is a cross) the object is kept connected through the cell centre, the
+// contour lying up to 0.354 px from the cross. Contours of one level set are simple and
+// pairwise disjoint. They are simplified together, topology-preserving (CGAL
+// Polyline_simplification_2 on one constrained triangulation per view): every removed vertex
+// lies within `simplify_px` (default 0.5 px) of its replacing edge, so every polygon lies within
+// simplify_px of its unsimplified contour (both ways), i.e. within simplify_px + 0.061 px of the
+// bilinear iso-0.5 line (simplify_px + 0.354 px in saddle cells; plus sqrt(2) perturb_px), and
+// no edge of a view crosses or touches another edge of that view (except consecutive edges at
+// their shared vertex): the polygons of a view are simple and pairwise disjoint, without
+// zero-width strips. The same mask always gives the same polygons.
 //
 // Outside the image (OutsideImagePolicy, the same enum and meaning as the sphere methods):
-// - kOutside: the region is the object's contours (even-odd), nothing outside the image counts.
+// - kOutside: the region is the object's contours (even-odd), nothing outside the image counts
+//   (the mask is padded with background: an object touching the border ends at the image edge).
 // - kInside (default) and kIgnoreView: the region is the complement of the *background* contours
-//   inside the image (the background mask padded with one background sub-pixel, so a background
-//   area touching the border ends 0.125 px beyond it): points projecting outside the image are
-//   inside that view's silhouette and are not carved by it. kIgnoreView is treated as kInside.
+//   inside the image (the background mask padded by replicating its border, then closed 1/8 px
+//   beyond the image edge: a background area touching the border ends 0.125 px beyond it):
+//   points projecting outside the image are inside that view's silhouette and are not carved by
+//   it. kIgnoreView is treated as kInside.
 // Distortion: contour points are undistorted (CameraIntrinsics::NormalizedFromImage) and mapped
-// back with the same K, so polygons live in the ideal pinhole image.
+// back with the same K before the simplification, so polygons live in the ideal pinhole image
+// and the guarantees above hold there (simplify_px in ideal-image pixels).
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 #include <string>
@@ -50,9 +61,14 @@ struct ViewPolygons {
 };
 
 struct SilhouettePolygonOptions {
-  double simplify_px = 0.5;  // approxPolyDP epsilon in original pixels, 0 = no simplification
+  double simplify_px = 0.5;  // simplification tolerance (pixels), 0 = no simplification
   OutsideImagePolicy outside_image = OutsideImagePolicy::kInside;
-  double min_area_px = 0.0;  // contours of smaller |area| (original px^2) are dropped
+  double min_area_px = 0.0;  // contours of smaller |area| (px^2, before simplification) are dropped
+  // Deterministic offsets of every vertex by at most this (pixels, each coordinate), kept only
+  // if the polygons stay simple and disjoint: puts lattice-exact polygons in general position
+  // (the per-face exact hull left open edges on exactly collinear / concurrent configurations
+  // of lattice polygons: YCB mug 30, banana 9). 0 = exact lattice vertices.
+  double perturb_px = 1e-5;
   bool Check(std::string* why = nullptr) const;
 };
 
