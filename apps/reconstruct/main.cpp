@@ -37,6 +37,7 @@ struct Args {
   bool include_lost = false;
   bool figures = false;
   int figure_view = 1;
+  int threads = 0;  // exact-hull: faces in parallel (0 = all hardware threads)
 };
 
 // Fig. 4-like figure: the points of a snapshot projected over one view (yellow moving,
@@ -174,6 +175,9 @@ int main(int argc, char** argv) {
         app.add_flag("--include-lost", a.include_lost, "Also write lost/unfinished points (flagged by 'state')");
         app.add_flag("--figures", a.figures, "Write Fig. 4-like PNGs of intermediate steps into figures/");
         app.add_option("--figure-view", a.figure_view, "View index drawn in the figures")->capture_default_str();
+        app.add_option("--threads", a.threads, "exact-hull: threads over the hull's faces (0 = all)")
+            ->check(CLI::NonNegativeNumber)
+            ->capture_default_str();
       },
       [&] {
         const fvg::Dataset dataset = fvg::ReadDataset(a.dataset);
@@ -206,7 +210,10 @@ int main(int argc, char** argv) {
             for (std::size_t i = 0; i < setup.cameras.size(); ++i)
               views.push_back(fvg::PolygonsFromMask(setup.cameras[i], setup.masks[i], po));
             fvg::ExactHullSummary hs;
-            mesh = fvg::ComputeExactVisualHull(views, box, {}, &hs);
+            fvg::ExactHullOptions ho;
+            ho.num_threads = a.threads;
+            mesh = fvg::ComputeExactVisualHull(views, box, ho, &hs);
+            summary["threads"] = a.threads;
             fvg::Require(hs.Ok(), "exact hull of " + a.dataset + ": " + fvg::ToString(hs.status) + ": " + hs.message);
             summary["volume"] = hs.volume;
             summary["area"] = hs.area;

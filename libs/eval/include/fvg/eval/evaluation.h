@@ -31,7 +31,7 @@ struct EvalOptions {
   bool exact_hull_fallback = false;
   OutsideImagePolicy outside_image = OutsideImagePolicy::kIgnoreView;  // as fvg-reconstruct
   double simplify_px = 0.5;       // exact hull polygon tolerance
-  int hull_threads = 1;
+  int hull_threads = 0;           // exact hull: faces in parallel (0 = all hardware threads)
   // exact-hull is skipped (status "skipped", with the reason) when the views' polygons have more
   // edges than this in total (0 = no limit): its time grows with edges x crossings.
   std::size_t exact_hull_max_edges = 0;
