@@ -187,23 +187,45 @@ FVG_CLONES_V3 void BuildPolarTable(const HullView& view, bool subpixel, const Ei
     far_scratch.assign(2 * kPolarBins, 0.0f);
     float* far_r = far_scratch.data();  // per bin: min rho - pad (starts at r_rect), max rho + pad
     for (int k = 0; k < kPolarBins; ++k) far_r[2 * k] = r[2 * k];
+    // Consecutive items (sub-cells of neighbouring pixels) mostly fall in the same bin: keep the
+    // current bin's extremes in registers and write them back when the bin changes (a chain of
+    // read-modify-writes through memory was most of the set-up's time).
+    int current = -1;
+    float current_min = 0.0f, current_max = 0.0f;
+    auto flush = [&] {
+      if (current < 0) return;
+      far_r[2 * current] = std::min(far_r[2 * current], current_min);
+      far_r[2 * current + 1] = std::max(far_r[2 * current + 1], current_max);
+    };
     for (std::size_t j = 0; j < n; ++j) {
       if (rhos[j] >= kFar) {
         const float rho = rhos[j];
-        float* bin = &far_r[2 * bins[j]];
-        bin[1] = std::max(bin[1], (rho + static_cast<float>(kPad)) * (1.0f + 1e-6f) + 2e-3f);
-        bin[0] = std::min(bin[0], std::max(0.0f, (rho - static_cast<float>(kPad)) * (1.0f - 1e-6f) - 2e-3f));
+        const float outer = (rho + static_cast<float>(kPad)) * (1.0f + 1e-6f) + 2e-3f;
+        const float inner_value = std::max(0.0f, (rho - static_cast<float>(kPad)) * (1.0f - 1e-6f) - 2e-3f);
+        if (bins[j] != current) {
+          flush();
+          current = bins[j];
+          current_min = inner_value;
+          current_max = outer;
+        } else {
+          current_min = std::min(current_min, inner_value);
+          current_max = std::max(current_max, outer);
+        }
       } else {
         const double dx = xs[j] - table->cx, dy = ys[j] - table->cy;
         fill_outer(dx, dy, kPad);
         fill_inner(dx, dy, kPad);
       }
     }
-    for (int k = 0; k < kPolarBins; ++k) {
-      const int lo = (k - 1) & (kPolarBins - 1), hi = (k + 1) & (kPolarBins - 1);  // cyclic
-      r[2 * k] = std::min({r[2 * k], far_r[2 * lo], far_r[2 * k], far_r[2 * hi]});
-      r[2 * k + 1] = std::max({r[2 * k + 1], far_r[2 * lo + 1], far_r[2 * k + 1], far_r[2 * hi + 1]});
-    }
+    flush();
+    // The one-bin spread (cyclic; the interior loop vectorises, the two ends wrap).
+    auto spread = [&](int k, int lo, int hi) {
+      r[2 * k] = std::min(std::min(r[2 * k], far_r[2 * lo]), std::min(far_r[2 * k], far_r[2 * hi]));
+      r[2 * k + 1] = std::max(std::max(r[2 * k + 1], far_r[2 * lo + 1]), std::max(far_r[2 * k + 1], far_r[2 * hi + 1]));
+    };
+    spread(0, kPolarBins - 1, 1);
+    for (int k = 1; k + 1 < kPolarBins; ++k) spread(k, k - 1, k + 1);
+    spread(kPolarBins - 1, kPolarBins - 2, 0);
     for (std::size_t j = 0; j + 1 < view.edge_px.size(); j += 2)
       fill_outer(view.edge_px[j] - table->cx, view.edge_px[j + 1] - table->cy, pad_out);
   } else {
@@ -223,10 +245,15 @@ FVG_CLONES_V3 void BuildPolarTable(const HullView& view, bool subpixel, const Ei
   }
   table->r_rect2 = table->r_rect * table->r_rect * (1.0 - 1e-9);
   table->inv_r.resize(kPolarBins);
+  // In float (a division is exact to 6e-8, well inside the 1e-6 rounding); division by a safe
+  // denominator and a select, so that the loop vectorises.
+  const float inf = std::numeric_limits<float>::infinity();
   for (int k = 0; k < kPolarBins; ++k) {
-    const float inf = std::numeric_limits<float>::infinity();
-    table->inv_r[k].inv_rmin = r[2 * k] > 0.0f ? static_cast<float>(1.0 / r[2 * k] * (1.0 + 1e-6)) : inf;
-    table->inv_r[k].inv_rmax = r[2 * k + 1] > 0.0f ? static_cast<float>(1.0 / r[2 * k + 1] * (1.0 - 1e-6)) : inf;
+    const float rmin = r[2 * k], rmax = r[2 * k + 1];
+    const float inv_min = 1.0f / (rmin > 0.0f ? rmin : 1.0f) * (1.0f + 1e-6f);
+    const float inv_max = 1.0f / (rmax > 0.0f ? rmax : 1.0f) * (1.0f - 1e-6f);
+    table->inv_r[k].inv_rmin = rmin > 0.0f ? inv_min : inf;
+    table->inv_r[k].inv_rmax = rmax > 0.0f ? inv_max : inf;
   }
 }
 
