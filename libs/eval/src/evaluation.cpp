@@ -165,7 +165,7 @@ Reconstruction RunMethod(const std::string& method, const EvalInputs& in, const 
       r.mesh = ComputeExactVisualHull(views, box, ho, &s);
     } else {
       for (const ViewPolygons& v : views) s.polygon_edges += v.NumEdges();
-      r.mesh = ComputeExactVisualHullFaces(views, box, ho.num_threads, &s);
+      r.mesh = ComputeExactVisualHullFaces(views, box, ho, &s);
     }
     r.time_ms = watch.ElapsedMs();
     r.status = ToString(s.status);

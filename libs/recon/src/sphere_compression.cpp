@@ -302,8 +302,7 @@ struct SphereCompression::Impl {
     double t_hi[kBlock];           // (t_hi, t0] is certified outside (by one view's table)
     int decider[kBlock];           // that view (-1: none, t_hi = t0)
     std::uint64_t active[kBlock];  // views not certified inside over (0, t_hi]
-    double speed2[kBlock];         // max over views of the squared image speed at t_hi
-    float speed2f[kBlock];
+    float speed2[kBlock];          // max over views of the squared image speed at t_hi
     float s_best[kBlock];          // 1 / t_hi while the views are scanned
     float s_lo[kBlock], t_hif[kBlock];  // 1 / t_hi (rounded down), t_hi
     // per view (view-major): certified inside for 1 / t > sigma_in (NaN: never); |q|; b
@@ -447,7 +446,7 @@ struct SphereCompression::Impl {
       blk.s_best[j] = 0.0f;
       blk.decider[j] = -1;
       blk.active[j] = 0;
-      blk.speed2f[j] = 0.0f;
+      blk.speed2[j] = 0.0f;
     }
     const float* __restrict ux = blk.ux;
     const float* __restrict uy = blk.uy;
@@ -532,7 +531,7 @@ struct SphereCompression::Impl {
       const float* __restrict bb = &blk.b[static_cast<std::size_t>(v) * kBlock];
       const float* __restrict t_hi = blk.t_hif;
       const float* __restrict s_lo = blk.s_lo;
-      float* __restrict speed2 = blk.speed2f;
+      float* __restrict speed2 = blk.speed2;
       std::uint64_t* __restrict active = blk.active;
       const std::uint64_t bit = std::uint64_t{1} << v;
       for (int j = 0; j < n; ++j) {
@@ -545,7 +544,6 @@ struct SphereCompression::Impl {
       // Inactive: certified inside for every s >= s_lo, i.e. every t <= t_hi.
       for (int j = 0; j < n; ++j) active[j] |= sigma_in[j] < s_lo[j] ? 0 : bit;
     }
-    for (int j = 0; j < n; ++j) blk.speed2[j] = blk.speed2f[j] * (1.0 + 1e-5);
   }
 
   // Solves ray i (block entry j): from t_hi down, only the block's active views are tested:
@@ -691,7 +689,7 @@ struct SphereCompression::Impl {
     // test.
     double t_in = t_cur;
     if (!(t_out > t_in)) return Fix(i, t_in);
-    double speed_max = blk.speed2[j];  // every view at t_hi (squared)
+    double speed_max = blk.speed2[j] * (1.0 + 1e-5);  // every view at t_hi (squared; float rounding)
     // The speeds at t_hi stand in for those at t_in when the two are a few pixels apart;
     // otherwise (no table certified the outer part, or the walk went far) every view's own.
     std::uint64_t speed_views = active_views;
