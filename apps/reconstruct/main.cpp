@@ -176,7 +176,7 @@ int main(int argc, char** argv) {
         app.add_flag("--figures", a.figures, "Write Fig. 4-like PNGs of intermediate steps into figures/");
         app.add_option("--figure-view", a.figure_view, "View index drawn in the figures")->capture_default_str();
         app.add_option("--threads", a.threads, "exact-hull: threads over the hull's faces (0 = all)")
-            ->check(CLI::NonNegativeNumber)
+            ->check(CLI::Range(0, 4096))
             ->capture_default_str();
       },
       [&] {
