@@ -16,12 +16,25 @@ option(FVG_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(FVG_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(FVG_TSAN "Build with ThreadSanitizer" OFF)
 option(FVG_BUILD_PYTHON "Build the Python module (python/, pybind11)" ON)
+option(FVG_ASAN "Build with AddressSanitizer and UndefinedBehaviorSanitizer (scripts/asan.sh)" OFF)
+option(FVG_FUZZ "Build the fuzz targets with libFuzzer (clang; scripts/fuzz.sh)" OFF)
 
 # Never -march=native: Debian's PCL is built with 16-byte Eigen alignment (see docs/build.md).
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 if(FVG_TSAN)
   add_compile_options(-fsanitize=thread -g -O1)
   add_link_options(-fsanitize=thread)
+endif()
+if(FVG_ASAN)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(FVG_FUZZ)
+  # Every library the readers use is instrumented for coverage; FVG_FUZZING makes fvg::NameFailures
+  # let library exceptions through, so the fuzzer reports them.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+  add_compile_definitions(FVG_FUZZING)
 endif()
 
 find_program(CCACHE_PROGRAM ccache)

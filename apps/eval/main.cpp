@@ -25,15 +25,18 @@ int main(int argc, char** argv) {
         app.add_option("--dataset", datasets, "Dataset folder with masks (repeatable)")->required();
         app.add_option("--methods", methods, "Comma-separated: sphere, sphere-paper, exact-hull, voxel")->capture_default_str();
         app.add_option("--out", out, "Output folder")->required();
-        app.add_option("--ns", options.ns, "Sphere points")->capture_default_str();
+        app.add_option("--ns", options.ns, "Sphere points")
+            ->check(fvg::WithinLimit(6, fvg::limits::kSpherePoints))->capture_default_str();
         app.add_option("--voxel-resolution", options.voxel_resolution, "Voxel grid points along the box's longest side")
             ->capture_default_str();
         app.add_option("--folds", options.folds, "k of the k-fold held-out silhouette IoU (0 = off)")->capture_default_str();
         app.add_flag("--kfold-exact-hull", options.kfold_exact_hull, "Also run the k-fold silhouette IoU for exact-hull (k more hulls)");
         app.add_flag("--exact-hull-fallback", options.exact_hull_fallback,
                      "exact-hull: fall back to the (slow) corefinement when the per-face mesh is not closed");
-        app.add_option("--samples", options.compare.samples, "Surface samples per side")->capture_default_str();
-        app.add_option("--iou-samples", options.compare.iou_samples, "Monte-Carlo points for volume IoU")->capture_default_str();
+        app.add_option("--samples", options.compare.samples, "Surface samples per side")
+            ->check(fvg::WithinLimit(10, fvg::limits::kSamples))->capture_default_str();
+        app.add_option("--iou-samples", options.compare.iou_samples, "Monte-Carlo points for volume IoU")
+            ->check(fvg::WithinLimit(10, fvg::limits::kSamples))->capture_default_str();
         app.add_option("--outside-image", outside, "ignore | inside | outside (as fvg-reconstruct)")->capture_default_str();
         app.add_option("--simplify-px", options.simplify_px, "Exact hull polygon tolerance (px)")->capture_default_str();
         app.add_option("--hull-threads", options.hull_threads, "Threads of the exact hull (0 = all)")->capture_default_str();
@@ -43,11 +46,13 @@ int main(int argc, char** argv) {
             ->capture_default_str();
       },
       [&] {
-        options.methods = fvg::ParseMethodList(methods);
-        options.outside_image = fvg::ParseOutsideImagePolicy(outside);
-        std::string why;
-        fvg::Require(options.Check(&why), "options: ", why);
-        fvg::PrepareOutputDir(out);
+        fvg::ParseOptionValues([&] {
+          options.methods = fvg::ParseMethodList(methods);
+          options.outside_image = fvg::ParseOutsideImagePolicy(outside);
+          std::string why;
+          fvg::Require(options.Check(&why), "options: ", why);
+        });
+        const fs::path dir = fvg::OpenOutputFolder(out);  // --out changes only on success
         std::vector<std::unique_ptr<fvg::EvalInputs>> inputs;
         std::vector<fvg::EvalInputs*> input_ptrs;
         std::vector<fvg::MethodEvaluation> results;
@@ -81,7 +86,7 @@ int main(int argc, char** argv) {
         if (errors == results.size())
           throw fvg::Error("every dataset/method failed (" + std::to_string(errors) +
                            " error rows); first: " + results.front().result.message);
-        fvg::WriteEvaluationReport(out, input_ptrs, results, command.str());
+        fvg::WriteEvaluationReport(dir, input_ptrs, results, command.str());
         fvg::Json summary;
         summary["datasets"] = datasets;
         summary["methods"] = options.methods;
@@ -90,6 +95,6 @@ int main(int argc, char** argv) {
         summary["metrics_csv"] = "metrics.csv";
         summary["metrics_json"] = "metrics.json";
         summary["report"] = "report.html";
-        fvg::WriteSummary(out, "fvg-eval", summary);
+        fvg::WriteSummary(dir, "fvg-eval", summary);
       });
 }

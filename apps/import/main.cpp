@@ -45,12 +45,18 @@ int main(int argc, char** argv) {
       },
       [&] {
         options.format = fvg::ParseImportFormat(format);
-        // ImportDataset creates --out only once every input has been parsed and checked.
+        std::string why;
+        fvg::RequireOption(options.Check(&why), "", why);
+        // Everything goes into the output transaction's folder; --out changes only on success.
+        const std::filesystem::path out = options.out_dir;
+        options.out_dir = fvg::OpenOutputFolder(out);
         const fvg::ImportSummary summary = fvg::ImportDataset(options);
-        fvg::WriteSummary(options.out_dir, "fvg-import", summary.ToJson());
+        fvg::Json json = summary.ToJson();
+        json["dataset"] = (out / "dataset.json").string();
+        fvg::WriteSummary(options.out_dir, "fvg-import", json);
         fvg::LogInfo("imported " + std::to_string(summary.views) + " views (" +
                      std::to_string(summary.views_with_mask) + " with masks, " +
                      std::to_string(summary.masks_touching_border) + " touching the border) into " +
-                     summary.dataset_json.string() + " in " + std::to_string(static_cast<int>(summary.time_ms)) + " ms");
+                     (out / "dataset.json").string() + " in " + std::to_string(static_cast<int>(summary.time_ms)) + " ms");
       });
 }

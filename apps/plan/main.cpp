@@ -3,6 +3,7 @@
 // cloud PLY otherwise), replays the sphere compression toward it (the planner runs on every
 // snapshot, as in the method), and writes grasp.json, trajectories.json, polyline PLYs and
 // summary.json into --out.
+#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <sstream>
 
@@ -10,6 +11,7 @@
 #include "fvg/core/error.h"
 #include "fvg/core/fs.h"
 #include "fvg/core/json.h"
+#include "fvg/core/limits.h"
 #include "fvg/core/progress.h"
 #include "fvg/grasp/global_search.h"
 #include "fvg/grasp/planner.h"
@@ -20,6 +22,22 @@
 #include "fvg/recon/surface_io.h"
 
 namespace {
+
+// The planner needs a surface around its centre: at least 4 points that span all three
+// dimensions (3 points, or points on a line or a plane, have no inside and no outward normals).
+void RequireSolidSpread(const std::vector<Eigen::Vector3d>& points, const std::string& file) {
+  fvg::Require(points.size() >= 4, file + ": " + std::to_string(points.size()) +
+                                       " points; a surface to grasp needs at least 4 that are not coplanar");
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const auto& p : points) mean += p;
+  mean /= static_cast<double>(points.size());
+  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+  for (const auto& p : points) scatter += (p - mean) * (p - mean).transpose();
+  const Eigen::Vector3d spread = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(scatter).eigenvalues();  // ascending
+  fvg::Require(spread[2] > 0 && spread[0] > 1e-12 * spread[2],
+               file + ": the points are " + std::string(spread[1] <= 1e-12 * spread[2] ? "collinear" : "coplanar") +
+                   "; a surface to grasp must enclose a volume around its centre");
+}
 
 struct Args {
   std::string surface, out, hand, center, objective = "area";
@@ -37,8 +55,8 @@ Eigen::Vector3d ParseVector(const std::string& text, const std::string& what) {
   std::stringstream ss(text);
   Eigen::Vector3d v;
   char sep;
-  if (!(ss >> v.x() >> sep >> v.y() >> sep >> v.z()) || !v.allFinite())
-    throw fvg::Error(what + ": expected three comma-separated numbers, got \"" + text + "\"");
+  if (!(ss >> v.x() >> sep >> v.y() >> sep >> v.z()) || !v.allFinite() || v.cwiseAbs().maxCoeff() > fvg::kMaxCoordinate)
+    throw fvg::UsageError(what + ": expected three comma-separated finite numbers, got \"" + text + "\"");
   return v;
 }
 
@@ -52,8 +70,13 @@ bool FindCenter(const Args& a, Eigen::Vector3d* center) {
   if (std::filesystem::exists(summary)) {
     const fvg::Json json = fvg::ReadJsonFile(summary);
     if (json.contains("center") && json["center"].is_array() && json["center"].size() == 3) {
-      for (int i = 0; i < 3; ++i) (*center)[i] = json["center"][i].get<double>();
-      return center->allFinite();
+      for (int i = 0; i < 3; ++i) {
+        fvg::Require(json["center"][i].is_number(), summary.string() + ": \"center\" must hold three numbers");
+        (*center)[i] = json["center"][i].get<double>();
+      }
+      fvg::Require(center->allFinite() && center->cwiseAbs().maxCoeff() <= fvg::kMaxCoordinate,
+                   summary.string() + ": \"center\" is not finite or beyond the largest coordinate fvg accepts");
+      return true;
     }
   }
   return false;
@@ -64,7 +87,7 @@ std::shared_ptr<fvg::SurfaceSnapshot> ReadSurface(const Args& a, std::string* ho
   const bool have_center = FindCenter(a, &center);
   Eigen::Vector3d* center_ptr = have_center ? &center : nullptr;
   const fvg::PointCloud cloud = fvg::ReadPointCloudPly(a.surface);
-  fvg::Require(cloud.size() >= 3, a.surface + ": fewer than 3 points");
+  RequireSolidSpread(cloud.points, a.surface);
   if (cloud.int_properties.count("grid_index") && cloud.int_properties.count("grid_resolution")) {
     *how = "cube-sphere grid from grid_index / grid_resolution";
     return fvg::ReadSurfacePly(a.surface, center_ptr);
@@ -89,20 +112,26 @@ std::shared_ptr<fvg::SurfaceSnapshot> ReadSurface(const Args& a, std::string* ho
 
 void Run(Args& a) {
   fvg::Stopwatch total;
+  fvg::ParseOptionValues([&] {
+    a.planner.objective = fvg::ParsePlannerObjective(a.objective);
+    if (a.paper) {  // LocalPlannerOptions::Paper()
+      a.planner.restore_feasibility = false;
+      a.planner.require_outside_approach = false;
+    }
+    a.planner.min_contact_height = a.table_clearance;  // the table is z = 0 (SPEC stage 1)
+    std::string why;
+    fvg::Require(a.planner.Check(&why), "planner options: ", why);
+    fvg::Require(a.trajectory.Check(&why), "trajectory options: ", why);
+  });
   const fvg::HandModel hand = a.hand.empty() ? fvg::MakeTriFingerHand() : fvg::ReadHandModel(a.hand);
-  a.planner.objective = fvg::ParsePlannerObjective(a.objective);
-  if (a.paper) {  // LocalPlannerOptions::Paper()
-    a.planner.restore_feasibility = false;
-    a.planner.require_outside_approach = false;
-  }
-  a.planner.min_contact_height = a.table_clearance;  // the table is z = 0 (SPEC stage 1)
-  std::string why;
-  fvg::Require(a.planner.Check(&why), "planner options: ", why);
-  fvg::Require(a.trajectory.Check(&why), "trajectory options: ", why);
 
   std::string how;
   const auto surface = ReadSurface(a, &how);
-  fvg::PrepareOutputDir(a.out);  // only once the inputs have been read
+  const double snapshot_points = static_cast<double>(std::max(a.replay_steps, 1) + 1) * surface->positions.size();
+  fvg::RequireOption(fvg::limits::kSnapshotPoints.Allows(snapshot_points),
+                     "--replay-steps " + std::to_string(a.replay_steps) + " on " + std::to_string(surface->positions.size()) +
+                         " points: " + fvg::limits::kSnapshotPoints.Message(snapshot_points));
+  const std::filesystem::path out = fvg::OpenOutputFolder(a.out);  // only once the inputs have been read
   fvg::LogInfo("surface " + a.surface + ": " + std::to_string(surface->positions.size()) + " grid points (" + how + ")");
   double max_radius = 0.0;
   for (std::size_t i = 0; i < surface->positions.size(); ++i) {
@@ -111,7 +140,9 @@ void Run(Args& a) {
   }
   fvg::Require(max_radius > 0, a.surface + ": every point is at the centre");
   const double sphere_radius = a.sphere_radius > 0 ? a.sphere_radius : 1.15 * max_radius;
-  fvg::Require(sphere_radius >= max_radius, "--sphere-radius is smaller than the surface");
+  fvg::RequireOption(sphere_radius >= max_radius, "--sphere-radius " + std::to_string(sphere_radius) +
+                                                      " is smaller than the surface (largest radius " +
+                                                      std::to_string(max_radius) + " m)");
 
   std::vector<fvg::SurfaceSnapshot> sequence;
   if (a.replay_steps > 0) {
@@ -147,17 +178,17 @@ void Run(Args& a) {
     global_json = fvg::GlobalSearchToJson(global, result.grasp, hand);
     grasp["global_search"] = global_json;
   }
-  fvg::WriteJsonFile(std::filesystem::path(a.out) / "grasp.json", grasp);
+  fvg::WriteJsonFile(out / "grasp.json", grasp);
 
   const auto trajectories = fvg::PlanFingerTrajectories(result, hand, a.trajectory);
-  fvg::WriteTrajectories(a.out, trajectories, a.trajectory);
+  fvg::WriteTrajectories(out, trajectories, a.trajectory);
 
   fvg::PointCloud contacts;
   for (const auto& c : result.grasp.contacts) {
     contacts.points.push_back(c.position);
     contacts.normals.push_back(c.normal);
   }
-  fvg::WritePointCloudPly(std::filesystem::path(a.out) / "contacts.ply", contacts);
+  fvg::WritePointCloudPly(out / "contacts.ply", contacts);
 
   fvg::Json summary = {{"status", fvg::ToString(result.status)},
                        {"message", result.message},
@@ -176,7 +207,7 @@ void Run(Args& a) {
                        {"step_time_ms_max", result.step_time_ms.empty() ? 0.0 : *std::max_element(result.step_time_ms.begin(), result.step_time_ms.end())},
                        {"time_ms", total.ElapsedMs()}};
   if (!global_json.is_null()) summary["global_search"] = global_json["summary"];
-  fvg::WriteSummary(a.out, "fvg-plan", summary);
+  fvg::WriteSummary(out, "fvg-plan", summary);
   fvg::LogInfo(std::string("status ") + fvg::ToString(result.status) + ": CEI " + std::to_string(result.grasp.geometry.cei_deg) +
                " deg, EEGI " + std::to_string(result.grasp.geometry.eegi_deg) + " deg, epsilon " +
                std::to_string(result.grasp.wrench.epsilon_l1));
@@ -193,8 +224,10 @@ int main(int argc, char** argv) {
         app.add_option("--out", a.out, "output folder")->required();
         app.add_option("--hand", a.hand, "hand description JSON (default: the built-in TriFinger-like hand, datasets/hands/trifinger.json)");
         app.add_option("--center", a.center, "reconstruction centre x,y,z (default: summary.json beside the surface, else the mean point)");
-        app.add_option("--replay-steps", a.replay_steps, "compression snapshots replayed from the sphere to the surface (0: sphere then surface)")->check(CLI::NonNegativeNumber);
-        app.add_option("--sphere-radius", a.sphere_radius, "initial sphere radius (default 1.15 x the largest surface radius)");
+        app.add_option("--replay-steps", a.replay_steps, "compression snapshots replayed from the sphere to the surface (0: sphere then surface)")
+            ->check(fvg::WithinLimit(0, fvg::limits::kReplaySteps));
+        app.add_option("--sphere-radius", a.sphere_radius, "initial sphere radius (m; default 1.15 x the largest surface radius)")
+            ->check(CLI::PositiveNumber & CLI::Range(0.0, fvg::kMaxCoordinate));
         app.add_option("--objective", a.objective, "area (paper: largest outer triangle) or penalized (area x (1 - w (CEI/Phi + EEGI/Phi)/2))");
         app.add_flag("--paper", a.paper, "the paper's rule exactly: no feasibility restoration when every neighbour fails, no approach-side test");
         app.add_option("--table-clearance", a.table_clearance, "contacts must be this high above the table z = 0 (m); a large negative value disables it");

@@ -159,7 +159,7 @@ int main(int argc, char** argv) {
         app.add_option("--out", a.out, "Output folder")->required();
         app.add_option("--method", a.method, "sphere | sphere-paper | exact-hull | voxel")->capture_default_str();
         app.add_option("--ns", a.ns, "Sphere points (cube-sphere grid of 6 N^2 points, N = round(sqrt(ns/6)))")
-            ->capture_default_str();
+            ->check(fvg::WithinLimit(1, fvg::limits::kSpherePoints))->capture_default_str();
         app.add_option("--tolerance-px", a.tolerance_px, "Accuracy along each ray, pixel-equivalents")
             ->capture_default_str();
         app.add_option("--steps", a.steps, "sphere-paper: coarse step = distance to the centre / steps")
@@ -176,12 +176,30 @@ int main(int argc, char** argv) {
         app.add_flag("--figures", a.figures, "Write Fig. 4-like PNGs of intermediate steps into figures/");
         app.add_option("--figure-view", a.figure_view, "View index drawn in the figures")->capture_default_str();
         app.add_option("--threads", a.threads, "exact-hull: threads over the hull's faces (0 = all)")
-            ->check(CLI::Range(0, 4096))
+            ->check(fvg::WithinLimit(0, fvg::limits::kThreads))
             ->capture_default_str();
       },
       [&] {
+        fvg::ParseOptionValues([&] {  // bad values are command-line errors (exit 2), found before any work
+          const bool sphere = a.method == "sphere" || a.method == "sphere-paper" || a.method == "fast" || a.method == "paper";
+          fvg::Require(sphere || a.method == "exact-hull" || a.method == "voxel",
+                       "--method: unknown method '" + a.method + "' (expected sphere, sphere-paper, exact-hull or voxel)");
+          fvg::ParseOutsideImagePolicy(a.outside_image);
+          fvg::Require(a.boundary == "subpixel" || a.boundary == "pixel",
+                       "--boundary: expected subpixel or pixel, got '" + a.boundary + "'");
+          if (sphere) {
+            fvg::SphereCompressionOptions check;
+            check.mode = fvg::ParseCompressionMode(a.method);
+            check.ns = a.ns;
+            check.tolerance_px = a.tolerance_px;
+            check.steps = a.steps;
+            check.max_iterations = a.max_iterations;
+            std::string why;
+            fvg::Require(check.Check(&why), "", why);
+          }
+        });
         const fvg::Dataset dataset = fvg::ReadDataset(a.dataset);
-        fvg::PrepareOutputDir(a.out);
+        a.out = fvg::OpenOutputFolder(a.out).string();  // written there; --out changes only on success
         fvg::Json summary;
         summary["dataset"] = fs::absolute(dataset.root).string();
         if (a.method == "sphere" || a.method == "sphere-paper" || a.method == "fast" || a.method == "paper") {

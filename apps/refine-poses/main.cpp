@@ -16,42 +16,6 @@
 
 namespace fs = std::filesystem;
 
-namespace {
-
-// Hard link (cheap, same file system) or copy, through a temporary name and a rename.
-void LinkOrCopyAtomic(const fs::path& from, const fs::path& to, bool copy_only) {
-  fvg::Require(fs::exists(from), from.string() + ": file does not exist");
-  fvg::EnsureDirectory(to.parent_path());
-  const fs::path tmp = to.parent_path() / ("." + to.filename().string() + ".tmp-link");
-  std::error_code ec;
-  fs::remove(tmp, ec);
-  bool done = false;
-  if (!copy_only) {
-    fs::create_hard_link(from, tmp, ec);
-    done = !ec;
-  }
-  if (!done) {
-    fs::copy_file(from, tmp, fs::copy_options::overwrite_existing, ec);
-    fvg::Require(!ec, to.string() + ": cannot copy " + from.string() + ": " + ec.message());
-  }
-  fs::rename(tmp, to, ec);
-  if (ec) {
-    fs::remove(tmp);
-    throw fvg::Error(to.string() + ": cannot write: " + ec.message());
-  }
-}
-
-// A relative path that stays inside the dataset folder (no "..", not absolute).
-bool IsInsideRelative(const std::string& relative) {
-  const fs::path p(relative);
-  if (p.is_absolute() || relative.empty()) return false;
-  for (const auto& part : p) {
-    if (part == "..") return false;
-  }
-  return true;
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
   fs::path dataset_dir, out;
@@ -124,6 +88,7 @@ int main(int argc, char** argv) {
   };
 
   auto run = [&] {
+    fvg::ParseOptionValues([&] {  // bad values are command-line errors (exit 2)
     options.features.detector = fvg::ParseFeatureDetector(detector);
     options.bundle.loss = fvg::ParseRobustLoss(loss);
     options.bundle.prior_center_sigma_m = prior_translation_mm * 1e-3;
@@ -140,12 +105,13 @@ int main(int argc, char** argv) {
     fvg::Require(options.Check(&why), "options: ", why);
     fvg::Require(align.empty() || align == "rigid" || align == "similarity",
                  "--align-to-truth must be rigid or similarity, not '" + align + "'");
+    });
 
     const fvg::Dataset input = fvg::ReadDataset(dataset_dir, true);
     const fs::path out_abs = fs::weakly_canonical(fs::absolute(out));
-    fvg::Require(out_abs != fs::weakly_canonical(fs::absolute(input.root)),
-                 out.string() + ": the output folder must differ from the input dataset folder");
-    fvg::PrepareOutputDir(out);
+    fvg::RequireOption(out_abs != fs::weakly_canonical(fs::absolute(input.root)),
+                       out.string() + ": the output folder must differ from the input dataset folder");
+    const fs::path dir = fvg::OpenOutputFolder(out);  // --out changes only on success
 
     std::vector<fvg::Rigid3d> given, refined;
     for (const auto& v : input.views) given.push_back(v.cam_from_world);
@@ -191,7 +157,7 @@ int main(int argc, char** argv) {
 
     // Files first (linked or copied), dataset.json last.
     fvg::Dataset output = input;
-    output.root = out;
+    output.root = dir;
     std::set<std::string> files;
     for (const auto& v : input.views) {
       files.insert(v.image);
@@ -202,10 +168,10 @@ int main(int argc, char** argv) {
     }
     if (!input.ground_truth_mesh.empty()) files.insert(input.ground_truth_mesh);
     for (const std::string& rel : files) {
-      fvg::Require(IsInsideRelative(rel), input.root.string() + "/dataset.json: path '" + rel +
-                                              "' leaves the dataset folder; cannot copy it");
+      fvg::Require(fvg::IsConfinedRelativePath(rel), input.root.string() + "/dataset.json: path '" + rel +
+                                                         "' leaves the dataset folder; cannot copy it");
       if (!fs::exists(input.root / rel)) continue;  // optional extras only (images are checked)
-      LinkOrCopyAtomic(input.root / rel, out / rel, copy_only);
+      fvg::LinkOrCopyFile(input.root / rel, dir / rel, copy_only);
     }
     for (std::size_t i = 0; i < output.views.size(); ++i) {
       output.views[i].extra["cam_from_world_given"] = fvg::ToJson(given[i]);
@@ -221,7 +187,7 @@ int main(int argc, char** argv) {
       std::vector<int> table;
       for (const bool t : result.point_on_table) table.push_back(t ? 1 : 0);
       cloud.int_properties["on_table"] = table;
-      fvg::WritePointCloudPly(out / "points.ply", cloud);
+      fvg::WritePointCloudPly(dir / "points.ply", cloud);
     }
     summary_json["options"] = fvg::Json{
         {"detector", detector},
@@ -240,7 +206,7 @@ int main(int argc, char** argv) {
         {"min_rms_improvement", options.min_rms_improvement}};
     summary_json["dataset"] = (out / "dataset.json").string();
     summary_json["input"] = (input.root / "dataset.json").string();
-    fvg::WriteSummary(out, "fvg-refine-poses", summary_json);
+    fvg::WriteSummary(dir, "fvg-refine-poses", summary_json);
     fvg::WriteDatasetJson(output);
   };
   return fvg::RunApp("fvg-refine-poses",

@@ -47,7 +47,8 @@ int main(int argc, char** argv) {
         ->delimiter(',');
     app.add_option("--layout", layout, "Camera layout: paper (top + two rings) or sphere")
         ->check(CLI::IsMember({"paper", "sphere"}))->capture_default_str();
-    app.add_option("--views", sphere_views, "Number of views of the sphere layout")->capture_default_str();
+    app.add_option("--views", sphere_views, "Number of views of the sphere layout")
+        ->check(fvg::WithinLimit(1, fvg::limits::kViews))->capture_default_str();
     app.add_option("--n1", stations.n1, "Views on ring 1")->capture_default_str();
     app.add_option("--n2", stations.n2, "Views on ring 2")->capture_default_str();
     app.add_option("--alpha1", stations.alpha1_deg, "Ring 1 angle to the vertical (deg)")->capture_default_str();
@@ -86,7 +87,8 @@ int main(int argc, char** argv) {
     app.add_option("--scale", object_options.scale, "Uniform object scale")->capture_default_str();
     app.add_option("--offset", offset, "Object xy position on the table: x,y (m)")->delimiter(',')->expected(2);
     app.add_option("--yaw", object_options.yaw_deg, "Object rotation about the vertical (deg)")->capture_default_str();
-    app.add_option("--threads", threads, "Render threads (0 = all cores)")->capture_default_str();
+    app.add_option("--threads", threads, "Render threads (0 = all cores)")
+        ->check(fvg::WithinLimit(0, fvg::limits::kThreads))->capture_default_str();
     app.add_option("--antialias", options.render.supersampling,
                    "Image antialiasing: N x N rays per pixel (masks stay exact)")->capture_default_str();
     app.add_flag("--shadows", shadows, "Cast the object's shadow (one shadow ray per lit point)");
@@ -95,12 +97,16 @@ int main(int argc, char** argv) {
 
   auto run = [&] {
     if (!offset.empty()) object_options.offset_xy = {offset[0], offset[1]};
-    const fvg::TriangleMesh mesh = fvg::MakeObject(object, object_options);
     fvg::Scene scene;
+    fvg::ParseOptionValues([&] {
+      std::string why;
+      fvg::Require(object_options.Check(&why), "object options: ", why);
+      scene.texture.kind = fvg::ParseTextureKind(texture);
+      scene.table_texture.kind = fvg::ParseTextureKind(table_texture);
+    });
+    const fvg::TriangleMesh mesh = fvg::MakeObject(object, object_options);
     scene.object = mesh;
-    scene.texture.kind = fvg::ParseTextureKind(texture);
     scene.texture.cell_size = texture_cell;
-    scene.table_texture.kind = fvg::ParseTextureKind(table_texture);
     scene.table_texture.cell_size = 2.0 * texture_cell;
     scene.table_texture.contrast = 0.6;
     scene.table_half_extent = table_extent;
@@ -110,24 +116,25 @@ int main(int argc, char** argv) {
     if (fy > 0) options.intrinsics.fy = fy;
     if (!distortion.empty()) options.intrinsics.distortion = distortion;
     std::string why;
-    if (!options.intrinsics.IsValid(&why)) throw fvg::Error("camera: " + why);
+    fvg::RequireOption(options.intrinsics.IsValid(&why), "camera (--width, --height, --fx, --fy, --distortion): ", why);
     options.pose_error.translation_m = pose_error_mm * 1e-3;
     options.pose_error.hand_eye_translation_m = hand_eye_mm * 1e-3;
     options.render.threads = threads;
     options.write_depth = depth;
-    if (!options.Check(&why)) throw fvg::Error(why);  // before anything is written
+    fvg::RequireOption(options.Check(&why), "", why);  // before anything is written
+    stations.include_top = !no_top;
+    if (layout == "paper") fvg::RequireOption(stations.Check(&why), "stations: ", why);
 
     const Eigen::Vector3d lo = mesh.BoundingMin(), hi = mesh.BoundingMax();
     const Eigen::Vector3d target =
         center.empty() ? Eigen::Vector3d(0.5 * (lo + hi)) : Eigen::Vector3d(center[0], center[1], center[2]);
-    stations.include_top = !no_top;
     std::vector<fvg::Station> poses;
     if (layout == "paper") {
       poses = fvg::PaperStations(stations, target);
     } else {
       poses = fvg::SphereStations(sphere_views, stations.distance, target);
     }
-    fvg::PrepareOutputDir(out);
+    const std::filesystem::path dir = fvg::OpenOutputFolder(out);  // --out changes only on success
     fvg::LogInfo(object + ": " + std::to_string(mesh.faces.size()) + " triangles, " +
                  std::to_string(poses.size()) + " views of " + std::to_string(width) + "x" +
                  std::to_string(height));
@@ -150,7 +157,7 @@ int main(int argc, char** argv) {
                     {"r2", stations.r2 > 0 ? stations.r2 : stations.distance * std::sin(stations.alpha2_deg * std::numbers::pi / 180)},
                     {"distance", stations.distance}, {"top", stations.include_top}};
     }
-    const fvg::RenderDatasetSummary summary = fvg::RenderDataset(renderer, poses, options, out);
+    const fvg::RenderDatasetSummary summary = fvg::RenderDataset(renderer, poses, options, dir);
     fvg::Json json = summary.ToJson();
     json["object"] = object;
     json["triangles"] = mesh.faces.size();
@@ -159,7 +166,7 @@ int main(int argc, char** argv) {
     json["tree_build_ms"] = build_ms;
     json["time_ms"] = summary.total_ms + build_ms;
     json["dataset"] = (out / "dataset.json").string();
-    fvg::WriteSummary(out, "fvg-render", json);
+    fvg::WriteSummary(dir, "fvg-render", json);
     char line[160];
     std::snprintf(line, sizeof(line), "%zu views, %.2f Mrays/s, %.0f ms", summary.views,
                   summary.rays_per_second / 1e6, summary.total_ms + build_ms);

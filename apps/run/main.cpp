@@ -31,7 +31,8 @@ int main(int argc, char** argv) {
         ->check(CLI::IsMember({"threaded", "lock-step", "lockstep"}))->capture_default_str();
     app.add_flag("--compare-modes", options.compare_modes,
                  "Also run the other mode on the same input and report the differences");
-    app.add_option("--ns", ns, "Points of the reconstruction sphere")->capture_default_str();
+    app.add_option("--ns", ns, "Points of the reconstruction sphere")
+        ->check(fvg::WithinLimit(1, fvg::limits::kSpherePoints))->capture_default_str();
     app.add_option("--method", compression_mode, "Sphere compression: sphere (fast, default) or sphere-paper (the paper as written)")
         ->check(CLI::IsMember({"sphere", "sphere-paper"}))->capture_default_str();
     app.add_option("--hand", options.hand_file, "Hand description (JSON; default: three-finger hand)");
@@ -88,6 +89,7 @@ int main(int argc, char** argv) {
   };
 
   auto run = [&] {
+    fvg::ParseOptionValues([&] {  // bad values are command-line errors (exit 2)
     options.mode = fvg::ParseExecutionMode(mode);
     options.planner.objective = fvg::ParsePlannerObjective(objective);
     options.compression.ns = ns;
@@ -108,8 +110,14 @@ int main(int argc, char** argv) {
       options.mask_source = options.object.empty() ? fvg::MaskSource::kAuto : fvg::MaskSource::kExtract;
     }
     if (table_plane != "auto") options.table_plane = table_plane == "on";
+    std::string why;
+    fvg::Require(options.Check(&why), "", why);
+    });
     options.log = [](const std::string& line) { fvg::LogInfo(line); };
-    fvg::PrepareOutputDir(options.out_dir);
+    // Everything, the report last, goes into the output transaction's folder: a run that fails
+    // late leaves --out as it was, and a reused --out holds no report of an earlier run.
+    const std::filesystem::path out = options.out_dir;
+    options.out_dir = fvg::OpenOutputFolder(out);
     const fvg::PipelineResult result = fvg::RunPipeline(options);
     fvg::WriteSummary(options.out_dir, "fvg-run", result.summary);
     const auto& g = result.run.planner.grasp;
@@ -117,7 +125,7 @@ int main(int argc, char** argv) {
                  std::to_string(g.geometry.cei_deg) + " deg, EEGI " + std::to_string(g.geometry.eegi_deg) +
                  " deg, prism area " + std::to_string(g.geometry.prism_area) + " m^2, eps " +
                  std::to_string(g.wrench.epsilon_l1) + "; whole run " + std::to_string(result.total_ms) + " ms");
-    fvg::LogInfo("open " + (options.out_dir / "report.html").string());
+    fvg::LogInfo("open " + (out / "report.html").string());
   };
   return fvg::RunApp("fvg-run", "Floating Visual Grasp end to end: render or read a dataset, reconstruct by sphere "
                                 "compression and plan a three-finger grasp in parallel, write figures and a report",

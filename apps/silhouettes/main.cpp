@@ -51,22 +51,24 @@ int main(int argc, char** argv) {
       },
       [&] {
         fvg::Stopwatch watch;
-        options.threshold_mode = fvg::ParseThresholdMode(threshold_mode);
-        options.keep_largest_blob = !all_blobs;
-        {
+        fvg::ParseOptionValues([&] {
+          options.threshold_mode = fvg::ParseThresholdMode(threshold_mode);
+          options.keep_largest_blob = !all_blobs;
           std::stringstream ss(key_colour);
           double c[3];
           char comma;
           fvg::Require(static_cast<bool>(ss >> c[0] >> comma >> c[1] >> comma >> c[2]),
                        "--key-colour: expected B,G,R (e.g. 0,255,0), got '" + key_colour + "'");
           options.key_colour = cv::Scalar(c[0], c[1], c[2]);
-        }
-        std::string why;
-        fvg::Require(options.Check(&why), "invalid options: ", why);
+          std::string why;
+          fvg::Require(options.Check(&why), "invalid options: ", why);
+        });
         const fvg::Dataset input = fvg::ReadDataset(dataset_path);
-        fvg::PrepareOutputDir(out_dir);
-        const fs::path out_root = fs::absolute(out_dir);
-        const bool same_folder = fs::equivalent(out_root, input.root);
+        // --out may be the input folder: the input is read from it untouched while the new
+        // folder is written; the images are then carried over instead of copied.
+        std::error_code ec;
+        const bool same_folder = fs::exists(out_dir, ec) && fs::equivalent(out_dir, input.root, ec);
+        const fs::path out_root = fvg::OpenOutputFolder(out_dir);
         fvg::Dataset output = input;
         output.root = out_root;
         fvg::EnsureDirectory(out_root / "masks");
@@ -106,8 +108,7 @@ int main(int argc, char** argv) {
           output.views[i].mask = mask_rel;
           if (!same_folder) {
             const std::string image_rel = "images/" + view.name + fs::path(view.image).extension().string();
-            const fs::path target = out_root / image_rel;
-            fvg::WriteFileAtomic(target, fvg::ReadFile(input.ImagePath(i)));
+            fvg::LinkOrCopyFile(input.ImagePath(i), out_root / image_rel);
             output.views[i].image = image_rel;
           }
           int holes = 0;
@@ -124,9 +125,7 @@ int main(int argc, char** argv) {
         }
         progress.Done();
         if (!same_folder && !input.ground_truth_mesh.empty() && fs::exists(input.GroundTruthMeshPath())) {
-          const fs::path target = out_root / input.ground_truth_mesh;
-          fvg::EnsureDirectory(target.parent_path());
-          fvg::WriteFileAtomic(target, fvg::ReadFile(input.GroundTruthMeshPath()));
+          fvg::LinkOrCopyFile(input.GroundTruthMeshPath(), out_root / input.ground_truth_mesh);
         }
         fvg::WriteDatasetJson(output);
         fvg::Json summary;
@@ -145,6 +144,6 @@ int main(int argc, char** argv) {
                               {"clean_masks", clean_masks}};
         summary["time_ms"] = watch.ElapsedMs();
         fvg::WriteSummary(out_root, "fvg-silhouettes", summary);
-        fvg::LogInfo("wrote " + std::to_string(input.views.size()) + " masks to " + (out_root / "masks").string());
+        fvg::LogInfo("wrote " + std::to_string(input.views.size()) + " masks to " + (fs::path(out_dir) / "masks").string());
       });
 }

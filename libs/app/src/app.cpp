@@ -4,9 +4,12 @@
 #include <cstdio>
 #include <ctime>
 #include <iostream>
+#include <memory>
 
 #include "fvg/core/error.h"
 #include "fvg/core/fs.h"
+#include "fvg/core/limits.h"
+#include "fvg/core/output_folder.h"
 #include "fvg/core/progress.h"
 #include "fvg/core/provenance.h"
 #include "fvg/app/version.h"
@@ -27,6 +30,21 @@ std::string ShellQuote(const std::string& word) {
   std::string quoted = "'";
   for (const char c : word) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
   return quoted + "'";
+}
+
+std::unique_ptr<OutputFolder> g_output;
+
+// One line: library messages (OpenCV's) carry newlines.
+std::string OneLine(std::string text) {
+  for (char& c : text)
+    if (c == '\n' || c == '\r') c = ' ';
+  while (!text.empty() && text.back() == ' ') text.pop_back();
+  return text;
+}
+
+int Fail(const std::string& name, const std::string& what, int code) {
+  std::cerr << name << ": error: " << OneLine(what) << (code == 2 ? " (see --help)" : "") << "\n";
+  return code;
 }
 }  // namespace
 
@@ -49,31 +67,34 @@ int RunApp(const std::string& name, const std::string& description, int argc, ch
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    std::cerr << name << ": error: " << e.what() << " (see --help)\n";
-    return 2;
+    return Fail(name, e.what(), 2);
   } catch (const std::exception& e) {
-    std::cerr << name << ": error: " << e.what() << "\n";
-    return 2;
+    return Fail(name, e.what(), 2);
   }
   Progress::SetGlobalEnabled(!g_quiet);
+  int code = 0;
   try {
     run();
+    if (g_output) g_output->Commit();
+  } catch (const UsageError& e) {
+    code = Fail(name, e.what(), 2);
   } catch (const Error& e) {
-    std::cerr << name << ": error: " << e.what() << "\n";
-    return 1;
+    code = Fail(name, e.what(), 1);
+  } catch (const std::bad_alloc&) {
+    code = Fail(name, "out of memory (std::bad_alloc); an input or option asks for more than this machine has", 1);
   } catch (const std::exception& e) {
-    std::cerr << name << ": error: " << e.what() << "\n";
-    return 1;
+    code = Fail(name, e.what(), 1);
+  } catch (...) {
+    code = Fail(name, "unknown failure", 1);
   }
-  return 0;
+  g_output.reset();  // uncommitted: its temporary folder goes, --out stays as it was
+  return code;
 }
 
-void PrepareOutputDir(const std::filesystem::path& dir) {
-  Require(!dir.empty(), "no output folder given (--out)");
-  std::error_code ec;
-  if (std::filesystem::exists(dir, ec) && !std::filesystem::is_directory(dir, ec))
-    throw Error(dir.string() + ": exists and is not a folder");
-  EnsureDirectory(dir);
+std::filesystem::path OpenOutputFolder(const std::filesystem::path& out) {
+  Require(g_output == nullptr, "internal: the output folder was opened twice");
+  g_output = std::make_unique<OutputFolder>(out, g_app_name);
+  return g_output->path();
 }
 
 void WriteSummary(const std::filesystem::path& out_dir, const std::string& app, Json summary) {
@@ -88,6 +109,18 @@ void WriteSummary(const std::filesystem::path& out_dir, const std::string& app, 
 
 void LogInfo(const std::string& message) {
   if (!g_quiet) std::fprintf(stderr, "[%s] %s\n", g_app_name.c_str(), message.c_str());
+}
+
+CLI::Validator WithinLimit(double low, const Limit& limit) {
+  return CLI::Validator(
+      [low, &limit](std::string& text) -> std::string {
+        double value = 0;
+        if (!CLI::detail::lexical_cast(text, value)) return "'" + text + "' is not a number";
+        if (!(value >= low)) return "value " + text + " is below " + CLI::detail::to_string(low);
+        if (!limit.Allows(value)) return limit.Message(value);
+        return {};
+      },
+      "[" + CLI::detail::to_string(low) + ".." + limit.env + "]");
 }
 
 }  // namespace fvg

@@ -1,9 +1,11 @@
 #include "fvg/core/camera.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
 #include "fvg/core/error.h"
+#include "fvg/core/limits.h"
 
 namespace fvg {
 
@@ -28,11 +30,31 @@ bool CameraIntrinsics::IsValid(std::string* why) const {
   if (!std::isfinite(fx) || !std::isfinite(fy) || !std::isfinite(cx) || !std::isfinite(cy))
     return fail("intrinsics are not finite (NaN or Inf)");
   if (fx <= 0 || fy <= 0) return fail("focal lengths must be positive (fx, fy)");
+  if (width > kMaxImageSide || height > kMaxImageSide)
+    return fail("image size " + std::to_string(width) + "x" + std::to_string(height) + " is beyond " +
+                std::to_string(kMaxImageSide) + " pixels a side");
+  const double pixels = static_cast<double>(width) * height;
+  if (!limits::kImagePixels.Allows(pixels)) return fail("image size: " + limits::kImagePixels.Message(pixels));
+  // A pinhole camera between ~179 and ~0.006 degrees of field of view: beyond it the model means
+  // nothing, and the reconstruction's pixel-sized steps along a ray would never end.
+  const double side = std::max(width, height);
+  if (std::max(fx, fy) > kMaxFocalPerSide * side || std::min(fx, fy) < kMinFocalPerSide * side) {
+    std::ostringstream s;
+    s << "focal lengths (fx " << fx << ", fy " << fy << ") must lie within [" << kMinFocalPerSide << ", "
+      << kMaxFocalPerSide << "] x the image's larger side (" << side << " px)";
+    return fail(s.str());
+  }
+  if (std::abs(cx) > kMaxFocalPerSide * side || std::abs(cy) > kMaxFocalPerSide * side)
+    return fail("principal point (cx, cy) is absurdly far outside the image");
   const std::size_t n = distortion.size();
   if (n != 0 && n != 4 && n != 5 && n != 8)
     return fail("distortion must have 0, 4, 5 or 8 coefficients (OpenCV k1 k2 p1 p2 [k3 [k4 k5 k6]])");
-  for (double d : distortion)
+  for (double d : distortion) {
     if (!std::isfinite(d)) return fail("distortion coefficient is not finite");
+    if (std::abs(d) > kMaxDistortionCoefficient)
+      return fail("distortion coefficient " + std::to_string(d) + " is beyond +-" +
+                  std::to_string(static_cast<int>(kMaxDistortionCoefficient)));
+  }
   return true;
 }
 

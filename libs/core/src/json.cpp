@@ -5,6 +5,7 @@
 
 #include "fvg/core/error.h"
 #include "fvg/core/fs.h"
+#include "fvg/core/limits.h"
 
 namespace fvg {
 
@@ -16,7 +17,7 @@ Json ToJson(const Rigid3d& pose) {
 }
 
 Json ReadJsonFile(const std::filesystem::path& path) {
-  const std::string text = ReadFile(path);
+  const std::string text = ReadFile(path, limits::kJsonBytes);
   try {
     return Json::parse(text);
   } catch (const Json::parse_error& e) {
@@ -24,6 +25,10 @@ Json ReadJsonFile(const std::filesystem::path& path) {
     const std::size_t offset = std::min<std::size_t>(e.byte, text.size());
     const long line = 1 + std::count(text.begin(), text.begin() + static_cast<long>(offset), '\n');
     throw Error(path.string() + ":" + std::to_string(line) + ": invalid JSON: " + e.what());
+  } catch (const Json::exception& e) {  // e.g. out_of_range: "number overflow parsing '1e999'"
+    throw Error(path.string() + ": invalid JSON: " + e.what());
+  } catch (const std::bad_alloc&) {
+    throw Error(path.string() + ": out of memory while parsing the JSON (" + std::to_string(text.size()) + " bytes)");
   }
 }
 
@@ -73,6 +78,9 @@ Rigid3d RequirePose(const Json& object, const std::string& key, const std::strin
   const std::string here = where + ": " + key;
   const Eigen::Vector4d q = RequireArray<4>(pose, "rotation_wxyz", here);
   const Eigen::Vector3d t = RequireArray<3>(pose, "translation", here);
+  if (t.cwiseAbs().maxCoeff() > kMaxCoordinate)
+    throw Error(here + ": translation is beyond " + std::to_string(static_cast<long long>(kMaxCoordinate)) +
+                " (the largest coordinate fvg accepts)");
   if (std::abs(q.norm() - 1.0) > 1e-6)
     throw Error(here + ": rotation_wxyz is not a unit quaternion (norm " + std::to_string(q.norm()) +
                 "), so it is not a rotation");

@@ -1,5 +1,7 @@
 #include "fvg/core/rigid3.h"
 
+#include "fvg/core/limits.h"
+
 #include <cmath>
 #include <sstream>
 
@@ -25,6 +27,9 @@ bool Rigid3d::IsValid(std::string* why) const {
   };
   if (!rotation.coeffs().allFinite()) return fail("rotation is not finite (NaN or Inf)");
   if (!translation.allFinite()) return fail("translation is not finite (NaN or Inf)");
+  if (translation.cwiseAbs().maxCoeff() > kMaxCoordinate)
+    return fail("translation is beyond " + std::to_string(static_cast<long long>(kMaxCoordinate)) +
+                " (the largest coordinate fvg accepts)");
   if (std::abs(rotation.norm() - 1.0) > 1e-6) {
     std::ostringstream s;
     s << "rotation quaternion is not unit (norm " << rotation.norm() << ")";

@@ -1,23 +1,31 @@
 #pragma once
 // Shared shell for every fvg-<stage> executable: CLI11 parsing (--help exits 0), --quiet,
-// one-line errors on stderr ("fvg-x: error: <what>") with a non-zero exit, and the JSON
-// summary every app writes.
+// one-line errors on stderr ("fvg-x: error: <what>") with a non-zero exit, the transactional
+// output folder and the JSON summary every app writes.
 #include <CLI/CLI.hpp>
 #include <filesystem>
 #include <functional>
 #include <string>
+#include <utility>
 
+#include "fvg/core/error.h"
 #include "fvg/core/json.h"
+#include "fvg/core/limits.h"
 
 namespace fvg {
 
 // Runs an app. `configure` adds options to the CLI11 app; `run` does the work and may throw.
-// Exit codes: 0 success, 1 runtime error (fvg::Error or std::exception), 2 bad command line.
+// Exit codes: 0 success; 1 runtime error (fvg::Error or any other exception, printed as one
+// line); 2 bad command line (a CLI11 parse error or an fvg::UsageError from `run`).
+// The output folder opened by OpenOutputFolder() is committed when `run` returns and discarded
+// when it throws.
 int RunApp(const std::string& name, const std::string& description, int argc, char** argv,
            const std::function<void(CLI::App&)>& configure, const std::function<void()>& run);
 
-// Creates `dir` (and parents) for outputs; throws fvg::Error naming it when it cannot.
-void PrepareOutputDir(const std::filesystem::path& dir);
+// Opens this run's output folder `out` as a transaction (fvg/core/output_folder.h) and returns
+// the temporary folder to write into; `out` itself changes only when the run succeeds. Call it
+// once per run, after the inputs have been read and checked.
+std::filesystem::path OpenOutputFolder(const std::filesystem::path& out);
 
 // Writes DIR/summary.json atomically, adding "app", "version" (project version), "git_commit",
 // "command_line" (the full command line, shell-quoted) and "finished_at".
@@ -28,5 +36,22 @@ const std::string& CommandLine();
 
 // Logs a line "[app] message" on stderr unless --quiet.
 void LogInfo(const std::string& message);
+
+// Runs the parsing or checking of command-line values (ParseThresholdMode(text), options.Check):
+// an fvg::Error it throws is a bad command line, rethrown as fvg::UsageError (exit 2).
+template <typename Parse>
+decltype(auto) ParseOptionValues(Parse&& parse) {
+  try {
+    return std::forward<Parse>(parse)();
+  } catch (const UsageError&) {
+    throw;
+  } catch (const Error& e) {
+    throw UsageError(e.what());
+  }
+}
+
+// CLI11 validator for an integer or real option within [low, high] whose upper end is a
+// resource limit: the message names the limit's environment variable.
+CLI::Validator WithinLimit(double low, const Limit& limit);
 
 }  // namespace fvg

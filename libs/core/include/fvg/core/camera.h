@@ -10,6 +10,13 @@
 
 namespace fvg {
 
+// Bounds of a valid camera (CameraIntrinsics::IsValid): image sides, focal lengths relative to the
+// larger image side (field of view ~179 down to ~0.006 degrees), distortion coefficients.
+inline constexpr int kMaxImageSide = 1 << 20;
+inline constexpr double kMinFocalPerSide = 1e-2;
+inline constexpr double kMaxFocalPerSide = 1e4;
+inline constexpr double kMaxDistortionCoefficient = 1e4;
+
 // Intrinsics. `distortion` holds OpenCV's (k1, k2, p1, p2[, k3[, k4, k5, k6]]): 0, 4, 5 or 8 values.
 struct CameraIntrinsics {
   int width = 0;
