@@ -109,6 +109,77 @@ TEST(Dataset, RejectsBadInputNamingTheFile) {
   EXPECT_THROW(ReadDataset(tmp.path() / "absent"), Error);
 }
 
+TEST(Dataset, NamesAndPathsStayInsideTheFolder) {
+  testing::TempDir tmp;
+  const fs::path root = tmp.path() / "a" / "ds";
+  Dataset ds = MakeDataset(root);
+  WriteImageAtomic(tmp.path() / "a" / "outside.png", cv::Mat::zeros(48, 64, CV_8UC3));
+  const Json j = DatasetToJson(ds);
+  const auto write = [&](const Json& doc) { WriteFileAtomic(root / "dataset.json", doc.dump()); };
+  for (const std::string name : std::vector<std::string>{"../../../x", "a/b", "..", ".", "a\\b", "tab\there"}) {
+    Json bad = j;
+    bad["views"][1]["name"] = name;
+    write(bad);
+    ExpectReadError(root, "view name '" + name + "'");
+  }
+  const std::pair<std::string, std::string> paths[] = {
+      {"../outside.png", "climbs out with '..'"},
+      {"images/../../outside.png", "climbs out with '..'"},
+      {(tmp.path() / "a" / "outside.png").string(), "is absolute"}};
+  for (const auto& [path, why] : paths) {
+    for (const char* key : {"image", "mask"}) {
+      Json bad = j;
+      bad["views"][0][key] = path;
+      write(bad);
+      ExpectReadError(root, why);
+    }
+    Json bad = j;
+    bad["ground_truth"] = {{"mesh", path}};
+    write(bad);
+    ExpectReadError(root, why);
+  }
+  // Writing refuses them as well.
+  ds.views[0].name = "../x";
+  EXPECT_THROW(WriteDatasetJson(ds), Error);
+  ds = MakeDataset(root);
+  ds.views[0].image = "../outside.png";
+  EXPECT_THROW(WriteDatasetJson(ds), Error);
+}
+
+TEST(Dataset, OnlyRegularFilesAndBoundedNumbers) {
+  testing::TempDir tmp;
+  Dataset ds = MakeDataset(tmp.path());
+  Json j = DatasetToJson(ds);
+  const auto write = [&](const Json& doc) { WriteFileAtomic(tmp.path() / "dataset.json", doc.dump()); };
+  // An image that is a folder, or a link to a device, is refused when the dataset is read.
+  fs::create_directories(tmp.path() / "images" / "dir.png");
+  Json folder = j;
+  folder["views"][0]["image"] = "images/dir.png";
+  write(folder);
+  ExpectReadError(tmp.path(), "is a folder");
+  fs::create_symlink("/dev/zero", tmp.path() / "images" / "zero.png");
+  Json device = j;
+  device["views"][0]["image"] = "images/zero.png";
+  write(device);
+  ExpectReadError(tmp.path(), "not a regular file");
+  // A number beyond double range names the file (nlohmann's out_of_range, not a parse error).
+  WriteFileAtomic(tmp.path() / "dataset.json", "{\"format\": \"fvg-dataset\", \"version\": 1e999}");
+  ExpectReadError(tmp.path(), "number overflow");
+  // A camera focal length beyond 1e4 x the image side (fx = 1e18 looped the reconstruction).
+  Json far_focal = j;
+  far_focal["views"][0]["camera"]["fx"] = 1e18;
+  write(far_focal);
+  ExpectReadError(tmp.path(), "focal lengths");
+  Json huge_size = j;
+  huge_size["views"][0]["camera"]["width"] = 1e300;
+  write(huge_size);
+  ExpectReadError(tmp.path(), "width and height must lie in");
+  Json far_camera = j;
+  far_camera["views"][0]["cam_from_world"]["translation"] = {0, 0, 1e12};
+  write(far_camera);
+  ExpectReadError(tmp.path(), "translation is beyond");
+}
+
 TEST(Dataset, MaskOfAnotherSizeIsAnError) {
   testing::TempDir tmp;
   Dataset ds = MakeDataset(tmp.path());

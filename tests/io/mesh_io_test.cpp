@@ -1,5 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <cstdint>
+#include <cstring>
+
 #include "fvg/core/error.h"
 #include "fvg/core/fs.h"
 #include "fvg/io/mesh_io.h"
@@ -7,6 +10,7 @@
 
 namespace fvg {
 namespace {
+namespace fs = std::filesystem;
 
 // Unit cube [0,1]^3 with outward counter-clockwise triangles: volume 1, area 6.
 TriangleMesh UnitCube() {
@@ -107,6 +111,82 @@ TEST(PointCloudPly, ReadsAsciiWithFacesAndReportsTruncation) {
                   "ply\nformat binary_little_endian 1.0\nelement vertex 10\nproperty double x\n"
                   "property double y\nproperty double z\nend_header\nabc");
   EXPECT_THROW(ReadPointCloudPly(tmp.path() / "t.ply"), Error);
+}
+
+// What `read` throws, or "" when it does not.
+template <typename Read>
+std::string ErrorOf(Read&& read) {
+  try {
+    read();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(MeshIo, HeaderCountsAreCheckedAgainstTheFileSize) {
+  testing::TempDir tmp;
+  const fs::path ply = tmp.path() / "claims.ply";
+  WriteFileAtomic(ply,
+                  "ply\nformat ascii 1.0\nelement vertex 200000000\nproperty float x\nproperty float y\n"
+                  "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n");
+  EXPECT_NE(ErrorOf([&] { ReadMesh(ply); }).find("claims.ply: header declares"), std::string::npos);
+  const fs::path binary = tmp.path() / "binary.ply";
+  WriteFileAtomic(binary,
+                  "ply\nformat binary_little_endian 1.0\nelement vertex 1000\nproperty double x\nproperty double y\n"
+                  "property double z\nelement face 0\nproperty list uchar int vertex_indices\nend_header\n" +
+                      std::string(1000 * 24 - 1, '\0'));  // one byte short
+  EXPECT_NE(ErrorOf([&] { ReadMesh(binary); }).find("header declares"), std::string::npos);
+  const fs::path off = tmp.path() / "claims.off";
+  WriteFileAtomic(off, "OFF\n100000000 1 0\n0 0 0\n");
+  EXPECT_NE(ErrorOf([&] { ReadMesh(off); }).find("claims.off: header declares 100000001 vertices and faces"),
+            std::string::npos);
+  // Binary STL: 80-byte header, the triangle count, 50 bytes per triangle.
+  std::string stl(84, '\0');
+  const std::uint32_t triangles = 4000000000u;
+  std::memcpy(stl.data() + 80, &triangles, 4);
+  WriteFileAtomic(tmp.path() / "claims.stl", stl);
+  EXPECT_NE(ErrorOf([&] { ReadMesh(tmp.path() / "claims.stl"); }).find("header declares 4000000000 triangles"),
+            std::string::npos);
+  // A consistent file still reads.
+  WriteFileAtomic(tmp.path() / "tri.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2");
+  EXPECT_EQ(ReadMesh(tmp.path() / "tri.off").faces.size(), 1u);
+}
+
+TEST(MeshIo, CoordinatesBeyondTheSafeRangeAreRefused) {
+  testing::TempDir tmp;
+  WriteFileAtomic(tmp.path() / "far.off", "OFF\n3 1 0\n0 0 0\n1e300 0 0\n0 1 0\n3 0 1 2\n");
+  EXPECT_NE(ErrorOf([&] { ReadMesh(tmp.path() / "far.off"); }).find("far.off: mesh has a vertex coordinate beyond"),
+            std::string::npos);
+  PointCloud cloud;
+  cloud.points = {{0, 0, 0}, {0, 0, 1e39}};
+  WritePointCloudPly(tmp.path() / "far.ply", cloud);
+  EXPECT_NE(ErrorOf([&] { ReadPointCloudPly(tmp.path() / "far.ply"); }).find("vertex 1 has a coordinate beyond"),
+            std::string::npos);
+}
+
+TEST(PointCloudPly, HeaderCountsAndValueRangesAreChecked) {
+  testing::TempDir tmp;
+  WriteFileAtomic(tmp.path() / "huge.ply",
+                  "ply\nformat ascii 1.0\nelement vertex 200000000\nproperty float x\nproperty float y\n"
+                  "property float z\nend_header\n0 0 0\n");
+  EXPECT_NE(ErrorOf([&] { ReadPointCloudPly(tmp.path() / "huge.ply"); })
+                .find("huge.ply: header declares 200000000 vertices, but the file has only"),
+            std::string::npos);
+  WriteFileAtomic(tmp.path() / "overflow.ply",
+                  "ply\nformat ascii 1.0\nelement vertex 99999999999999999999\nproperty float x\nend_header\n");
+  EXPECT_NE(ErrorOf([&] { ReadPointCloudPly(tmp.path() / "overflow.ply"); }).find("malformed element line"),
+            std::string::npos);
+  WriteFileAtomic(tmp.path() / "int.ply",
+                  "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\n"
+                  "property int grid_index\nend_header\n0 0 0 1e30");
+  EXPECT_NE(ErrorOf([&] { ReadPointCloudPly(tmp.path() / "int.ply"); }).find("outside the int range"),
+            std::string::npos);
+  // One vertex without a final newline is whole.
+  WriteFileAtomic(tmp.path() / "one.ply",
+                  "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\n"
+                  "end_header\n1 2 3");
+  EXPECT_EQ(ReadPointCloudPly(tmp.path() / "one.ply").points.at(0), Eigen::Vector3d(1, 2, 3));
 }
 
 TEST(PolylinesPly, WritesVerticesAndEdges) {

@@ -185,7 +185,7 @@ HandModel ParseHandModel(const Json& json, const std::string& where) {
 }
 
 HandModel ReadHandModel(const std::filesystem::path& path) {
-  return ParseHandModel(ReadJsonFile(path), path.string());
+  return NameFailures(path.string(), [&] { return ParseHandModel(ReadJsonFile(path), path.string()); });
 }
 
 Json HandModelToJson(const HandModel& hand) {

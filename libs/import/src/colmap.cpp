@@ -6,6 +6,7 @@
 // ours is the first pixel's centre, so cx = cx_colmap - 0.5, cy = cy_colmap - 0.5.
 // Models: SIMPLE_PINHOLE f cx cy; PINHOLE fx fy cx cy; SIMPLE_RADIAL f cx cy k;
 // RADIAL f cx cy k1 k2; OPENCV fx fy cx cy k1 k2 p1 p2; FULL_OPENCV fx fy cx cy k1 k2 p1 p2 k3 k4 k5 k6.
+#include <charconv>
 #include <map>
 #include <set>
 
@@ -123,6 +124,22 @@ ImportPlan PlanColmap(const ImportOptions& options) {
     const std::string where = Where(images_path, lines[i].number);
     const auto tokens = SplitWhitespace(lines[i].text);
     ++i;  // POINTS2D line
+    // It holds (X, Y, POINT3D_ID) triples: an image line (10 fields) there means it was left
+    // out, and skipping it would silently drop the next image.
+    if (i < lines.size()) {
+      const auto points = SplitWhitespace(lines[i].text);
+      bool numbers = points.size() % 3 == 0;
+      for (std::size_t k = 0; numbers && k < points.size(); ++k) {
+        double value = 0;
+        const auto* end = points[k].data() + points[k].size();
+        const auto parsed = std::from_chars(points[k].data(), end, value);
+        numbers = parsed.ec == std::errc() && parsed.ptr == end;
+      }
+      if (!numbers && !IsBlankOrComment(lines[i].text))
+        throw Error(Where(images_path, lines[i].number) + ": expected the POINTS2D line of the image on line " +
+                    std::to_string(lines[i - 1].number) +
+                    " (X Y POINT3D_ID triples, or empty): every image takes two lines in images.txt");
+    }
     if (tokens.size() != 10)
       throw Error(where + ": expected IMAGE_ID QW QX QY QZ TX TY TZ CAMERA_ID NAME, found " +
                   std::to_string(tokens.size()) + " fields");
@@ -140,6 +157,7 @@ ImportPlan PlanColmap(const ImportOptions& options) {
     if (options.max_views > 0 && static_cast<int>(plan.views.size()) >= options.max_views) continue;
 
     const std::string image_name(tokens[9]);
+    RequireInside(image_name, image_dir, where, "image");
     PlannedView view;
     view.name = SanitizeName(fs::path(image_name).replace_extension().string());
     if (!names.insert(view.name).second) throw Error(where + ": image '" + image_name + "' appears twice");

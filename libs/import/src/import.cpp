@@ -11,6 +11,7 @@
 
 #include "fvg/core/error.h"
 #include "fvg/core/fs.h"
+#include "fvg/core/limits.h"
 #include "fvg/core/progress.h"
 #include "fvg/io/image_io.h"
 #include "plan.h"
@@ -116,10 +117,12 @@ class Writer {
     view.cam_from_world = planned.cam_from_world;
     view.extra = planned.extra;
 
-    cv::Mat image = cv::imread(planned.image.string(), cv::IMREAD_UNCHANGED);
-    if (image.empty())
-      throw Error(PathString(planned.image) + ": cannot read image (corrupt or unsupported format; view from " +
-                  planned.origin + ")");
+    cv::Mat image;
+    try {
+      image = ReadImageAnyDepth(planned.image);
+    } catch (const Error& e) {
+      throw Error(std::string(e.what()) + " (view from " + planned.origin + ")");
+    }
     const int width = image.cols, height = image.rows;
     CameraIntrinsics camera = planned.make_camera(width, height);
 
@@ -250,7 +253,9 @@ ImportSummary ImportDataset(const ImportOptions& options, Dataset* dataset_out) 
   summary.input = options.input;
 
   // Phase 1: parse and check every input; the output folder is not touched.
-  ImportPlan plan = Plan(options);
+  ImportPlan plan = NameFailures(PathString(options.input), [&] { return Plan(options); });
+  if (!limits::kViews.Allows(static_cast<double>(plan.views.size())))
+    throw Error(PathString(options.input) + ": " + limits::kViews.Message(static_cast<double>(plan.views.size())));
   if (plan.views.empty()) throw Error(PathString(options.input) + ": no views to import");
   const double world_scale = options.ResolvedWorldScale();
   for (auto& view : plan.views) view.cam_from_world.translation *= world_scale;
@@ -274,7 +279,7 @@ ImportSummary ImportDataset(const ImportOptions& options, Dataset* dataset_out) 
   std::mutex progress_mutex;
   try {
     tbb::parallel_for(std::size_t{0}, plan.views.size(), [&](std::size_t i) {
-      results[i] = writer.Write(plan.views[i]);
+      results[i] = NameFailures(PathString(plan.views[i].image), [&] { return writer.Write(plan.views[i]); });
       const std::size_t n = ++done;
       std::lock_guard<std::mutex> lock(progress_mutex);
       progress.Step(n, plan.views[i].name);

@@ -89,6 +89,7 @@ ImportPlan PlanMiddlebury(const ImportOptions& options) {
 
     if (options.max_views > 0 && static_cast<int>(plan.views.size()) >= options.max_views) continue;
     const std::string image_name(tokens[0]);
+    RequireInside(image_name, dir, where, "image");
     PlannedView view;
     view.name = SanitizeName(fs::path(image_name).stem().string());
     if (!names.insert(view.name).second) throw Error(where + ": view '" + view.name + "' appears twice");

@@ -95,6 +95,7 @@ ImportPlan PlanNerf(const ImportOptions& options) {
     PlannedView view;
     view.cam_from_world = Rigid3d(Eigen::Quaterniond(cam_from_world_rot).normalized(), -(cam_from_world_rot * center));
     const std::string file_path = frame["file_path"].get<std::string>();
+    RequireInside(file_path, dir, where, "file_path");
     fs::path image = dir / file_path;
     if (!image.has_extension() || !HasImageExtension(image)) image += ".png";
     view.image = image.lexically_normal();

@@ -11,6 +11,8 @@
 #include <memory>
 
 #include "fvg/core/error.h"
+#include "fvg/core/fs.h"
+#include "fvg/core/limits.h"
 
 namespace fvg {
 
@@ -159,13 +161,18 @@ NpyArray ParseNpy(std::string_view bytes, const std::string& where) {
   else
     throw Error(where + ": unsupported .npy dtype '" + descr + "' (expected '<f8' or '<f4')");
 
-  std::size_t count = 1;
-  for (std::size_t d : shape) count *= d;
+  // The element count against the data that follows (the shape alone could overflow).
   const std::size_t data_start = header_start + header_len;
   const std::size_t data_bytes = bytes.size() - data_start;
-  if (data_bytes != count * item_size)
+  std::size_t count = 1, needed = 0;
+  for (std::size_t d : shape)
+    if (__builtin_mul_overflow(count, d, &count))
+      throw Error(where + ": .npy shape overflows (more elements than any file holds)");
+  if (__builtin_mul_overflow(count, item_size, &needed))
+    throw Error(where + ": .npy shape overflows (more elements than any file holds)");
+  if (data_bytes != needed)
     throw Error(where + ": .npy data has " + std::to_string(data_bytes) + " bytes, the shape needs " +
-                std::to_string(count * item_size));
+                std::to_string(needed));
 
   std::vector<double> raw(count);
   const char* p = bytes.data() + data_start;
@@ -198,6 +205,7 @@ NpyArray ParseNpy(std::string_view bytes, const std::string& where) {
 
 std::map<std::string, NpyArray> ReadNpz(const std::filesystem::path& path) {
   const std::string name = path.string();
+  RequireRegularFile(path);
   int error_code = 0;
   std::unique_ptr<zip_t, decltype(&zip_close)> archive(zip_open(name.c_str(), ZIP_RDONLY, &error_code),
                                                          &zip_close);
@@ -209,6 +217,7 @@ std::map<std::string, NpyArray> ReadNpz(const std::filesystem::path& path) {
     throw Error(name + ": cannot open as .npz (zip): " + what);
   }
   std::map<std::string, NpyArray> arrays;
+  double total_bytes = 0;
   const zip_int64_t entries = zip_get_num_entries(archive.get(), 0);
   for (zip_int64_t i = 0; i < entries; ++i) {
     zip_stat_t st;
@@ -220,7 +229,8 @@ std::map<std::string, NpyArray> ReadNpz(const std::filesystem::path& path) {
     const std::string where = name + ": " + member;
     if (member.size() < 4 || member.substr(member.size() - 4) != ".npy")
       throw Error(where + ": member is not a .npy array");
-    if (st.size > (zip_uint64_t{1} << 32)) throw Error(where + ": member is too large");
+    total_bytes += static_cast<double>(st.size);
+    if (!limits::kArrayBytes.Allows(total_bytes)) throw Error(where + ": " + limits::kArrayBytes.Message(total_bytes));
     std::unique_ptr<zip_file_t, decltype(&zip_fclose)> file(zip_fopen_index(archive.get(), i, 0), &zip_fclose);
     if (!file) throw Error(where + ": cannot open member: " + zip_strerror(archive.get()));
     std::string bytes(static_cast<std::size_t>(st.size), '\0');

@@ -65,7 +65,12 @@ std::filesystem::path FindImage(const std::filesystem::path& dir, const std::str
 // COLMAP convention for a mask of image NAME: MASKDIR/NAME.png, else MASKDIR/NAME, else
 // MASKDIR/stem(NAME).png; empty path when none exists.
 std::filesystem::path FindMask(const std::filesystem::path& dir, const std::string& name);
-// A name usable as a file stem: path separators and spaces replaced by '_'.
+// Throws fvg::Error "<where>: <what> '<name>' ..." unless `name` is a relative path that stays
+// inside `folder` (no "..", not absolute): a file a camera file references lies in its folder.
+void RequireInside(const std::string& name, const std::filesystem::path& folder, const std::string& where,
+                   const std::string& what);
+// A name usable as a file stem: path separators, spaces and control characters replaced by '_',
+// "." and ".." prefixed with '_'.
 std::string SanitizeName(const std::string& name);
 
 // Intrinsics from an upper-triangular K (normalised so K(2,2) = 1); throws when K has a skew

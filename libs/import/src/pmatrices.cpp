@@ -109,6 +109,7 @@ ImportPlan PlanPMatrices(const ImportOptions& options) {
     CameraIntrinsics intrinsics;
     CameraFromProjection(entry.P, entry.origin, &intrinsics, &view.cam_from_world, &view.extra);
     if (options.max_views > 0 && static_cast<int>(plan.views.size()) >= options.max_views) continue;
+    RequireInside(entry.name, image_dir, entry.origin, "image");
     view.image = FindImage(image_dir, entry.name);
     if (view.image.empty())
       throw Error(entry.origin + ": image '" + entry.name + "' not found in " + PathString(image_dir));

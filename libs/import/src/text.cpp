@@ -7,9 +7,11 @@
 #include <charconv>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "fvg/core/error.h"
+#include "fvg/core/fs.h"
 #include "plan.h"
 
 namespace fvg::import_detail {
@@ -19,18 +21,27 @@ namespace fs = std::filesystem;
 std::string PathString(const fs::path& p) { return p.string(); }
 
 std::vector<TextLine> ReadTextLines(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(PathString(path) + ": cannot open file");
+  const std::string text = ReadFile(path);  // regular files only, size limit
   std::vector<TextLine> lines;
-  std::string text;
+  std::size_t start = 0;
   int number = 0;
-  while (std::getline(in, text)) {
-    ++number;
-    if (!text.empty() && text.back() == '\r') text.pop_back();
-    lines.push_back({number, std::move(text)});
+  while (start < text.size()) {
+    std::size_t end = text.find('\n', start);
+    if (end == std::string::npos) end = text.size();
+    std::string line = text.substr(start, end - start);
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (number == std::numeric_limits<int>::max()) throw Error(PathString(path) + ": too many lines");
+    lines.push_back({++number, std::move(line)});
+    start = end + 1;
   }
-  if (in.bad()) throw Error(PathString(path) + ": read error");
   return lines;
+}
+
+void RequireInside(const std::string& name, const fs::path& folder, const std::string& where, const std::string& what) {
+  std::string why;
+  if (!IsConfinedRelativePath(fs::path(name).lexically_normal().generic_string(), &why) ||
+      !IsConfinedRelativePath(name, &why))
+    throw Error(where + ": " + what + " '" + name + "' " + why + "; it must lie inside " + PathString(folder));
 }
 
 bool IsBlankOrComment(std::string_view line) {
@@ -113,7 +124,8 @@ fs::path FindMask(const fs::path& dir, const std::string& name) {
 std::string SanitizeName(const std::string& name) {
   std::string out = name;
   for (char& c : out)
-    if (c == '/' || c == '\\' || c == ' ' || c == ':') c = '_';
+    if (c == '/' || c == '\\' || c == ' ' || c == ':' || static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = '_';
+  if (out.empty() || out == "." || out == "..") out = "_" + out;
   return out;
 }
 

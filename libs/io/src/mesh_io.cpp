@@ -10,14 +10,18 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <sstream>
 #include <unordered_map>
 
 #include "fvg/core/error.h"
 #include "fvg/core/fs.h"
+#include "fvg/core/limits.h"
 
 namespace fvg {
 namespace fs = std::filesystem;
@@ -75,28 +79,153 @@ std::string LowerExtension(const fs::path& p) {
 }
 
 bool IsMeshExtension(const std::string& e) { return e == ".ply" || e == ".obj" || e == ".off" || e == ".stl"; }
+
+int PlyTypeSize(const std::string& t) {
+  if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
+  if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
+  if (t == "int" || t == "uint" || t == "float" || t == "int32" || t == "uint32" || t == "float32") return 4;
+  if (t == "double" || t == "float64") return 8;
+  return 0;
+}
+
+void RequireCountWithinLimits(const std::string& where, double vertices, double faces) {
+  if (!limits::kMeshVertices.Allows(vertices)) throw Error(where + ": " + limits::kMeshVertices.Message(vertices));
+  if (!limits::kMeshFaces.Allows(faces)) throw Error(where + ": " + limits::kMeshFaces.Message(faces));
+}
+
+[[noreturn]] void ThrowTooShort(const std::string& where, const std::string& element, double count, double need,
+                                std::uint64_t have) {
+  char buffer[160];
+  std::snprintf(buffer, sizeof buffer, "header declares %.0f %s, which need at least %.0f bytes, but the file has %llu",
+                count, element.c_str(), need, static_cast<unsigned long long>(have));
+  throw Error(where + ": " + buffer + " (truncated or corrupt)");
+}
+
+// Checks the element counts a PLY or OFF header (or a binary STL's triangle count) declares
+// against the file's size and the limits, before a reader allocates for them.
+void CheckMeshHeader(const fs::path& path, const std::string& ext, std::uint64_t size) {
+  const std::string where = path.string();
+  std::ifstream in(path, std::ios::binary);
+  std::string head(static_cast<std::size_t>(std::min<std::uint64_t>(size, 1 << 16)), '\0');
+  in.read(head.data(), static_cast<std::streamsize>(head.size()));
+  head.resize(static_cast<std::size_t>(in.gcount()));
+  if (ext == ".ply") {
+    std::istringstream lines(head);
+    std::string line, format;
+    double need = 0, vertices = 0, faces = 0;
+    std::size_t header_bytes = 0;
+    std::string element;
+    double count = 0, record_min = 0;
+    auto close_element = [&] {
+      if (element.empty()) return;
+      const double bytes = count * record_min;
+      need += bytes;
+      if (element == "vertex") vertices += count;
+      else if (element == "face") faces += count;
+    };
+    while (std::getline(lines, line)) {
+      header_bytes += line.size() + 1;
+      if (!line.empty() && line.back() == '\r') line.pop_back();
+      std::istringstream words(line);
+      std::string word;
+      words >> word;
+      if (word == "format") {
+        words >> format;
+      } else if (word == "element") {
+        close_element();
+        words >> element >> count;
+        if (!words || !(count >= 0)) return;  // malformed: the reader reports it
+        record_min = 0;
+      } else if (word == "property" && !element.empty()) {
+        std::string type;
+        words >> type;
+        const bool ascii = format == "ascii";
+        if (type == "list") {  // count type, item type, name: at least the count
+          std::string count_type;
+          words >> count_type;
+          record_min += ascii ? 2 : std::max(PlyTypeSize(count_type), 1);
+        } else {
+          record_min += ascii ? 2 : std::max(PlyTypeSize(type), 1);
+        }
+      } else if (word == "end_header") {
+        close_element();
+        // (ascii: the last line may lack its newline)
+        if (need > static_cast<double>(size - std::min<std::uint64_t>(size, header_bytes)) + (format == "ascii" ? 1 : 0))
+          ThrowTooShort(where, "elements", vertices + faces, need, size);
+        RequireCountWithinLimits(where, vertices, faces);
+        return;
+      }
+    }
+  } else if (ext == ".off") {
+    std::istringstream words(head);
+    std::string magic;
+    words >> magic;
+    if (magic.find("OFF") == std::string::npos) return;
+    // Skip comments up to the counts.
+    std::string token;
+    double counts[2] = {0, 0};
+    int found = 0;
+    while (found < 2 && words >> token) {
+      if (token[0] == '#') {
+        std::string rest;
+        std::getline(words, rest);
+        continue;
+      }
+      char* end = nullptr;
+      const double v = std::strtod(token.c_str(), &end);
+      if (*end != '\0' || !(v >= 0)) return;
+      counts[found++] = v;
+    }
+    if (found < 2) return;
+    // ASCII: at least "0 0 0" and a separator per vertex, "3 0 0 0" and one per face.
+    const double need = 6 * counts[0] + 8 * counts[1] - 1;
+    if (magic.find("BINARY") == std::string::npos && need > static_cast<double>(size))
+      ThrowTooShort(where, "vertices and faces", counts[0] + counts[1], need, size);
+    RequireCountWithinLimits(where, counts[0], counts[1]);
+  } else if (ext == ".stl") {
+    std::size_t first = head.find_first_not_of(" \t\r\n");
+    const bool ascii_magic = first != std::string::npos && head.compare(first, 5, "solid") == 0;
+    if (size < 84) return;
+    std::uint32_t triangles = 0;
+    std::memcpy(&triangles, head.data() + 80, 4);
+    const double need = 84.0 + 50.0 * triangles;
+    if (!ascii_magic && need > static_cast<double>(size)) ThrowTooShort(where, "triangles", triangles, need, size);
+    if (!ascii_magic) RequireCountWithinLimits(where, 3.0 * triangles, triangles);
+  }
+}
 }  // namespace
 
 TriangleMesh ReadMesh(const fs::path& path) {
+  return NameFailures(path.string(), [&] {
   std::error_code ec;
   if (!fs::exists(path, ec)) throw Error(path.string() + ": mesh file not found");
   const std::string ext = LowerExtension(path);
   if (!IsMeshExtension(ext)) throw Error(path.string() + ": unknown mesh format (expected .ply, .obj, .off or .stl)");
+  const std::uint64_t size = RequireRegularFile(path);
+  if (!limits::kFileBytes.Allows(static_cast<double>(size)))
+    throw Error(path.string() + ": " + limits::kFileBytes.Message(static_cast<double>(size)));
+  CheckMeshHeader(path, ext, size);
   std::vector<CgalKernel::Point_3> points;
   std::vector<std::vector<std::size_t>> polygons;
   bool ok = false;
   try {
     ok = CGAL::IO::read_polygon_soup(path.string(), points, polygons, CGAL::parameters::verbose(false));
+  } catch (const std::bad_alloc&) {
+    throw Error(path.string() + ": out of memory while reading the mesh");
   } catch (const std::exception& e) {
     throw Error(path.string() + ": cannot read mesh: " + e.what());
   }
   if (!ok) throw Error(path.string() + ": cannot read mesh (malformed " + ext + " file)");
   if (polygons.empty()) throw Error(path.string() + ": mesh has no faces");
+  RequireCountWithinLimits(path.string(), static_cast<double>(points.size()), static_cast<double>(polygons.size()));
   TriangleMesh mesh;
   mesh.vertices.reserve(points.size());
   for (const auto& p : points) {
     const Eigen::Vector3d v(p.x(), p.y(), p.z());
     if (!v.allFinite()) throw Error(path.string() + ": mesh has a non-finite vertex coordinate");
+    if (v.cwiseAbs().maxCoeff() > kMaxCoordinate)
+      throw Error(path.string() + ": mesh has a vertex coordinate beyond " + std::to_string(static_cast<long long>(kMaxCoordinate)) +
+                  " (the largest fvg accepts: metres, within float range and the exact kernels' safe range)");
     mesh.vertices.push_back(v);
   }
   for (const auto& poly : polygons) {
@@ -108,6 +237,7 @@ TriangleMesh ReadMesh(const fs::path& path) {
   }
   if (mesh.faces.empty()) throw Error(path.string() + ": mesh has no faces with three or more vertices");
   return mesh;
+  });
 }
 
 void WriteMesh(const fs::path& path, const TriangleMesh& mesh) {
@@ -137,14 +267,6 @@ struct PlyProperty {
   bool is_list = false;
 };
 
-int TypeSize(const std::string& t) {
-  if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
-  if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
-  if (t == "int" || t == "uint" || t == "float" || t == "int32" || t == "uint32" || t == "float32") return 4;
-  if (t == "double" || t == "float64") return 8;
-  return 0;
-}
-
 bool IsIntegerType(const std::string& t) { return t != "float" && t != "float32" && t != "double" && t != "float64"; }
 
 double ReadBinaryValue(const char* p, const std::string& t) {
@@ -161,6 +283,8 @@ double ReadBinaryValue(const char* p, const std::string& t) {
 }
 
 }  // namespace
+
+static PointCloud ReadPointCloudPlyUnchecked(const fs::path& path);
 
 void WritePointCloudPly(const fs::path& path, const PointCloud& cloud) {
   const std::size_t n = cloud.points.size();
@@ -199,6 +323,10 @@ void WritePointCloudPly(const fs::path& path, const PointCloud& cloud) {
 }
 
 PointCloud ReadPointCloudPly(const fs::path& path) {
+  return NameFailures(path.string(), [&] { return ReadPointCloudPlyUnchecked(path); });
+}
+
+static PointCloud ReadPointCloudPlyUnchecked(const fs::path& path) {
   const std::string text = ReadFile(path);
   const std::string where = path.string();
   std::size_t pos = 0;
@@ -233,7 +361,7 @@ PointCloud ReadPointCloudPly(const fs::path& path) {
       std::string name;
       long long count = -1;
       s >> name >> count;
-      if (count < 0) throw Error(here + ": malformed element line");
+      if (!s || count < 0) throw Error(here + ": malformed element line");
       if (name == "vertex") {
         if (seen_vertex) throw Error(here + ": second vertex element");
         in_vertex = seen_vertex = true;
@@ -252,7 +380,7 @@ PointCloud ReadPointCloudPly(const fs::path& path) {
       }
       p.type = type;
       s >> p.name;
-      if (TypeSize(p.type) == 0 || p.name.empty()) throw Error(here + ": malformed property line");
+      if (PlyTypeSize(p.type) == 0 || p.name.empty()) throw Error(here + ": malformed property line");
       props.push_back(p);
     } else if (word == "end_header") {
       header_done = true;
@@ -271,6 +399,15 @@ PointCloud ReadPointCloudPly(const fs::path& path) {
   for (const char* c : {"x", "y", "z"})
     if (!index.count(c)) throw Error(where + ": PLY vertices have no '" + std::string(c) + "' property");
   const bool has_normals = index.count("nx") && index.count("ny") && index.count("nz");
+  // The declared count against the bytes that follow the header and the limit, before allocating.
+  const bool ascii = format == "ascii";
+  std::size_t record = 0;
+  for (const auto& p : props) record += ascii ? 2 : PlyTypeSize(p.type);  // ascii: "0 " at least
+  if ((text.size() - std::min(pos, text.size()) + (ascii ? 1 : 0)) / record < vertex_count)  // (no final newline)
+    throw Error(where + ": header declares " + std::to_string(vertex_count) + " vertices, but the file has only " +
+                std::to_string(text.size()) + " bytes (truncated or corrupt)");
+  if (!limits::kMeshVertices.Allows(static_cast<double>(vertex_count)))
+    throw Error(where + ": " + limits::kMeshVertices.Message(static_cast<double>(vertex_count)));
 
   std::vector<std::vector<double>> values(props.size(), std::vector<double>(vertex_count));
   if (format == "ascii") {
@@ -281,15 +418,11 @@ PointCloud ReadPointCloudPly(const fs::path& path) {
         if (!(s >> values[k][i])) throw Error(where + ":" + std::to_string(line_no) + ": malformed vertex line");
     }
   } else {
-    std::size_t record = 0;
-    for (const auto& p : props) record += TypeSize(p.type);
-    if (text.size() - pos < record * vertex_count)
-      throw Error(where + ": file is truncated (binary vertex data shorter than the header says)");
     const char* data = text.data() + pos;
     for (std::size_t i = 0; i < vertex_count; ++i)
       for (std::size_t k = 0; k < props.size(); ++k) {
         values[k][i] = ReadBinaryValue(data, props[k].type);
-        data += TypeSize(props[k].type);
+        data += PlyTypeSize(props[k].type);
       }
   }
   PointCloud cloud;
@@ -298,7 +431,14 @@ PointCloud ReadPointCloudPly(const fs::path& path) {
   for (std::size_t i = 0; i < vertex_count; ++i) {
     cloud.points[i] = {values[index["x"]][i], values[index["y"]][i], values[index["z"]][i]};
     if (!cloud.points[i].allFinite()) throw Error(where + ": vertex " + std::to_string(i) + " is not finite");
-    if (has_normals) cloud.normals[i] = {values[index["nx"]][i], values[index["ny"]][i], values[index["nz"]][i]};
+    if (cloud.points[i].cwiseAbs().maxCoeff() > kMaxCoordinate)
+      throw Error(where + ": vertex " + std::to_string(i) + " has a coordinate beyond " +
+                  std::to_string(static_cast<long long>(kMaxCoordinate)) + " (the largest fvg accepts)");
+    if (has_normals) {
+      cloud.normals[i] = {values[index["nx"]][i], values[index["ny"]][i], values[index["nz"]][i]};
+      if (!cloud.normals[i].allFinite() || cloud.normals[i].cwiseAbs().maxCoeff() > kMaxCoordinate)
+        throw Error(where + ": normal of vertex " + std::to_string(i) + " is not finite");
+    }
   }
   for (std::size_t k = 0; k < props.size(); ++k) {
     const std::string& name = props[k].name;
@@ -307,7 +447,13 @@ PointCloud ReadPointCloudPly(const fs::path& path) {
     if (IsIntegerType(props[k].type)) {
       auto& dst = cloud.int_properties[name];
       dst.resize(vertex_count);
-      for (std::size_t i = 0; i < vertex_count; ++i) dst[i] = static_cast<int>(values[k][i]);
+      for (std::size_t i = 0; i < vertex_count; ++i) {
+        const double v = values[k][i];
+        if (!(v >= std::numeric_limits<int>::min() && v <= std::numeric_limits<int>::max()))
+          throw Error(where + ": vertex " + std::to_string(i) + ": property '" + name + "' = " + std::to_string(v) +
+                      " is outside the int range");
+        dst[i] = static_cast<int>(v);
+      }
     } else {
       cloud.double_properties[name] = std::move(values[k]);
     }

@@ -11,6 +11,10 @@ namespace fvg {
 cv::Mat ReadImage(const std::filesystem::path& path, bool grayscale = false);
 // Reads an image keeping its channels (e.g. RGBA for alpha masks), 8-bit.
 cv::Mat ReadImageUnchanged(const std::filesystem::path& path);
+// Reads an image as stored: its channels and depth (8/16-bit, float).
+cv::Mat ReadImageAnyDepth(const std::filesystem::path& path);
+// Every reader: regular files only; a PNG or JPEG whose header claims more than
+// limits::kImagePixels pixels is refused before it is decoded.
 // Reads a mask as CV_8UC1 with 0 = background and 255 = object (any non-zero input is object;
 // colour masks use their maximum channel). Throws when unreadable.
 cv::Mat ReadMask(const std::filesystem::path& path);
