@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "fvg/core/error.h"
+#include "fvg/core/limits.h"
 #include "fvg/core/progress.h"
 #include "fvg/hull/polygons.h"
 #include "fvg/hull/voxel_carving.h"
@@ -46,7 +47,10 @@ bool EvalOptions::Check(std::string* why) const {
   };
   if (methods.empty()) return fail("no methods");
   if (ns < 6) return fail("ns must be >= 6");
-  if (voxel_resolution < 4) return fail("voxel resolution must be >= 4");
+  if (!limits::kSpherePoints.Allows(ns)) return fail("ns: " + limits::kSpherePoints.Message(ns));
+  if (voxel_resolution < 4 || voxel_resolution > 1024) return fail("voxel resolution must be in [4, 1024]");
+  if (hull_threads < 0) return fail("hull threads must be >= 0");
+  if (!limits::kThreads.Allows(hull_threads)) return fail("hull threads: " + limits::kThreads.Message(hull_threads));
   if (folds < 0 || folds == 1) return fail("folds must be 0 (off) or >= 2");
   if (!(simplify_px >= 0)) return fail("simplify_px must be >= 0");
   return compare.Check(why);

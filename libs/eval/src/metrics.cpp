@@ -17,6 +17,7 @@
 #include <random>
 
 #include "fvg/core/error.h"
+#include "fvg/core/limits.h"
 
 namespace fvg {
 namespace {
@@ -169,6 +170,11 @@ bool SurfaceComparisonOptions::Check(std::string* why) const {
     if (why) *why = "samples and iou_samples must be >= 10";
     return false;
   }
+  for (const double n : {static_cast<double>(samples), static_cast<double>(iou_samples)})
+    if (!limits::kSamples.Allows(n)) {
+      if (why) *why = "samples: " + limits::kSamples.Message(n);
+      return false;
+    }
   return true;
 }
 

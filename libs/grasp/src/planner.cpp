@@ -7,6 +7,7 @@
 #include <unordered_map>
 
 #include "fvg/core/error.h"
+#include "fvg/core/limits.h"
 #include "fvg/core/progress.h"
 #include "planner_internal.h"
 
@@ -329,6 +330,11 @@ LocalGraspPlanner::LocalGraspPlanner(HandModel hand, LocalPlannerOptions options
   std::string why;
   Require(hand.Check(&why), "planner: hand \"" + hand.name + "\": ", why);
   Require(options.Check(&why), "planner options: ", why);
+  // Each move enumerates 9 candidates (a contact and its 8 neighbours) per finger.
+  const double combinations = std::pow(9.0, static_cast<double>(hand.fingers.size()));
+  Require(limits::kGraspCombinations.Allows(combinations),
+          "planner: hand \"" + hand.name + "\" has " + std::to_string(hand.fingers.size()) + " fingers: 9^" +
+              std::to_string(hand.fingers.size()) + " = " + limits::kGraspCombinations.Message(combinations));
   impl_ = std::make_unique<Impl>(std::move(hand), std::move(options));
 }
 LocalGraspPlanner::~LocalGraspPlanner() = default;

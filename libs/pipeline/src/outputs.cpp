@@ -27,10 +27,12 @@ void WriteSilhouetteDataset(const Dataset& input, const std::vector<Silhouette>&
   Dataset out = input;
   out.root = dir;
   Json views = Json::array();
-  const fs::path abs_dir = fs::absolute(dir);
+  // The folder is a dataset of its own: images and mesh are linked in (or copied), so it stays
+  // whole when moved and references nothing outside itself.
   for (std::size_t i = 0; i < out.views.size(); ++i) {
     auto& view = out.views[i];
-    view.image = fs::relative(fs::absolute(input.ImagePath(i)), abs_dir).generic_string();
+    view.image = "images/" + view.name + fs::path(input.views[i].image).extension().string();
+    LinkOrCopyFile(input.ImagePath(i), dir / view.image);
     view.mask = "masks/" + view.name + ".png";
     WriteImageAtomic(dir / view.mask, silhouettes[i].mask);
     views.push_back({{"name", view.name},
@@ -39,9 +41,13 @@ void WriteSilhouetteDataset(const Dataset& input, const std::vector<Silhouette>&
                      {"area_px", silhouettes[i].area_px},
                      {"touches_border", silhouettes[i].touches_border}});
   }
-  if (!input.ground_truth_mesh.empty())
-    out.ground_truth_mesh =
-        fs::relative(fs::absolute(input.GroundTruthMeshPath()), abs_dir).generic_string();
+  std::error_code ec;
+  if (!input.ground_truth_mesh.empty() && fs::exists(input.GroundTruthMeshPath(), ec)) {
+    out.ground_truth_mesh = fs::path(input.ground_truth_mesh).filename().string();
+    LinkOrCopyFile(input.GroundTruthMeshPath(), dir / out.ground_truth_mesh);
+  } else {
+    out.ground_truth_mesh.clear();
+  }
   WriteDatasetJson(out);
   WriteJsonFile(dir / "summary.json", WithProvenance({{"app", "fvg-run/silhouettes"}, {"views", views}}));
 }

@@ -60,6 +60,7 @@ bool PipelineOptions::Check(std::string* why) const {
   if (!planner.Check(&s)) return fail("planner: " + s);
   if (!trajectories.Check(&s)) return fail("trajectories: " + s);
   if (figures && (figure_width < 320 || figure_height < 240)) return fail("figures must be at least 320 x 240");
+  if (figures && (figure_width > 16384 || figure_height > 16384)) return fail("figures must be at most 16384 x 16384");
   return true;
 }
 

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "fvg/core/error.h"
+#include "fvg/core/limits.h"
 #include "fvg/core/progress.h"
 #include "fvg/recon/sphere_grid.h"
 #include "hull_internal.h"
@@ -37,9 +38,14 @@ bool SphereCompressionOptions::Check(std::string* why) const {
   if (grid_resolution == 0 && ns <= 0) return fail("ns must be positive");
   if (grid_resolution != 0 && (grid_resolution < 2 || grid_resolution > 4096))
     return fail("grid_resolution must be 0 or in [2, 4096]");
+  const double points = grid_resolution > 0 ? 6.0 * grid_resolution * grid_resolution : ns;
+  if (!limits::kSpherePoints.Allows(points)) return fail("ns: " + limits::kSpherePoints.Message(points));
   if (steps < 1) return fail("steps must be >= 1");
   if (rays_per_step < 0) return fail("rays_per_step must be >= 0");
-  if (!(tolerance_px > 0.0 && tolerance_px < 1e6)) return fail("tolerance_px must be positive");
+  // Below 1e-4 px a bisection bracket nears the spacing of doubles along the ray.
+  if (!(tolerance_px >= kMinTolerancePx && tolerance_px <= kMaxTolerancePx))
+    return fail("tolerance_px must lie in [" + std::to_string(kMinTolerancePx) + ", " +
+                std::to_string(static_cast<int>(kMaxTolerancePx)) + "] pixels");
   if (max_iterations < 1) return fail("max_iterations must be >= 1");
   return true;
 }
@@ -598,7 +604,8 @@ struct SphereCompression::Impl {
     if (!(active_views >> b & 1)) b = active_views ? __builtin_ctzll(active_views) : 0;
     // Probe step where nothing is certified: 2 tolerances, but at least 1 pixel (the bisection
     // below reaches any finer tolerance in log steps instead of linear ones).
-    const double min_step = std::max(2.0 * options.tolerance_px, 1.0) / (1.3 * speed_hint);
+    // (Never below 1e-12 of the radius: a step under the spacing of doubles would not move t.)
+    const double min_step = std::max(std::max(2.0 * options.tolerance_px, 1.0) / (1.3 * speed_hint), 1e-12 * radius);
     auto eval = [&](int v) {
       const Eigen::Vector3d& hc = tables[v].hc;
       h0[v] = Eigen::Vector3d(hc.x() + t_cur * hu[v][0], hc.y() + t_cur * hu[v][1], hc.z() + t_cur * hu[v][2]);
@@ -744,6 +751,7 @@ struct SphereCompression::Impl {
     const int nv = num_views;
     while (t_out - t_in > width_limit) {
       const double t_cur = 0.5 * (t_in + t_out);
+      if (!(t_cur > t_in && t_cur < t_out)) break;  // the bracket is down to adjacent doubles
       bool inside = true;
       bool seen = skipped_inside;
       for (int k = 0; k < nv && inside; ++k) {

@@ -1,6 +1,7 @@
 #include "fvg/recon/surface_io.h"
 
 #include "fvg/core/error.h"
+#include "fvg/core/limits.h"
 #include "fvg/recon/sphere_grid.h"
 
 namespace fvg {
@@ -36,6 +37,8 @@ std::shared_ptr<SurfaceSnapshot> ReadSurfacePly(const std::filesystem::path& pat
           path.string() + ": no 'grid_resolution' vertex property");
   const int n = res_it->second.front();
   Require(n >= 2 && n <= 4096, path.string() + ": grid_resolution " + std::to_string(n) + " out of range");
+  Require(limits::kSpherePoints.Allows(6.0 * n * n),
+          path.string() + ": grid_resolution " + std::to_string(n) + ": " + limits::kSpherePoints.Message(6.0 * n * n));
   auto snapshot = std::make_shared<SurfaceSnapshot>();
   snapshot->topology = MakeSharedCubeSphereTopology(n);
   snapshot->final = true;
@@ -57,8 +60,10 @@ std::shared_ptr<SurfaceSnapshot> ReadSurfacePly(const std::filesystem::path& pat
     Require(i >= 0 && static_cast<std::size_t>(i) < total,
             path.string() + ": grid_index " + std::to_string(i) + " out of range for grid_resolution " + std::to_string(n));
     snapshot->positions[i] = cloud.points[k];
-    snapshot->states[i] = state_it != cloud.int_properties.end() ? static_cast<PointState>(state_it->second[k])
-                                                                   : PointState::kFixed;
+    const int state = state_it != cloud.int_properties.end() ? state_it->second[k] : static_cast<int>(PointState::kFixed);
+    Require(state >= static_cast<int>(PointState::kMoving) && state <= static_cast<int>(PointState::kLost),
+            path.string() + ": vertex " + std::to_string(k) + ": 'state' " + std::to_string(state) + " is not a point state");
+    snapshot->states[i] = static_cast<PointState>(state);
     if (cloud.HasNormals()) snapshot->normals[i] = cloud.normals[k];
   }
   if (cloud.HasNormals())

@@ -32,7 +32,10 @@ bool SilhouetteOptions::Check(std::string* why) const {
   if (!(threshold >= 0.0 && threshold <= 255.0)) return fail("threshold must be in [0, 255]");
   if (!(key_tolerance >= 0.0)) return fail("key_tolerance must be >= 0");
   if (dilate_iterations < 0 || erode_iterations < 0) return fail("dilate/erode iterations must be >= 0");
-  if (kernel_size < 3 || kernel_size % 2 == 0) return fail("kernel_size must be odd and >= 3");
+  // (Bounded so that one option cannot allocate a giant element or run for hours.)
+  if (dilate_iterations > 10000 || erode_iterations > 10000) return fail("dilate/erode iterations must be <= 10000");
+  if (kernel_size < 3 || kernel_size % 2 == 0 || kernel_size > 1023)
+    return fail("kernel_size must be odd and in [3, 1023]");
   if (!(min_blob_area >= 0.0)) return fail("min_blob_area must be >= 0");
   return true;
 }

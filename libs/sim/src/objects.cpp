@@ -6,6 +6,7 @@
 #include <filesystem>
 
 #include "fvg/core/error.h"
+#include "fvg/core/limits.h"
 
 namespace fvg {
 namespace {
@@ -248,10 +249,13 @@ TriangleMesh MakeObject(const std::string& name, const ObjectOptions& options) {
                   ") nor an existing mesh file");
     }
     mesh = ReadMesh(name);
-    PlaceOnTable(&mesh, options, options.center_mesh_file_xy);
-    return mesh;
   }
-  PlaceOnTable(&mesh, options, true);
+  PlaceOnTable(&mesh, options, IsBuiltinObject(name) || options.center_mesh_file_xy);
+  // Scale and offset may carry a mesh beyond the coordinates the kernels handle.
+  const double extent = std::max(mesh.BoundingMin().cwiseAbs().maxCoeff(), mesh.BoundingMax().cwiseAbs().maxCoeff());
+  if (!(extent <= kMaxCoordinate))
+    throw Error("object '" + name + "': placed with --scale/--offset it reaches coordinate " + std::to_string(extent) +
+                ", beyond " + std::to_string(static_cast<long long>(kMaxCoordinate)) + " (the largest fvg accepts)");
   return mesh;
 }
 

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "fvg/core/error.h"
+#include "fvg/core/limits.h"
 #include "fvg/core/progress.h"
 
 namespace fvg {
@@ -256,6 +257,10 @@ bool RenderOptions::Check(std::string* why) const {
   }
   if (threads < 0) {
     if (why) *why = "threads must be >= 0";
+    return false;
+  }
+  if (!limits::kThreads.Allows(threads)) {
+    if (why) *why = "threads: " + limits::kThreads.Message(threads);
     return false;
   }
   if (supersampling < 1 || supersampling > 8) {

@@ -5,6 +5,7 @@
 
 #include "fvg/core/camera.h"
 #include "fvg/core/error.h"
+#include "fvg/core/limits.h"
 
 namespace fvg {
 namespace {
@@ -25,6 +26,8 @@ bool StationOptions::Check(std::string* why) const {
   };
   if (n1 < 0 || n2 < 0) return fail("n1 and n2 must be >= 0");
   if (Count() < 1) return fail("no stations (top view off and n1 = n2 = 0)");
+  if (!limits::kViews.Allows(static_cast<double>(n1) + n2 + 1))
+    return fail("stations: " + limits::kViews.Message(static_cast<double>(n1) + n2 + 1));
   if (!(top_distance > 0) && include_top) return fail("top distance must be positive");
   if (n1 > 0 && !(alpha1_deg > 0 && alpha1_deg < 180))
     return fail("alpha1 must be in (0, 180) degrees");

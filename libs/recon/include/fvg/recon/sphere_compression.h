@@ -44,6 +44,10 @@ enum class CompressionMode { kPaper, kFast };
 CompressionMode ParseCompressionMode(const std::string& text);
 std::string ToString(CompressionMode mode);  // "sphere-paper" | "sphere"
 
+// Range of SphereCompressionOptions::tolerance_px.
+inline constexpr double kMinTolerancePx = 1e-4;
+inline constexpr double kMaxTolerancePx = 1e6;
+
 struct SphereCompressionOptions {
   CompressionMode mode = CompressionMode::kFast;
   int ns = 6000;               // requested point count; grid N = CubeSphereResolutionForCount(ns)
