@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages fvg needs, only those that are missing (quiet when all are there).
+# --fuzz: also what scripts/fuzz.sh needs (clang-14 and its libFuzzer runtime).
 set -euo pipefail
 packages=(
   build-essential cmake pkg-config ccache
@@ -8,6 +9,8 @@ packages=(
   libqhull-dev libzip-dev
   pybind11-dev python3-dev python3-numpy python3-pytest snakemake
 )
+# scripts/fuzz.sh: libFuzzer comes with clang.
+if [ "${1:-}" = "--fuzz" ]; then packages+=(clang-14 libclang-rt-14-dev); fi
 missing=()
 for p in "${packages[@]}"; do
   if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then

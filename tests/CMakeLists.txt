@@ -8,7 +8,8 @@ target_compile_definitions(fvg_testing INTERFACE
   FVG_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
 
 # One folder per area: tests/<area>/CMakeLists.txt calling fvg_add_test(...).
-foreach(area core io import sim silhouette recon hull eval hand grasp calib pipeline figures apps package workflows)
+foreach(area core io import sim silhouette recon hull eval hand grasp calib pipeline figures apps package workflows fuzz
+             robustness)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt")
     add_subdirectory(${area})
   endif()

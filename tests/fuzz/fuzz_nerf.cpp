@@ -1,0 +1,26 @@
+// Fuzz target: NeRF transforms_<split>.json (the nerf import's planning phase).
+#include "fuzz_support.h"
+#include "fvg/import/import.h"
+#include "plan.h"
+
+namespace {
+fvg::fuzz::ScratchCleanup cleanup;
+}
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  using namespace fvg::fuzz;
+  static const std::filesystem::path dir = [] {
+    const auto d = ScratchDir() / "nerf";
+    for (const char* file : {"train/r_0.png", "train/r_1.png", "train/r_2.png"}) WriteFile(d / file, "");
+    return d;
+  }();
+  const auto file = WriteFile(dir / "transforms_train.json", AsText(data, size));
+  Reject([&] {
+    fvg::ImportOptions options;
+    options.format = fvg::ImportFormat::kNerf;
+    options.input = file;
+    options.out_dir = ScratchDir() / "unused";
+    fvg::import_detail::PlanNerf(options);
+  });
+  return 0;
+}
