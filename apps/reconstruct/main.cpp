@@ -195,7 +195,7 @@ int main(int argc, char** argv) {
             check.steps = a.steps;
             check.max_iterations = a.max_iterations;
             std::string why;
-            fvg::Require(check.Check(&why), "", why);
+            fvg::Require(check.Check(&why), "sphere compression options: ", why);  // as the library says it
           }
         });
         const fvg::Dataset dataset = fvg::ReadDataset(a.dataset);

@@ -30,14 +30,23 @@ def run_app(name, *args, check=True):
     return result
 
 
-def app_error(name, *args):
-    """The one-line reason an app gives for a failure (its stderr without 'name: error: ')."""
+def app_error(name, *args, exit_code=1):
+    """The one-line reason an app gives for a failure (its stderr without 'name: error: ').
+
+    exit_code 2 is a bad command line (docs/robustness.md): the line then ends with
+    ' (see --help)', which is the app's and not part of the reason.
+    """
     result = run_app(name, *args, "--quiet", check=False)
-    assert result.returncode == 1, result.stderr
+    assert result.returncode == exit_code, result.stderr
     line = result.stderr.strip().splitlines()[-1]
     prefix = f"{name}: error: "
     assert line.startswith(prefix), line
-    return line[len(prefix):]
+    reason = line[len(prefix):]
+    if exit_code == 2:
+        suffix = " (see --help)"
+        assert reason.endswith(suffix), line
+        reason = reason[:-len(suffix)]
+    return reason
 
 
 @pytest.fixture(scope="session")

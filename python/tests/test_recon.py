@@ -119,7 +119,7 @@ def test_option_errors_are_the_apps(sphere_dir, sphere_setup, tmp_path):
     with pytest.raises(fvg.Error) as error:
         fvg.SphereCompression(sphere_setup.hull, sphere_setup.center, sphere_setup.sphere.radius, options)
     assert str(error.value) == app_error("fvg-reconstruct", "--dataset", sphere_dir, "--tolerance-px", -1,
-                                         "--out", tmp_path / "o")
+                                         "--out", tmp_path / "o", exit_code=2)
     with pytest.raises(fvg.Error, match="nope"):
         fvg.CompressionMode("nope")
     with pytest.raises(TypeError):  # a string that names no mode does not convert
