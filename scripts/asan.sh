@@ -3,8 +3,8 @@
 # separate build with the top-level option FVG_ASAN=ON (RelWithDebInfo, no benchmarks), builds
 # everything and runs every CTest test (unit tests, app contracts, the bad-input corpus, the fuzz
 # replays) with the sanitizers halting on the first report. Exit status: non-zero on a build
-# failure, a failing test or any sanitizer report. Opt-in (a second full build): see
-# docs/robustness.md for its time.
+# failure, a failing test or any sanitizer report. Opt-in: it is a second full build, and
+# sanitized tests run several times slower; it prints the build and test times.
 #
 #   scripts/asan.sh                          # build dir: <repo>/build-asan
 #   FVG_ASAN_BUILD=/tmp/asan scripts/asan.sh
