@@ -59,6 +59,16 @@ cv::Mat DrawSnapshot(const cv::Mat& image, const fvg::Camera& camera, const fvg:
   return canvas;
 }
 
+fvg::SphereCompressionOptions CompressionOptions(const Args& a) {
+  fvg::SphereCompressionOptions options;
+  options.mode = fvg::ParseCompressionMode(a.method);
+  options.ns = a.ns;
+  options.tolerance_px = a.tolerance_px;
+  options.steps = a.steps;
+  options.max_iterations = a.max_iterations;
+  return options;
+}
+
 void RunSphere(const Args& a, const fvg::Dataset& dataset, fvg::Json& summary) {
   fvg::Stopwatch total;
   fvg::SphereSetupOptions setup_options;
@@ -75,13 +85,7 @@ void RunSphere(const Args& a, const fvg::Dataset& dataset, fvg::Json& summary) {
                std::to_string(setup.center.z()) + ", sphere radius " + std::to_string(setup.sphere.radius) + " m (" +
                setup.sphere.message + ")");
 
-  fvg::SphereCompressionOptions options;
-  options.mode = fvg::ParseCompressionMode(a.method);
-  options.ns = a.ns;
-  options.tolerance_px = a.tolerance_px;
-  options.steps = a.steps;
-  options.max_iterations = a.max_iterations;
-  fvg::SphereCompression compression(setup.hull, setup.center, setup.sphere.radius, options);
+  fvg::SphereCompression compression(setup.hull, setup.center, setup.sphere.radius, CompressionOptions(a));
   std::vector<std::shared_ptr<const fvg::SurfaceSnapshot>> snapshots;
   if (a.figures) snapshots.push_back(compression.Snapshot());
   fvg::Progress progress("compressing", compression.Topology()->size());
@@ -188,14 +192,8 @@ int main(int argc, char** argv) {
           fvg::Require(a.boundary == "subpixel" || a.boundary == "pixel",
                        "--boundary: expected subpixel or pixel, got '" + a.boundary + "'");
           if (sphere) {
-            fvg::SphereCompressionOptions check;
-            check.mode = fvg::ParseCompressionMode(a.method);
-            check.ns = a.ns;
-            check.tolerance_px = a.tolerance_px;
-            check.steps = a.steps;
-            check.max_iterations = a.max_iterations;
             std::string why;
-            fvg::Require(check.Check(&why), "sphere compression options: ", why);  // as the library says it
+            fvg::Require(CompressionOptions(a).Check(&why), "sphere compression options: ", why);  // the library's words
           }
         });
         const fvg::Dataset dataset = fvg::ReadDataset(a.dataset);
