@@ -9,6 +9,9 @@ namespace fvg {
 namespace {
 
 constexpr double kDeg = M_PI / 180.0;
+// The default finger's collision model (docs/hand.md): links 1.6 cm thick, a 2 cm fingertip pad.
+constexpr double kDefaultLinkRadius = 0.008;
+constexpr double kDefaultTipLength = 0.02;
 
 bool Finite(const Eigen::Vector3d& v) { return v.allFinite(); }
 
@@ -56,6 +59,8 @@ FingerModel MakeDefaultFinger(const std::string& name, double azimuth) {
   };
   finger.tip = Eigen::Vector3d(0, 0, -0.13);
   finger.rest = Eigen::Vector3d(0, -30 * kDeg, 70 * kDeg);
+  finger.link_radius = kDefaultLinkRadius;
+  finger.tip_length = kDefaultTipLength;
   return finger;
 }
 
@@ -105,6 +110,9 @@ bool HandModel::Check(std::string* why) const {
       if (!(j.lower < j.upper)) return fail(where + ", joint \"" + j.name + "\": lower limit must be below upper");
     }
     if (!Finite(f.tip) || f.tip.norm() <= 0.0) return fail(where + ": fingertip offset must be non-zero");
+    if (!(f.link_radius >= 0.0) || !std::isfinite(f.link_radius)) return fail(where + ": link_radius must be >= 0");
+    if (!(f.tip_length >= 0.0 && f.tip_length <= f.tip.norm()))
+      return fail(where + ": tip_length must be in [0, the distal link's length]");
     if (f.rest.size() != f.dof()) return fail(where + ": rest configuration has the wrong size");
     if (!f.WithinLimits(f.rest)) return fail(where + ": rest configuration is outside the joint limits");
   }
@@ -177,6 +185,15 @@ HandModel ParseHandModel(const Json& json, const std::string& where) {
       finger.rest.resize(finger.dof());
       for (int i = 0; i < finger.dof(); ++i) finger.rest[i] = 0.5 * (finger.joints[i].lower + finger.joints[i].upper);
     }
+    if (fj.contains("collision")) {
+      const Json& collision = fj["collision"];
+      Require(collision.is_object(), fwhere + ": \"collision\" must be an object");
+      if (collision.contains("link_radius")) finger.link_radius = NumberAt(collision, "link_radius", fwhere + ".collision");
+      if (collision.contains("tip_length")) finger.tip_length = NumberAt(collision, "tip_length", fwhere + ".collision");
+      Require(finger.link_radius >= 0.0, fwhere + ".collision: \"link_radius\" must be >= 0");
+      Require(finger.tip_length >= 0.0 && finger.tip_length <= finger.tip.norm(),
+              fwhere + ".collision: \"tip_length\" must be between 0 and the distal link's length");
+    }
     hand.fingers.push_back(std::move(finger));
   }
   std::string why;
@@ -201,7 +218,8 @@ Json HandModelToJson(const HandModel& hand) {
     Json rest = Json::array();
     for (int i = 0; i < f.rest.size(); ++i) rest.push_back(f.rest[i] / kDeg);
     fingers.push_back({{"name", f.name}, {"base", ToJson(f.palm_from_base)}, {"joints", joints},
-                       {"tip", Vec(f.tip)}, {"rest_deg", rest}});
+                       {"tip", Vec(f.tip)}, {"rest_deg", rest},
+                       {"collision", {{"link_radius", f.link_radius}, {"tip_length", f.tip_length}}}});
   }
   json["fingers"] = fingers;
   return json;

@@ -159,7 +159,7 @@ Rigid3d PalmPoseAt(const Eigen::Vector3d& center, double yaw, double height) {
 
 PalmSearchResult ChoosePalmPose(const HandModel& hand, const Eigen::Vector3d& center, double yaw,
                                 const std::vector<Eigen::Vector3d>& contacts, const ClikOptions& ik,
-                                const PalmSearchOptions& options) {
+                                const PalmSearchOptions& options, const PalmContactTest& accept) {
   Require(static_cast<int>(contacts.size()) == hand.finger_count(),
           "ChoosePalmPose: one contact per finger is required");
   PalmSearchResult best;
@@ -184,8 +184,13 @@ PalmSearchResult ChoosePalmPose(const HandModel& hand, const Eigen::Vector3d& ce
     }
     if (!feasible) continue;
     ++best.heights_feasible;
-    if (worst < best.worst_condition) {
+    bool accepted = static_cast<bool>(accept);
+    for (int f = 0; f < hand.finger_count() && accepted; ++f) accepted = accept(f, world_from_palm, solutions[f]);
+    best.heights_accepted += accepted;
+    // An accepted height beats every merely reachable one; then the smaller worst condition.
+    if ((accepted && !best.accepted) || (accepted == best.accepted && worst < best.worst_condition)) {
       best.found = true;
+      best.accepted = accepted;
       best.worst_condition = worst;
       best.height = height;
       best.world_from_palm = world_from_palm;
@@ -195,6 +200,7 @@ PalmSearchResult ChoosePalmPose(const HandModel& hand, const Eigen::Vector3d& ce
   if (best.found) {
     best.message = "palm at height " + std::to_string(best.height) + " m above the centre, worst finger condition " +
                    std::to_string(best.worst_condition);
+    if (accept && !best.accepted) best.message += " (no height passes every contact criterion there)";
   } else {
     best.message = "no palm height in [" + std::to_string(options.min_height) + ", " +
                    std::to_string(options.max_height) + "] m lets every finger reach its initial contact";

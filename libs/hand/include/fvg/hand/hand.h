@@ -33,6 +33,13 @@ struct FingerModel {
   std::vector<RevoluteJoint> joints;
   Eigen::Vector3d tip = Eigen::Vector3d::Zero();  // fingertip in the last link frame
   Eigen::VectorXd rest;                           // seed configuration for IK (radians)
+  // Collision model: every link (the segment between successive joints, and from the last joint
+  // to the tip) is a capsule of this radius (metres; 0: links are not checked). The last
+  // `tip_length` metres of the distal link are the fingertip pad that touches the object, so the
+  // surface is not tested there (fingers are still tested against each other along the whole
+  // link).
+  double link_radius = 0.0;
+  double tip_length = 0.0;
 
   int dof() const { return static_cast<int>(joints.size()); }
   // Link lengths: |origin| of joints 1..n-1 and |tip| (the distances between successive joints).
@@ -50,7 +57,7 @@ struct HandModel {
   int finger_count() const { return static_cast<int>(fingers.size()); }
   int total_dof() const;
   // Structural validity: at least 2 fingers, each with >= 1 joint, unit axes, lower < upper,
-  // rest within limits, finite numbers.
+  // rest within limits, finite numbers, link_radius >= 0, 0 <= tip_length <= the distal link.
   bool Check(std::string* why = nullptr) const;
 };
 

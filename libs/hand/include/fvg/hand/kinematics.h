@@ -3,6 +3,7 @@
 // kinematics with the Jacobian transpose, Sciavicco-Siciliano), condition numbers by SVD, and
 // the palm-pose rule. Positions are in the world frame given world_from_palm.
 #include <Eigen/Core>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -71,20 +72,27 @@ struct PalmSearchOptions {
 
 struct PalmSearchResult {
   bool found = false;
+  bool accepted = false;                 // the chosen height also passed the caller's test (ChoosePalmPose's accept)
   Rigid3d world_from_palm;
   double height = 0.0;                   // above the centre
   double worst_condition = 0.0;          // at the chosen height
   std::vector<IkResult> finger_solutions;
   int heights_tried = 0;
   int heights_feasible = 0;
+  int heights_accepted = 0;
   std::string message;
 };
 
 // `contacts[i]` is the target of finger i (world). Returns found = false with a message when no
-// sampled height makes every contact reachable.
+// sampled height makes every contact reachable. `accept(finger, world_from_palm, solution)`, when
+// given, is a further test of each finger's solution (the planner's: approach side, link
+// collisions with the surface); heights where every finger passes it are preferred, and only
+// when there is none is the best merely reachable height taken (accepted = false).
+using PalmContactTest = std::function<bool(int finger, const Rigid3d& world_from_palm, const IkResult& solution)>;
 PalmSearchResult ChoosePalmPose(const HandModel& hand, const Eigen::Vector3d& center, double yaw,
                                 const std::vector<Eigen::Vector3d>& contacts,
-                                const ClikOptions& ik = {}, const PalmSearchOptions& options = {});
+                                const ClikOptions& ik = {}, const PalmSearchOptions& options = {},
+                                const PalmContactTest& accept = {});
 
 Rigid3d PalmPoseAt(const Eigen::Vector3d& center, double yaw, double height);
 
