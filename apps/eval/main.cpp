@@ -41,6 +41,8 @@ int main(int argc, char** argv) {
         app.add_option("--simplify-px", options.simplify_px, "Exact hull polygon tolerance (px)")->capture_default_str();
         app.add_option("--hull-threads", options.hull_threads, "Threads of the exact hull (0 = all)")->capture_default_str();
         app.add_flag("--true-poses", options.use_true_poses, "Reconstruct with cam_from_world_true where present");
+        app.add_flag("!--no-grasp", options.grasp,
+                     "Do not plan a grasp on the sphere methods' surfaces (and score it on the ground truth)");
         app.add_option("--exact-hull-max-edges", options.exact_hull_max_edges,
                        "Skip exact-hull (row status 'skipped') above this many polygon edges in all views (0 = no limit)")
             ->capture_default_str();

@@ -2,9 +2,11 @@
 // Reads surface.ply (points with grid_index/grid_resolution from fvg-reconstruct; any point
 // cloud PLY otherwise), replays the sphere compression toward it (the planner runs on every
 // snapshot, as in the method), and writes grasp.json, trajectories.json, polyline PLYs and
-// summary.json into --out.
+// summary.json into --out. With a ground-truth mesh (--ground-truth, or the dataset named by
+// the summary.json beside the surface) the grasp is also scored on the object.
 #include <Eigen/Eigenvalues>
 #include <cmath>
+#include <optional>
 #include <sstream>
 
 #include "fvg/app/app.h"
@@ -13,15 +15,18 @@
 #include "fvg/core/json.h"
 #include "fvg/core/limits.h"
 #include "fvg/core/progress.h"
-#include "fvg/grasp/global_search.h"
-#include "fvg/grasp/planner.h"
+#include "fvg/eval/grasp_truth.h"
+#include "fvg/grasp/grasp_json.h"
+#include "fvg/grasp/plan_surface.h"
 #include "fvg/grasp/synthetic.h"
-#include "fvg/grasp/trajectory.h"
 #include "fvg/hand/hand.h"
+#include "fvg/io/dataset.h"
 #include "fvg/io/mesh_io.h"
 #include "fvg/recon/surface_io.h"
 
 namespace {
+
+namespace fs = std::filesystem;
 
 // The planner needs a surface around its centre: at least 4 points that span all three
 // dimensions (3 points, or points on a line or a plane, have no inside and no outward normals).
@@ -40,15 +45,14 @@ void RequireSolidSpread(const std::vector<Eigen::Vector3d>& points, const std::s
 }
 
 struct Args {
-  std::string surface, out, hand, center, objective = "area";
-  int replay_steps = 20;
-  double sphere_radius = 0.0;
-  double table_clearance = 0.01;
+  std::string surface, out, hand, center, ground_truth;
+  std::string objective = fvg::ToString(fvg::LocalPlannerOptions{}.objective);
+  bool objective_given = false;
+  double table_clearance = fvg::kDefaultTableClearance;
   bool paper = false;
-  bool global_search = true;
-  fvg::LocalPlannerOptions planner;
-  fvg::TrajectoryOptions trajectory;
-  fvg::GlobalSearchOptions global;
+  bool use_ground_truth = true;
+  fvg::SurfacePlanOptions plan;
+  fvg::GroundTruthOptions truth;
 };
 
 Eigen::Vector3d ParseVector(const std::string& text, const std::string& what) {
@@ -60,26 +64,49 @@ Eigen::Vector3d ParseVector(const std::string& text, const std::string& what) {
   return v;
 }
 
+std::optional<fvg::Json> SummaryBeside(const Args& a) {
+  const fs::path summary = fs::path(a.surface).parent_path() / "summary.json";
+  if (!fs::exists(summary)) return std::nullopt;
+  return fvg::ReadJsonFile(summary);
+}
+
 // The reconstruction centre: --center, else "center" of summary.json beside the surface, else none.
 bool FindCenter(const Args& a, Eigen::Vector3d* center) {
   if (!a.center.empty()) {
     *center = ParseVector(a.center, "--center");
     return true;
   }
-  const auto summary = std::filesystem::path(a.surface).parent_path() / "summary.json";
-  if (std::filesystem::exists(summary)) {
-    const fvg::Json json = fvg::ReadJsonFile(summary);
-    if (json.contains("center") && json["center"].is_array() && json["center"].size() == 3) {
-      for (int i = 0; i < 3; ++i) {
-        fvg::Require(json["center"][i].is_number(), summary.string() + ": \"center\" must hold three numbers");
-        (*center)[i] = json["center"][i].get<double>();
-      }
-      fvg::Require(center->allFinite() && center->cwiseAbs().maxCoeff() <= fvg::kMaxCoordinate,
-                   summary.string() + ": \"center\" is not finite or beyond the largest coordinate fvg accepts");
-      return true;
+  const auto json = SummaryBeside(a);
+  if (json && json->contains("center") && (*json)["center"].is_array() && (*json)["center"].size() == 3) {
+    const std::string summary = (fs::path(a.surface).parent_path() / "summary.json").string();
+    for (int i = 0; i < 3; ++i) {
+      fvg::Require((*json)["center"][i].is_number(), summary + ": \"center\" must hold three numbers");
+      (*center)[i] = (*json)["center"][i].get<double>();
     }
+    fvg::Require(center->allFinite() && center->cwiseAbs().maxCoeff() <= fvg::kMaxCoordinate,
+                 summary + ": \"center\" is not finite or beyond the largest coordinate fvg accepts");
+    return true;
   }
   return false;
+}
+
+// The ground-truth mesh: --ground-truth, else the dataset's (summary.json beside the surface
+// names the dataset fvg-reconstruct read). Empty when there is none.
+fs::path FindGroundTruth(const Args& a, std::string* how) {
+  if (!a.use_ground_truth) return {};
+  if (!a.ground_truth.empty()) {
+    *how = "--ground-truth";
+    return a.ground_truth;
+  }
+  const auto json = SummaryBeside(a);
+  if (!json || !json->contains("dataset") || !(*json)["dataset"].is_string()) return {};
+  const fs::path dataset_dir = (*json)["dataset"].get<std::string>();
+  if (!fs::exists(dataset_dir / "dataset.json")) return {};
+  const fvg::Dataset dataset = fvg::ReadDataset(dataset_dir);
+  const fs::path mesh = dataset.GroundTruthMeshPath();
+  if (mesh.empty() || !fs::exists(mesh)) return {};
+  *how = "the dataset's ground truth (" + dataset_dir.string() + ")";
+  return mesh;
 }
 
 std::shared_ptr<fvg::SurfaceSnapshot> ReadSurface(const Args& a, std::string* how) {
@@ -112,76 +139,58 @@ std::shared_ptr<fvg::SurfaceSnapshot> ReadSurface(const Args& a, std::string* ho
 
 void Run(Args& a) {
   fvg::Stopwatch total;
+  fvg::LocalPlannerOptions& planner = a.plan.planner;
   fvg::ParseOptionValues([&] {
-    a.planner.objective = fvg::ParsePlannerObjective(a.objective);
-    if (a.paper) {  // LocalPlannerOptions::Paper()
-      a.planner.restore_feasibility = false;
-      a.planner.require_outside_approach = false;
-    }
-    a.planner.min_contact_height = a.table_clearance;  // the table is z = 0 (SPEC stage 1)
+    if (a.paper) planner.ApplyPaperRule();
+    if (a.objective_given || !a.paper) planner.objective = fvg::ParsePlannerObjective(a.objective);
+    planner.min_contact_height = a.table_clearance;  // the table is z = 0 (SPEC stage 1)
     std::string why;
-    fvg::Require(a.planner.Check(&why), "planner options: ", why);
-    fvg::Require(a.trajectory.Check(&why), "trajectory options: ", why);
+    fvg::Require(a.plan.Check(&why), why);
+    fvg::Require(a.truth.Check(&why), why);
   });
   const fvg::HandModel hand = a.hand.empty() ? fvg::MakeTriFingerHand() : fvg::ReadHandModel(a.hand);
 
-  std::string how;
+  std::string how, truth_how;
   const auto surface = ReadSurface(a, &how);
-  const double snapshot_points = static_cast<double>(std::max(a.replay_steps, 1) + 1) * surface->positions.size();
+  const fs::path truth_path = FindGroundTruth(a, &truth_how);
+  std::optional<fvg::MeshTrueSurface> truth;
+  if (!truth_path.empty()) truth.emplace(fvg::ReadMesh(truth_path), truth_path.string());
+  const double snapshot_points =
+      static_cast<double>(std::max(a.plan.replay_steps, 1) + 1) * surface->positions.size();
   fvg::RequireOption(fvg::limits::kSnapshotPoints.Allows(snapshot_points),
-                     "--replay-steps " + std::to_string(a.replay_steps) + " on " + std::to_string(surface->positions.size()) +
+                     "--replay-steps " + std::to_string(a.plan.replay_steps) + " on " +
+                         std::to_string(surface->positions.size()) +
                          " points: " + fvg::limits::kSnapshotPoints.Message(snapshot_points));
-  const std::filesystem::path out = fvg::OpenOutputFolder(a.out);  // only once the inputs have been read
-  fvg::LogInfo("surface " + a.surface + ": " + std::to_string(surface->positions.size()) + " grid points (" + how + ")");
-  double max_radius = 0.0;
-  for (std::size_t i = 0; i < surface->positions.size(); ++i) {
-    if (surface->states[i] == fvg::PointState::kLost) continue;
-    max_radius = std::max(max_radius, (surface->positions[i] - surface->center).norm());
-  }
-  fvg::Require(max_radius > 0, a.surface + ": every point is at the centre");
-  const double sphere_radius = a.sphere_radius > 0 ? a.sphere_radius : 1.15 * max_radius;
-  fvg::RequireOption(sphere_radius >= max_radius, "--sphere-radius " + std::to_string(sphere_radius) +
-                                                      " is smaller than the surface (largest radius " +
-                                                      std::to_string(max_radius) + " m)");
+  const fs::path out = fvg::OpenOutputFolder(a.out);  // only once the inputs have been read
+  fvg::LogInfo("surface " + a.surface + ": " + std::to_string(surface->positions.size()) + " grid points (" + how +
+               "); objective " + fvg::ToString(planner.objective));
 
-  std::vector<fvg::SurfaceSnapshot> sequence;
-  if (a.replay_steps > 0) {
-    sequence = fvg::MakeCompressionSequence(*surface, sphere_radius, a.replay_steps);
-  } else {  // the sphere, then the surface
-    sequence = fvg::MakeCompressionSequence(*surface, sphere_radius, 1);
-  }
-  fvg::LocalGraspPlanner planner(hand, a.planner);
-  fvg::Progress progress("planning", sequence.size());
-  planner.Initialize(sequence.front());
-  for (std::size_t k = 0; k < sequence.size() && !planner.Finished(); ++k) {
-    planner.Update(sequence[k]);
-    progress.Step(k + 1);
-  }
+  fvg::Progress progress("planning", a.plan.replay_steps + 1);
+  if (a.plan.global_search) fvg::LogInfo("the global search on the final surface follows (--no-global-search skips it)");
+  const fvg::SurfacePlan plan = fvg::PlanOnSurface(hand, *surface, a.plan, [&](int done, int) { progress.Step(done); });
   progress.Done();
-  const fvg::PlannerResult& result = planner.Result();
-  fvg::Require(result.status != fvg::PlannerStatus::kInitialGraspUnreachable,
-               a.surface + ": the hand cannot reach the initial grasp on the sphere (" + result.message + ")");
+  const fvg::PlannerResult& result = plan.planner;
 
-  fvg::Json grasp = fvg::PlannerResultToJson(result, hand);
+  fvg::Json grasp = fvg::PlannerResultToJson(result, hand, planner);
   grasp["surface"] = a.surface;
-  grasp["objective"] = a.objective;
-  grasp["restore_feasibility"] = a.planner.restore_feasibility;
-  grasp["replay_steps"] = a.replay_steps;
-  grasp["sphere_radius"] = sphere_radius;
-
+  grasp["replay_steps"] = a.plan.replay_steps;
+  grasp["sphere_radius"] = plan.sphere_radius;
   fvg::Json global_json = nullptr;
-  if (a.global_search && !result.grasp.contacts.empty()) {
-    fvg::SurfaceSnapshot final_surface = sequence.back();
-    fvg::LogInfo("global search on the final surface (--no-global-search skips it)");
-    const fvg::GlobalSearchResult global =
-        fvg::GlobalGraspSearch(hand, result.palm.world_from_palm, final_surface, a.planner, a.global);
-    global_json = fvg::GlobalSearchToJson(global, result.grasp, hand);
+  if (plan.global) {
+    global_json = fvg::GlobalSearchToJson(*plan.global, result.grasp, hand, planner);
     grasp["global_search"] = global_json;
   }
+  fvg::Json truth_json = nullptr;
+  if (truth) {
+    const fvg::GroundTruthScore score = fvg::ScorePlanOnMesh(result, *truth, planner, a.truth);
+    truth_json = fvg::GroundTruthToJson(score);
+    grasp["ground_truth"] = truth_json;
+    fvg::LogInfo("on the ground truth (" + truth_how + "): largest contact gap " + std::to_string(1e3 * score.max_gap) +
+                 " mm, " + std::to_string(score.contacts_on_air) + " on air, epsilon " +
+                 std::to_string(score.wrench.epsilon_l1) + (score.wrench.force_closure ? ", force closure" : ", no force closure"));
+  }
   fvg::WriteJsonFile(out / "grasp.json", grasp);
-
-  const auto trajectories = fvg::PlanFingerTrajectories(result, hand, a.trajectory);
-  fvg::WriteTrajectories(out, trajectories, a.trajectory);
+  fvg::WriteTrajectories(out, plan.trajectories, a.plan.trajectory);
 
   fvg::PointCloud contacts;
   for (const auto& c : result.grasp.contacts) {
@@ -190,27 +199,30 @@ void Run(Args& a) {
   }
   fvg::WritePointCloudPly(out / "contacts.ply", contacts);
 
-  fvg::Json summary = {{"status", fvg::ToString(result.status)},
-                       {"message", result.message},
-                       {"surface", a.surface},
-                       {"hand", hand.name},
-                       {"fingers", hand.finger_count()},
-                       {"snapshots", result.snapshots},
-                       {"moves", result.moves},
-                       {"cei_deg", result.grasp.geometry.cei_deg},
-                       {"eegi_deg", result.grasp.geometry.eegi_deg},
-                       {"prism_area", result.grasp.geometry.prism_area},
-                       {"epsilon_l1", result.grasp.wrench.epsilon_l1},
-                       {"force_closure", result.grasp.wrench.force_closure},
-                       {"discarded", result.discarded.ToJson()},
-                       {"planning_time_ms", result.total_time_ms},
-                       {"step_time_ms_max", result.step_time_ms.empty() ? 0.0 : *std::max_element(result.step_time_ms.begin(), result.step_time_ms.end())},
-                       {"time_ms", total.ElapsedMs()}};
+  fvg::Json summary = fvg::GraspSummaryJson(result, planner);
+  summary["message"] = result.message;
+  summary["surface"] = a.surface;
+  summary["hand"] = hand.name;
+  summary["fingers"] = hand.finger_count();
+  summary["snapshots"] = result.snapshots;
+  summary["moves"] = result.moves;
+  summary["discarded"] = fvg::DiscardCountsToJson(result.discarded);
+  summary["planning_time_ms"] = result.total_time_ms;
+  summary["step_time_ms_max"] =
+      result.step_time_ms.empty() ? 0.0 : *std::max_element(result.step_time_ms.begin(), result.step_time_ms.end());
+  summary["time_ms"] = total.ElapsedMs();
   if (!global_json.is_null()) summary["global_search"] = global_json["summary"];
+  if (!truth_json.is_null())
+    summary["ground_truth"] = {{"max_gap_mm", truth_json["max_gap_mm"]},
+                               {"contacts_on_air", truth_json["contacts_on_air"]},
+                               {"epsilon_l1", truth_json["epsilon_l1"]},
+                               {"force_closure", truth_json["force_closure"]},
+                               {"holds", truth_json["holds"]}};
   fvg::WriteSummary(out, "fvg-plan", summary);
-  fvg::LogInfo(std::string("status ") + fvg::ToString(result.status) + ": CEI " + std::to_string(result.grasp.geometry.cei_deg) +
-               " deg, EEGI " + std::to_string(result.grasp.geometry.eegi_deg) + " deg, epsilon " +
-               std::to_string(result.grasp.wrench.epsilon_l1));
+  fvg::LogInfo(std::string("status ") + fvg::ToString(result.status) + ": CEI " +
+               std::to_string(result.grasp.geometry.cei_deg) + " deg, EEGI " +
+               std::to_string(result.grasp.geometry.eegi_deg) + " deg, epsilon " +
+               std::to_string(result.grasp.wrench.epsilon_l1) + (result.grasp.acceptable ? "" : " (" + result.message + ")"));
 }
 
 }  // namespace
@@ -220,33 +232,59 @@ int main(int argc, char** argv) {
   return fvg::RunApp(
       "fvg-plan", "Plan a precision grasp on a reconstructed surface (local planner, paper Section IV)", argc, argv,
       [&](CLI::App& app) {
+        fvg::LocalPlannerOptions& p = a.plan.planner;
         app.add_option("--surface", a.surface, "surface.ply from fvg-reconstruct (or any point cloud PLY)")->required();
         app.add_option("--out", a.out, "output folder")->required();
         app.add_option("--hand", a.hand, "hand description JSON (default: the built-in TriFinger-like hand, datasets/hands/trifinger.json)");
         app.add_option("--center", a.center, "reconstruction centre x,y,z (default: summary.json beside the surface, else the mean point)");
-        app.add_option("--replay-steps", a.replay_steps, "compression snapshots replayed from the sphere to the surface (0: sphere then surface)")
-            ->check(fvg::WithinLimit(0, fvg::limits::kReplaySteps));
-        app.add_option("--sphere-radius", a.sphere_radius, "initial sphere radius (m; default 1.15 x the largest surface radius)")
+        app.add_option("--ground-truth", a.ground_truth,
+                       "object mesh to score the grasp on (default: the dataset's, named by summary.json beside the surface)");
+        app.add_flag("!--no-ground-truth", a.use_ground_truth, "do not score the grasp on a ground-truth mesh");
+        app.add_option("--on-air-gap", a.truth.on_air_gap, "ground truth: a contact farther than this outside the object closes on air (m)")
+            ->capture_default_str();
+        app.add_option("--replay-steps", a.plan.replay_steps, "compression snapshots replayed from the sphere to the surface (0: sphere then surface)")
+            ->check(fvg::WithinLimit(0, fvg::limits::kReplaySteps))->capture_default_str();
+        app.add_option("--sphere-radius", a.plan.sphere_radius, "initial sphere radius (m; default: 1.15 x the largest surface radius)")
             ->check(CLI::PositiveNumber & CLI::Range(0.0, fvg::kMaxCoordinate));
-        app.add_option("--objective", a.objective, "area (paper: largest outer triangle) or penalized (area x (1 - w (CEI/Phi + EEGI/Phi)/2))");
-        app.add_flag("--paper", a.paper, "the paper's rule exactly: no feasibility restoration when every neighbour fails, no approach-side test");
-        app.add_option("--table-clearance", a.table_clearance, "contacts must be this high above the table z = 0 (m); a large negative value disables it");
-        app.add_option("--max-cei", a.planner.max_cei_deg, "Phi_CEI in degrees");
-        app.add_option("--max-eegi", a.planner.max_eegi_deg, "Phi_EEGI in degrees");
-        app.add_option("--safety-distance", a.planner.safety_distance, "minimum fingertip distance (m)");
-        app.add_option("--max-finger-condition", a.planner.max_finger_condition, "local kinematic index: finger Jacobian condition bound");
-        app.add_option("--max-hand-condition", a.planner.max_hand_condition, "global kinematic index: hand Jacobian condition bound");
-        app.add_option("--k-neighbors", a.planner.normals.k_neighbors, "PCL normal estimation: k nearest neighbours");
-        app.add_option("--normal-radius", a.planner.normals.radius, "PCL normal estimation: radius (m), overrides k when > 0");
-        app.add_option("--friction", a.planner.wrench.friction, "friction coefficient mu for epsilon / force closure");
-        app.add_option("--cone-edges", a.planner.wrench.cone_edges, "edges of the friction cones");
-        app.add_option("--ik-gain", a.planner.ik.gain, "CLIK gain");
-        app.add_option("--ik-iterations", a.planner.ik.max_iterations, "CLIK iterations");
-        app.add_option("--ik-tolerance", a.planner.ik.tolerance, "CLIK tolerance (m)");
-        app.add_option("--floating-distance", a.trajectory.floating_distance, "delta_f (m)");
-        app.add_option("--smoothing", a.trajectory.smoothing_half_window, "low-pass filter half window (via points)");
-        app.add_option("--global-normal-tolerance", a.global.normal_tolerance_deg, "global search pruning: normal cone (deg)");
-        app.add_flag("!--no-global-search", a.global_search, "skip the global search on the final surface");
+        app.add_option("--objective", a.objective,
+                       "lexicographic (forces first: the smallest CEI/EEGI deviation, then the largest prism), "
+                       "paper-area (the paper's rule: largest outer triangle under the thresholds) or penalized "
+                       "(area x (1 - w (CEI/Phi + EEGI/Phi)/2))")
+            ->check(CLI::IsMember(fvg::PlannerObjectiveNames()))->capture_default_str()
+            ->each([&](const std::string&) { a.objective_given = true; });
+        app.add_option("--margin", p.lexicographic_margin,
+                       "lexicographic: the most of the deviation D = (CEI/Phi_CEI + EEGI/Phi_EEGI)/2 a prism can make up for")
+            ->capture_default_str();
+        app.add_flag("--paper", a.paper,
+                     "the paper's rule exactly: objective paper-area, no feasibility restoration, no approach-side or link tests");
+        app.add_option("--table-clearance", a.table_clearance, "contacts must be this high above the table z = 0 (m); a large negative value disables it")
+            ->capture_default_str();
+        app.add_option("--max-cei", p.max_cei_deg, "Phi_CEI in degrees")->capture_default_str();
+        app.add_option("--max-eegi", p.max_eegi_deg, "Phi_EEGI in degrees")->capture_default_str();
+        app.add_option("--safety-distance", p.safety_distance, "minimum fingertip distance (m)")->capture_default_str();
+        app.add_option("--max-finger-condition", p.max_finger_condition, "local kinematic index: finger Jacobian condition bound")
+            ->capture_default_str();
+        app.add_option("--max-hand-condition", p.max_hand_condition, "global kinematic index: hand Jacobian condition bound")
+            ->capture_default_str();
+        app.add_flag("!--no-link-collisions", p.check_link_collisions, "do not test finger links against the surface and each other");
+        app.add_option("--max-combinations", p.max_combinations_per_move, "refuse hands with more neighbour combinations per move (9^fingers)")
+            ->capture_default_str();
+        app.add_option("--k-neighbors", p.normals.k_neighbors, "PCL normal estimation: k nearest neighbours")->capture_default_str();
+        app.add_option("--normal-radius", p.normals.radius, "PCL normal estimation: radius (m), overrides k when > 0");
+        app.add_option("--friction", p.wrench.friction, "friction coefficient mu for epsilon / force closure")->capture_default_str();
+        app.add_option("--cone-edges", p.wrench.cone_edges, "edges of the friction cones")->capture_default_str();
+        app.add_option("--torque-scale", p.wrench.torque_scale,
+                       "epsilon's torque scale (m; default 0: the largest distance from the centre to the surface)")
+            ->capture_default_str();
+        app.add_option("--ik-gain", p.ik.gain, "CLIK gain")->capture_default_str();
+        app.add_option("--ik-iterations", p.ik.max_iterations, "CLIK iterations")->capture_default_str();
+        app.add_option("--ik-tolerance", p.ik.tolerance, "CLIK tolerance (m)")->capture_default_str();
+        app.add_option("--floating-distance", a.plan.trajectory.floating_distance, "delta_f (m)")->capture_default_str();
+        app.add_option("--smoothing", a.plan.trajectory.smoothing_half_window, "low-pass filter half window (via points)")
+            ->capture_default_str();
+        app.add_option("--global-normal-tolerance", a.plan.global.normal_tolerance_deg, "global search pruning: normal cone (deg)")
+            ->capture_default_str();
+        app.add_flag("!--no-global-search", a.plan.global_search, "skip the global search on the final surface");
       },
       [&] { Run(a); });
 }

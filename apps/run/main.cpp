@@ -14,7 +14,8 @@
 
 int main(int argc, char** argv) {
   fvg::PipelineOptions options;
-  std::string mode = "threaded", masks, compression_mode = "sphere", threshold_mode = "fixed", outside = "inside", table_plane = "auto", objective = "area";
+  std::string mode = "threaded", masks, compression_mode = "sphere", threshold_mode = "fixed", outside = "inside", table_plane = "auto";
+  std::string objective = fvg::ToString(options.planner.objective);
   std::vector<double> offset;
   bool no_centring = false, no_figures = false, quiet_progress = false;
   int ns = 6000;
@@ -38,8 +39,9 @@ int main(int argc, char** argv) {
     app.add_option("--hand", options.hand_file, "Hand description (JSON; default: three-finger hand)");
     app.add_option("--max-cei", options.planner.max_cei_deg, "Phi_CEI (deg)")->capture_default_str();
     app.add_option("--max-eegi", options.planner.max_eegi_deg, "Phi_EEGI (deg)")->capture_default_str();
-    app.add_option("--objective", objective, "Planner ranking: area (the paper) or penalized")
-        ->check(CLI::IsMember({"area", "penalized"}))->capture_default_str();
+    app.add_option("--objective", objective,
+                   "Planner ranking: lexicographic (forces first, then the prism), paper-area (the paper's rule) or penalized")
+        ->check(CLI::IsMember(fvg::PlannerObjectiveNames()))->capture_default_str();
     app.add_option("--table-clearance", options.table_clearance,
                    "Lowest contact height above the table (m) when the table plane is on")->capture_default_str();
     app.add_option("--floating-distance", options.trajectories.floating_distance, "Finger floating distance (m)")

@@ -1,6 +1,6 @@
 # Accuracy measures and the method comparison behind fvg-eval. CGAL's AABB tree and kd-tree
 # live only in metrics.cpp.
 fvg_add_library(NAME fvg_eval
-  SOURCES src/metrics.cpp src/evaluation.cpp src/report.cpp
-  DEPS fvg_core fvg_io fvg_recon fvg_hull Eigen3::Eigen opencv_core opencv_imgproc
+  SOURCES src/metrics.cpp src/evaluation.cpp src/report.cpp src/grasp_truth.cpp
+  DEPS fvg_core fvg_io fvg_recon fvg_hull fvg_grasp fvg_hand Eigen3::Eigen opencv_core opencv_imgproc
   PRIVATE_DEPS CGAL::CGAL)

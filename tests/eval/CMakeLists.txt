@@ -1,1 +1,1 @@
-fvg_add_test(NAME eval_test SOURCES metrics_test.cpp DEPS fvg_eval fvg_hull opencv_core)
+fvg_add_test(NAME eval_test SOURCES metrics_test.cpp DEPS fvg_eval fvg_hull fvg_grasp opencv_core)

@@ -6,6 +6,7 @@
 #include "../hull/synthetic_views.h"
 #include "fvg/core/error.h"
 #include "fvg/eval/evaluation.h"
+#include "fvg/eval/grasp_truth.h"
 #include "fvg/eval/metrics.h"
 #include "fvg/hull/exact_hull.h"
 #include "fvg_test.h"
@@ -215,6 +216,47 @@ TEST(Eval, SkippedAndFailingMethodsGiveRowsAndTheRunGoesOn) {
     EXPECT_EQ(r.metrics.at("status"), "error");
     EXPECT_NE(r.result.message.find("10x10"), std::string::npos) << r.result.message;
   }
+}
+
+// The ground-truth mesh as the grasp scoring's true surface: closest points on a sphere's mesh lie
+// on the sphere (to the faceting), with outward normals, also when the mesh is inside out.
+TEST(GraspTruth, MeshTrueSurfaceOfASphere) {
+  TriangleMesh mesh = Icosphere(0.05, 4, Eigen::Vector3d(0, 0, 0.05));
+  for (int flipped = 0; flipped < 2; ++flipped) {
+    const MeshTrueSurface truth(mesh, "icosphere");
+    for (const Eigen::Vector3d& d : {Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(0.3, -0.8, 0.5).normalized()}) {
+      const TrueSurfacePoint q = truth.Closest(Eigen::Vector3d(0, 0, 0.05) + 0.06 * d);
+      EXPECT_NEAR((q.point - Eigen::Vector3d(0, 0, 0.05)).norm(), 0.05, 2e-4);  // level 4: 0.2 mm facets
+      EXPECT_GT(q.normal.dot(d), std::cos(3.0 * M_PI / 180.0)) << "flipped " << flipped;
+    }
+    for (auto& f : mesh.faces) std::swap(f[1], f[2]);
+  }
+}
+
+// fvg-eval plans a grasp on the sphere method's surface and scores it on the truth: on a sphere
+// the hull of 13 views is within a millimetre or two of it, the grasp holds there.
+TEST(GraspTruth, EvalScoresTheSphereMethodsGraspOnTheObject) {
+  const Eigen::Vector3d c(0.0, 0.0, 0.05);
+  EvalInputs in;
+  in.name = "sphere_views";
+  in.cameras = testing::Stations(c, 0.4, 4, 8, 160, 120, 200.0);
+  for (const auto& cam : in.cameras) in.masks.push_back(testing::SphereMask(cam, c, 0.05));
+  in.center = c;
+  in.radius = 0.08;
+  in.truth = Icosphere(0.05, 4, c);
+  in.has_truth = true;
+  EvalOptions o;
+  o.methods = {"sphere"};
+  o.folds = 0;
+  o.ns = 1500;
+  const auto rows = EvaluateDataset(in, o);
+  ASSERT_EQ(rows.size(), 1u);
+  const Json& m = rows[0].metrics;
+  EXPECT_EQ(m.at("grasp_status"), "converged") << m.dump();
+  EXPECT_TRUE(m.at("grasp_force_closure").get<bool>());
+  EXPECT_TRUE(m.at("grasp_gt_force_closure").get<bool>());
+  EXPECT_LT(m.at("grasp_gt_max_gap_mm").get<double>(), 3.0);
+  EXPECT_EQ(m.at("grasp_gt_on_air").get<int>(), 0);
 }
 
 }  // namespace

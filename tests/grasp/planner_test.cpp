@@ -1,11 +1,16 @@
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
+#include <random>
 #include <thread>
 
+#include "fvg/core/error.h"
 #include "fvg/grasp/global_search.h"
+#include "fvg/grasp/normals.h"
 #include "fvg/grasp/planner.h"
 #include "fvg/grasp/synthetic.h"
+#include "fvg/grasp/trajectory.h"
 #include "fvg_test.h"
 
 namespace fvg {
@@ -16,22 +21,31 @@ constexpr double kDeg = M_PI / 180.0;
 struct PlanRun {
   PlannerResult result;
   std::vector<PlannerStepResult> steps;
+  std::vector<SurfaceSnapshot> sequence;
 };
 
-PlanRun PlanOnShape(const AnalyticShape& shape, int grid_resolution, int steps, const LocalPlannerOptions& options = {}) {
+PlanRun PlanOnShape(const AnalyticShape& shape, int grid_resolution, int steps, const LocalPlannerOptions& options = {},
+                    const HandModel& hand = MakeTriFingerHand()) {
   auto topology = MakeSphereGridTopology(grid_resolution);
   const SurfaceSnapshot final_surface = SampleShapeSnapshot(shape, topology);
-  const auto sequence = MakeCompressionSequence(final_surface, 1.15 * shape.MaxRadius(), steps);
-  LocalGraspPlanner planner(MakeTriFingerHand(), options);
-  EXPECT_TRUE(planner.Initialize(sequence.front()));
   PlanRun run;
-  for (const auto& s : sequence) {
+  run.sequence = MakeCompressionSequence(final_surface, 1.15 * shape.MaxRadius(), steps);
+  LocalGraspPlanner planner(hand, options);
+  EXPECT_TRUE(planner.Initialize(run.sequence.front()));
+  for (const auto& s : run.sequence) {
     run.steps.push_back(planner.Update(s));
     if (planner.Finished()) break;
   }
   run.result = planner.Result();
   return run;
 }
+
+// The planner's normals of a snapshot (PCL on the non-lost points, as the planner estimates them).
+std::vector<Eigen::Vector3d> PclNormals(const SurfaceSnapshot& s) {
+  return EstimateOutwardNormals(s.positions, s.topology->directions);
+}
+
+AnalyticShape Prism() { return AnalyticShape::SmoothPrism(Eigen::Vector3d(0, 0, 0.06), 0.04, 0.02, 0.06); }
 
 TEST(PlannerTest, InitialGraspOnTheSphereIsEquilateralAndForceClosure) {
   const AnalyticShape sphere = AnalyticShape::Sphere(Eigen::Vector3d(0, 0, 0.07), 0.07);
@@ -40,7 +54,7 @@ TEST(PlannerTest, InitialGraspOnTheSphereIsEquilateralAndForceClosure) {
   ASSERT_TRUE(planner.Initialize(first));
   const Grasp& ideal = planner.Result().initial_grasp;
   ASSERT_EQ(ideal.contacts.size(), 3u);
-  EXPECT_TRUE(ideal.acceptable) << ideal.rejection;
+  EXPECT_TRUE(ideal.acceptable) << ideal.RejectionName();
   EXPECT_NEAR(ideal.geometry.cei_deg, 0.0, 1e-6);
   EXPECT_NEAR(ideal.geometry.eegi_deg, 0.0, 1e-6);
   EXPECT_NEAR(ideal.geometry.prism_area, 3 * std::sqrt(3.0) * 0.07 * 0.07, 1e-6);
@@ -50,9 +64,11 @@ TEST(PlannerTest, InitialGraspOnTheSphereIsEquilateralAndForceClosure) {
   }
   EXPECT_TRUE(ideal.wrench.force_closure);
   EXPECT_GT(ideal.wrench.epsilon_l1, 0.0);
+  EXPECT_NEAR(ideal.wrench.torque_scale, 0.07, 1e-9);  // the sphere's radius: one length per object
   for (double mu : {0.05, 0.3, 1.0}) {
     WrenchQualityOptions w;
     w.friction = mu;
+    w.torque_scale = 0.07;
     std::vector<Eigen::Vector3d> p, n;
     for (const auto& c : ideal.contacts) { p.push_back(c.position); n.push_back(c.normal); }
     EXPECT_TRUE(EvaluateWrenchQuality(p, n, sphere.center, w).force_closure) << "mu " << mu;
@@ -70,58 +86,98 @@ TEST(PlannerTest, InitialGraspOnTheSphereIsEquilateralAndForceClosure) {
   }
 }
 
-bool OnRoundedEdge(const AnalyticShape& prism, const Eigen::Vector3d& p) {
-  const Eigen::Vector3d q = p - prism.center;
-  const double core = prism.half_width - prism.edge_radius;
-  return std::abs(q.x()) > core + 1e-6 && std::abs(q.y()) > core + 1e-6;
-}
-
-bool OnFlatFace(const AnalyticShape& prism, const Eigen::Vector3d& p) {
-  const Eigen::Vector3d q = p - prism.center;
-  const double core = prism.half_width - prism.edge_radius;
-  return std::abs(q.z()) < prism.half_height - 1e-6 && (std::abs(q.x()) <= core + 1e-6 || std::abs(q.y()) <= core + 1e-6);
-}
-
-// Paper Fig. 8: two fingers on the rounded edges, the third on the opposite face.
-Grasp ExpectFigure8(PlannerObjective objective) {
-  const AnalyticShape prism = AnalyticShape::SmoothPrism(Eigen::Vector3d(0, 0, 0.06), 0.04, 0.02, 0.06);
+TEST(PlannerTest, InitialPlaneIsRaisedAboveTheTableClearance) {
+  // A flat object: its centre (z = 0.012) is barely above the 1 cm clearance, so the paper's plane
+  // through c would put the target's ring under it. The plane rises to clearance + 1.5 grid cells.
+  const AnalyticShape flat = AnalyticShape::Ellipsoid(Eigen::Vector3d(0, 0, 0.012), Eigen::Vector3d(0.06, 0.05, 0.012));
+  const auto sequence = MakeCompressionSequence(SampleShapeSnapshot(flat, MakeSphereGridTopology(16)), 0.07, 4);
   LocalPlannerOptions options;
-  options.objective = objective;
-  const PlanRun run = PlanOnShape(prism, 20, 25, options);
-  const PlannerResult& result = run.result;
-  EXPECT_EQ(result.status, PlannerStatus::kConverged) << result.message;
-  const Grasp& g = result.grasp;
+  options.min_contact_height = 0.01;
+  LocalGraspPlanner planner(MakeTriFingerHand(), options);
+  ASSERT_TRUE(planner.Initialize(sequence.front()));
+  for (const auto& c : planner.Result().initial_grasp.contacts) EXPECT_GT(c.position.z(), 0.01 + 0.004);
+  for (const auto& c : planner.Result().grasp.contacts) EXPECT_GT(c.position.z(), 0.01);
+}
+
+// The objectives on a sphere, where their optima are known: every tangent triangle that is not
+// equilateral has a larger area than the equilateral one (area = r^2 sum tan(theta_i / 2), convex
+// in the central angles), so the paper's rule drives EEGI to its threshold; the lexicographic
+// objective keeps D near 0 (its optimum: coplanar, equilateral).
+TEST(PlannerTest, ObjectivesOnASphereReachTheirKnownOptima) {
+  const AnalyticShape sphere = AnalyticShape::Sphere(Eigen::Vector3d(0, 0, 0.06), 0.06);
+  LocalPlannerOptions area;
+  area.objective = PlannerObjective::kPaperArea;
+  const PlanRun by_area = PlanOnShape(sphere, 16, 6, area);
+  ASSERT_EQ(by_area.result.status, PlannerStatus::kConverged) << by_area.result.message;
+  EXPECT_GT(by_area.result.grasp.geometry.eegi_deg, 0.7 * area.max_eegi_deg);
+  EXPECT_LE(by_area.result.grasp.geometry.eegi_deg, area.max_eegi_deg);
+
+  const PlanRun by_order = PlanOnShape(sphere, 16, 6);  // the default: lexicographic
+  ASSERT_EQ(by_order.result.status, PlannerStatus::kConverged) << by_order.result.message;
+  const Grasp& g = by_order.result.grasp;
+  EXPECT_LT(g.deviation, 0.1);
+  EXPECT_LT(g.geometry.eegi_deg, 2.0);
+  EXPECT_LT(g.geometry.prism_area, by_area.result.grasp.geometry.prism_area);
+  EXPECT_GT(g.wrench.epsilon_l1, by_area.result.grasp.wrench.epsilon_l1);
+}
+
+// The smooth prism of the paper's Fig. 8 with the default objective: below the paper's CEI 9.20
+// deg and EEGI 2.89 deg, force closure, epsilon at least the penalised objective's. (No contact
+// layout is asserted: under the area criterion three fingers on rounded edges beat the paper's
+// "two edges, one face" by 4 % (PaperLayoutIsNotTheAreaOptimum), and on a sampled surface the
+// local optimum of D is a matter of the grid.)
+TEST(PlannerTest, DefaultObjectiveBeatsThePaperFiguresOnTheSmoothPrism) {
+  const PlanRun run = PlanOnShape(Prism(), 20, 25);
+  ASSERT_EQ(run.result.status, PlannerStatus::kConverged) << run.result.message;
+  const Grasp& g = run.result.grasp;
   EXPECT_TRUE(g.acceptable);
-  int edges = 0, faces = 0;
-  Eigen::Vector3d edge_normals = Eigen::Vector3d::Zero(), face_normal = Eigen::Vector3d::Zero();
-  for (const auto& c : g.contacts) {
-    const Eigen::Vector3d truth = prism.Normal(c.position);
-    if (OnRoundedEdge(prism, c.position)) { ++edges; edge_normals += truth; }
-    if (OnFlatFace(prism, c.position)) { ++faces; face_normal = truth; }
-  }
-  EXPECT_EQ(edges, 2);
-  EXPECT_EQ(faces, 1);
-  // The face is the one opposite the two edges.
-  EXPECT_GT((-edge_normals.normalized()).dot(face_normal), std::cos(20 * kDeg));
-  EXPECT_LT(g.geometry.cei_deg, 15.0);
-  EXPECT_LT(g.geometry.eegi_deg, 10.0);
-  EXPECT_TRUE(g.wrench.force_closure);
-  std::cout << "[ smooth prism, objective " << ToString(objective) << " ] CEI " << g.geometry.cei_deg << " deg, EEGI " << g.geometry.eegi_deg
-            << " deg, prism area " << g.geometry.prism_area << " m^2, epsilon " << g.wrench.epsilon_l1
-            << ", snapshots " << result.snapshots << ", moves " << result.moves << "\n";
-  return g;
-}
-
-TEST(PlannerTest, SmoothPrismEndsWithTwoFingersOnTheRoundedEdgesAndOneOnTheOppositeFace) {
-  ExpectFigure8(PlannerObjective::kPrismArea);
-}
-
-// The penalised objective keeps the grasp coplanar and equilateral: below the paper's
-// CEI 9.20 deg and EEGI 2.89 deg on this prism.
-TEST(PlannerTest, PenalizedObjectiveBeatsThePaperFiguresOnTheSmoothPrism) {
-  const Grasp g = ExpectFigure8(PlannerObjective::kPenalizedArea);
   EXPECT_LT(g.geometry.cei_deg, 9.20);
   EXPECT_LT(g.geometry.eegi_deg, 2.89);
+  EXPECT_TRUE(g.wrench.force_closure);
+  LocalPlannerOptions penalized;
+  penalized.objective = PlannerObjective::kPenalized;
+  const PlanRun other = PlanOnShape(Prism(), 20, 25, penalized);
+  EXPECT_GE(g.wrench.epsilon_l1, other.result.grasp.wrench.epsilon_l1 - 1e-9);
+  std::cout << "[ smooth prism ] lexicographic: CEI " << g.geometry.cei_deg << " EEGI " << g.geometry.eegi_deg
+            << " epsilon " << g.wrench.epsilon_l1 << "; penalized: epsilon " << other.result.grasp.wrench.epsilon_l1
+            << "\n";
+}
+
+// The audit point, worked by hand: the outer triangle of three equilateral normals at
+// theta, theta + 120, theta + 240 on the rounded square (half width w, edge radius r) has height
+// H = sum of the support values h(phi) = (w - r)(|cos phi| + |sin phi|) + r and area H^2 / sqrt(3).
+// theta = 0 is the paper's layout (one normal on a face), theta = 45 deg puts all three contacts
+// on rounded edges: ((3.864 a + 3 r) / (3.732 a + 3 r))^2 = 1.040 with a = w - r = r = 0.02.
+TEST(PlannerTest, PaperLayoutIsNotTheAreaOptimum) {
+  const AnalyticShape prism = Prism();
+  auto contact = [&](double phi_deg) {
+    const double phi = phi_deg * kDeg;
+    const double a = prism.half_width - prism.edge_radius;
+    const Eigen::Vector3d n(std::cos(phi), std::sin(phi), 0.0);
+    // The support point: the edge circle's centre plus r n (a face point when phi is a multiple of 90).
+    const Eigen::Vector3d centre(std::abs(n.x()) > 1e-12 ? std::copysign(a, n.x()) : 0.0,
+                                 std::abs(n.y()) > 1e-12 ? std::copysign(a, n.y()) : 0.0, 0.0);
+    return std::make_pair(Eigen::Vector3d(prism.center + centre + prism.edge_radius * n), n);
+  };
+  auto area = [&](double theta) {
+    std::vector<Eigen::Vector3d> p, n;
+    for (double k : {0.0, 120.0, 240.0}) {
+      const auto [point, normal] = contact(theta + k);
+      p.push_back(point);
+      n.push_back(normal);
+    }
+    const GraspGeometry g = EvaluateGraspGeometry(p, n);
+    EXPECT_NEAR(g.eegi_deg, 0.0, 1e-9);
+    EXPECT_NEAR(g.cei_deg, 0.0, 1e-9);
+    return g.prism_area;
+  };
+  const double paper = area(0.0), edges = area(45.0);
+  const double a = 0.02, r = 0.02;
+  const double s45 = a * (std::sqrt(2.0) + 2 * (std::cos(15 * kDeg) + std::sin(15 * kDeg))) + 3 * r;
+  const double s0 = a * (1.0 + 2 * (std::cos(60 * kDeg) + std::sin(60 * kDeg))) + 3 * r;
+  EXPECT_NEAR(paper, s0 * s0 / std::sqrt(3.0), 1e-12);
+  EXPECT_NEAR(edges, s45 * s45 / std::sqrt(3.0), 1e-12);
+  EXPECT_NEAR(edges / paper, 1.040, 0.001);
 }
 
 TEST(PlannerTest, EveryCombinationIsCountedOnce) {
@@ -140,6 +196,38 @@ TEST(PlannerTest, EveryCombinationIsCountedOnce) {
   EXPECT_NE(run.result.status, PlannerStatus::kRunning);
 }
 
+// The criteria list and the planner agree: the first criterion a grasp's recorded values fail
+// (FirstFailedCriterion) is the rejection the planner's evaluation gave it.
+TEST(PlannerTest, RecordedCriteriaGiveTheSameRejection) {
+  const AnalyticShape ellipsoid = AnalyticShape::Ellipsoid(Eigen::Vector3d(0, 0, 0.05), Eigen::Vector3d(0.06, 0.045, 0.05));
+  const SurfaceSnapshot s = SampleShapeSnapshot(ellipsoid, MakeSphereGridTopology(10));
+  const auto normals = PclNormals(s);
+  LocalPlannerOptions options;
+  options.min_contact_height = 0.02;
+  const HandModel hand = MakeTriFingerHand();
+  LocalGraspPlanner planner(hand, options);
+  ASSERT_TRUE(planner.Initialize(s));
+  const Rigid3d palm = planner.Result().palm.world_from_palm;
+  std::mt19937 random(7);
+  std::uniform_int_distribution<int> index(0, static_cast<int>(s.positions.size()) - 1);
+  std::array<int, kDiscardReasonCount + 1> seen{};
+  for (int trial = 0; trial < 150; ++trial) {
+    const std::vector<int> indices = {index(random), index(random), index(random)};
+    const Grasp g = EvaluateGraspOnSurface(hand, palm, s, normals, indices, options);
+    const auto first = FirstFailedCriterion(g, options, hand);
+    EXPECT_EQ(first.has_value(), g.rejection.has_value()) << "trial " << trial;
+    if (first && g.rejection) {
+      EXPECT_EQ(ToString(*first), g.RejectionName()) << "trial " << trial;
+    }
+    EXPECT_EQ(g.acceptable, !g.rejection.has_value());
+    ++seen[g.rejection ? static_cast<int>(*g.rejection) : kDiscardReasonCount];
+  }
+  // Random triples fail for several reasons, and some pass.
+  int reasons = 0;
+  for (int r = 0; r < kDiscardReasonCount; ++r) reasons += seen[r] > 0;
+  EXPECT_GE(reasons, 3);
+}
+
 TEST(PlannerTest, EndsWhenEveryCandidateIsDroppedWithThePaperRule) {
   // Thresholds no grasp can meet after the first surface: every candidate fails.
   LocalPlannerOptions options = LocalPlannerOptions::Paper();
@@ -149,6 +237,79 @@ TEST(PlannerTest, EndsWhenEveryCandidateIsDroppedWithThePaperRule) {
   EXPECT_EQ(run.result.status, PlannerStatus::kAllCandidatesDropped);
   EXPECT_GT(run.result.discarded[DiscardReason::kEegi], 0);
   EXPECT_EQ(run.result.discarded.passed, 0);
+  EXPECT_EQ(run.result.last_acceptable_iteration, -1);
+  EXPECT_FALSE(run.result.grasp.acceptable);
+}
+
+// After every candidate is dropped at an intermediate snapshot, the reported grasp is the last
+// acceptable target re-scored on the final surface: its positions, indices and CEI/EEGI are those
+// of the final surface, epsilon uses the final surface's scale, and the trajectories close onto it.
+TEST(PlannerTest, AfterAllDroppedTheGraspIsScoredOnTheFinalSurface) {
+  // The paper's rule with a tight EEGI threshold: near-equilateral on the first (spherical)
+  // snapshots, every neighbour fails once the elongated ellipsoid emerges.
+  LocalPlannerOptions options = LocalPlannerOptions::Paper();
+  options.max_eegi_deg = 4.0;
+  const AnalyticShape ellipsoid = AnalyticShape::Ellipsoid(Eigen::Vector3d(0, 0, 0.05), Eigen::Vector3d(0.07, 0.035, 0.05));
+  const PlanRun run = PlanOnShape(ellipsoid, 16, 12, options);
+  const PlannerResult& r = run.result;
+  ASSERT_EQ(r.status, PlannerStatus::kAllCandidatesDropped) << r.message;
+  const SurfaceSnapshot& final_surface = run.sequence.back();
+  ASSERT_GE(r.last_acceptable_iteration, 0) << "no acceptable target before the drop: " << r.message;
+  EXPECT_LT(r.dropped_at_iteration, final_surface.iteration);  // an intermediate snapshot
+  EXPECT_LT(r.last_acceptable_iteration, final_surface.iteration);
+  EXPECT_EQ(r.grasp.snapshot_iteration, final_surface.iteration);
+  const auto normals = PclNormals(final_surface);
+  std::vector<Eigen::Vector3d> p, n;
+  for (const auto& c : r.grasp.contacts) {
+    EXPECT_EQ(c.position, final_surface.positions[c.grid_index]);
+    EXPECT_LT((c.normal - normals[c.grid_index]).norm(), 1e-6);
+    p.push_back(c.position);
+    n.push_back(c.normal);
+  }
+  const GraspGeometry truth = EvaluateGraspGeometry(p, n);
+  EXPECT_NEAR(r.grasp.geometry.cei_deg, truth.cei_deg, 1e-12);
+  EXPECT_NEAR(r.grasp.geometry.eegi_deg, truth.eegi_deg, 1e-12);
+  EXPECT_NEAR(r.torque_scale, ObjectTorqueScale(final_surface), 1e-15);
+  EXPECT_NE(r.message.find("final surface"), std::string::npos) << r.message;
+  const auto trajectories = PlanFingerTrajectories(r, MakeTriFingerHand());
+  for (std::size_t f = 0; f < trajectories.size(); ++f)
+    EXPECT_EQ(trajectories[f].Path().back(), final_surface.positions[r.grasp.contacts[f].grid_index]);
+}
+
+// epsilon's torque scale is one length per object: the same for every grasp on a surface, so
+// epsilon of a grasp does not depend on which other grasps are evaluated (with lambda = the
+// largest contact distance of each grasp, moving one contact outward rescaled every torque).
+TEST(PlannerTest, EpsilonOfAGraspDoesNotDependOnTheOtherGraspsEvaluated) {
+  const AnalyticShape ellipsoid = AnalyticShape::Ellipsoid(Eigen::Vector3d(0, 0, 0.05), Eigen::Vector3d(0.06, 0.045, 0.05));
+  const SurfaceSnapshot s = SampleShapeSnapshot(ellipsoid, MakeSphereGridTopology(12));
+  const auto normals = PclNormals(s);
+  const HandModel hand = MakeTriFingerHand();
+  LocalGraspPlanner planner(hand);
+  ASSERT_TRUE(planner.Initialize(s));
+  const Rigid3d palm = planner.Result().palm.world_from_palm;
+  const std::vector<int> a = planner.Result().grasp.indices();
+  std::vector<int> b = a;
+  b[0] = s.topology->neighbors[s.topology->neighbors[a[0]][1]][1];  // finger 0 two cells away
+  const Grasp first = EvaluateGraspOnSurface(hand, palm, s, normals, a, {});
+  const Grasp other = EvaluateGraspOnSurface(hand, palm, s, normals, b, {});
+  const Grasp again = EvaluateGraspOnSurface(hand, palm, s, normals, a, {});
+  ASSERT_TRUE(first.wrench.force_closure);
+  EXPECT_EQ(first.wrench.epsilon_l1, again.wrench.epsilon_l1);
+  EXPECT_EQ(first.wrench.torque_scale, other.wrench.torque_scale);
+  EXPECT_NEAR(first.wrench.torque_scale, ellipsoid.MaxRadius(), 1e-3);  // the object's largest radius (sampled)
+  // The per-grasp rule gives a's epsilon a different scale than b's.
+  auto contact_scale = [&](const std::vector<int>& idx) {
+    double scale = 0.0;
+    for (int i : idx) scale = std::max(scale, (s.positions[i] - s.center).norm());
+    return scale;
+  };
+  EXPECT_NE(contact_scale(a), contact_scale(b));
+  // The planner's epsilon of its final grasp equals the stand-alone evaluation on that surface.
+  const PlanRun run = PlanOnShape(ellipsoid, 12, 6);
+  const SurfaceSnapshot& last = run.sequence.back();
+  const Grasp alone = EvaluateGraspOnSurface(hand, run.result.palm.world_from_palm, last, PclNormals(last),
+                                             run.result.grasp.indices(), {});
+  EXPECT_NEAR(run.result.grasp.wrench.epsilon_l1, alone.wrench.epsilon_l1, 1e-9);
 }
 
 TEST(PlannerTest, UnreachableInitialGraspIsReported) {
@@ -170,6 +331,20 @@ TEST(PlannerTest, FourFingerHandPlansOnAnEllipsoid) {
   EXPECT_EQ(r.status, PlannerStatus::kConverged) << r.message;
   EXPECT_EQ(r.grasp.contacts.size(), 4u);
   EXPECT_TRUE(r.grasp.wrench.force_closure);
+}
+
+// 9^12 = 2.8e11 combinations per move: refused up front with a message, not a hang.
+TEST(PlannerTest, AHandWithTooManyFingersIsRefusedUpFront) {
+  try {
+    LocalGraspPlanner planner(MakeSymmetricHand(12));
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("9^12"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("max_combinations_per_move"), std::string::npos) << e.what();
+  }
+  LocalPlannerOptions options;
+  options.max_combinations_per_move = 1e12;  // raised on purpose: accepted
+  EXPECT_NO_THROW(LocalGraspPlanner(MakeSymmetricHand(12), options));
 }
 
 TEST(PlannerTest, ThreadedModeOnTheNewestSnapshotFinishes) {
@@ -195,27 +370,111 @@ TEST(PlannerTest, ThreadedModeOnTheNewestSnapshotFinishes) {
 namespace fvg {
 namespace {
 
+// Objective ordering on hand-made grasps whose indices are worked by hand (quality_test.cpp):
+//   A: equilateral on a circle of radius 1, D = 0, area 3 sqrt(3);
+//   B: the right triangle x = 1, y = 1, x + y = -2, CEI 0, EEGI 20 deg, area 8;
+//   C: A's contacts with normals tilted out of the plane by 10/20/30 deg: CEI 20, EEGI 0, area 3 sqrt(3).
+// With Phi_CEI = Phi_EEGI = 30 deg: D_A = 0, D_B = D_C = 1/3; lambda = 1, so a_n = area / (3 sqrt(3)).
+TEST(ObjectiveTest, OrderingOfHandMadeGraspsIsTheWorkedOne) {
+  const auto polar = [](double degrees) { return Eigen::Vector3d(std::cos(degrees * kDeg), std::sin(degrees * kDeg), 0.0); };
+  std::vector<Eigen::Vector3d> pa, na, pc, nc;
+  const double angles[3] = {90.0, 210.0, 330.0}, tilts[3] = {10.0, 20.0, 30.0};
+  for (int i = 0; i < 3; ++i) {
+    pa.push_back(polar(angles[i]));
+    na.push_back(polar(angles[i]));
+    pc.push_back(polar(angles[i]));
+    nc.push_back(std::cos(tilts[i] * kDeg) * polar(angles[i]) + std::sin(tilts[i] * kDeg) * Eigen::Vector3d::UnitZ());
+  }
+  const std::vector<Eigen::Vector3d> pb = {{1, 0, 0}, {0, 1, 0}, {-1, -1, 0}};
+  const std::vector<Eigen::Vector3d> nb = {{1, 0, 0}, {0, 1, 0}, Eigen::Vector3d(-1, -1, 0).normalized()};
+  const GraspGeometry a = EvaluateGraspGeometry(pa, na), b = EvaluateGraspGeometry(pb, nb), c = EvaluateGraspGeometry(pc, nc);
+  LocalPlannerOptions o;
+  o.max_cei_deg = 30.0;
+  o.max_eegi_deg = 30.0;
+  const double area_a = 3 * std::sqrt(3.0);
+  EXPECT_NEAR(ForceDeviation(a, o), 0.0, 1e-12);
+  EXPECT_NEAR(ForceDeviation(b, o), 1.0 / 3.0, 1e-12);
+  EXPECT_NEAR(ForceDeviation(c, o), 1.0 / 3.0, 1e-12);
+
+  o.objective = PlannerObjective::kPaperArea;  // the largest prism: B (8 > 5.196)
+  EXPECT_NEAR(ObjectiveScore(b, o, 1.0), 8.0, 1e-9);
+  EXPECT_GT(ObjectiveScore(b, o, 1.0), ObjectiveScore(a, o, 1.0));
+  EXPECT_NEAR(ObjectiveScore(c, o, 1.0), ObjectiveScore(a, o, 1.0), 1e-9);
+
+  o.objective = PlannerObjective::kPenalized;  // B: 8 (1 - 1/3) = 5.333 > A: 5.196 > C: 3.464
+  EXPECT_NEAR(ObjectiveScore(b, o, 1.0), 16.0 / 3.0, 1e-9);
+  EXPECT_NEAR(ObjectiveScore(a, o, 1.0), area_a, 1e-9);
+  EXPECT_NEAR(ObjectiveScore(c, o, 1.0), area_a * 2.0 / 3.0, 1e-9);
+
+  // Margin 0.1: A: 0.1 > B: 0.1 * 8 / 5.196 - 1/3 = -0.179 > C: 0.1 - 1/3 = -0.233 (forces first,
+  // then B's larger prism against C's at the same D).
+  o.objective = PlannerObjective::kLexicographic;
+  EXPECT_NEAR(ObjectiveScore(a, o, 1.0), 0.1, 1e-12);
+  EXPECT_NEAR(ObjectiveScore(b, o, 1.0), 0.1 * 8.0 / area_a - 1.0 / 3.0, 1e-12);
+  EXPECT_NEAR(ObjectiveScore(c, o, 1.0), 0.1 - 1.0 / 3.0, 1e-12);
+  EXPECT_GT(ObjectiveScore(a, o, 1.0), ObjectiveScore(b, o, 1.0));
+  EXPECT_GT(ObjectiveScore(b, o, 1.0), ObjectiveScore(c, o, 1.0));
+  // A margin of 1: B's prism (a_n 1.54 against 1) makes up for its D of 1/3: B first.
+  o.lexicographic_margin = 1.0;
+  EXPECT_GT(ObjectiveScore(b, o, 1.0), ObjectiveScore(a, o, 1.0));
+  // The torque scale sets a_n: lambda = 2 quarters it.
+  EXPECT_NEAR(ObjectiveScore(a, o, 2.0), 0.25, 1e-12);
+
+  // BestByObjective picks the same, over acceptable grasps only.
+  Grasp ga, gb;
+  ga.acceptable = gb.acceptable = true;
+  ga.score = ObjectiveScore(a, o, 1.0);
+  gb.score = ObjectiveScore(b, o, 1.0);
+  EXPECT_EQ(BestByObjective({&ga, &gb}, o), 1);
+  gb.acceptable = false;
+  EXPECT_EQ(BestByObjective({&ga, &gb}, o), 0);
+}
+
 TEST(GlobalSearchTest, FindsAGraspAtLeastAsGoodAsTheLocalOne) {
   const AnalyticShape ellipsoid = AnalyticShape::Ellipsoid(Eigen::Vector3d(0, 0, 0.05), Eigen::Vector3d(0.06, 0.045, 0.05));
   auto topology = MakeSphereGridTopology(10);
   const auto sequence = MakeCompressionSequence(SampleShapeSnapshot(ellipsoid, topology), 0.07, 6);
-  LocalGraspPlanner planner(MakeTriFingerHand());
-  ASSERT_TRUE(planner.Initialize(sequence.front()));
-  for (const auto& s : sequence) planner.Update(s);
-  const PlannerResult& local = planner.Result();
-  ASSERT_TRUE(local.grasp.acceptable);
+  for (PlannerObjective objective : {PlannerObjective::kLexicographic, PlannerObjective::kPaperArea}) {
+    LocalPlannerOptions planner_options;
+    planner_options.objective = objective;
+    LocalGraspPlanner planner(MakeTriFingerHand(), planner_options);
+    ASSERT_TRUE(planner.Initialize(sequence.front()));
+    for (const auto& s : sequence) planner.Update(s);
+    const PlannerResult& local = planner.Result();
+    ASSERT_TRUE(local.grasp.acceptable);
+    GlobalSearchOptions options;
+    options.normal_tolerance_deg = 30;
+    const GlobalSearchResult global =
+        GlobalGraspSearch(planner.hand(), local.palm.world_from_palm, sequence.back(), planner.options(), options);
+    ASSERT_TRUE(global.found) << global.message;
+    EXPECT_EQ(global.method, "pruned exhaustive");  // 600 points: no decimation
+    EXPECT_TRUE(global.best.acceptable);
+    EXPECT_GE(global.best.score, local.grasp.score - 1e-9 * std::abs(local.grasp.score)) << ToString(objective);
+    EXPECT_LE(global.best.geometry.cei_deg, 15.0);
+    EXPECT_LE(global.best.geometry.eegi_deg, 10.0);
+    long long sum = global.discarded.passed;
+    for (long long c : global.discarded.by_reason) sum += c;
+    EXPECT_EQ(sum, global.triples_evaluated);
+    // The same torque scale for both epsilons.
+    EXPECT_EQ(global.best.wrench.torque_scale, local.torque_scale);
+  }
+}
+
+TEST(GlobalSearchTest, FourFingersByMultiStart) {
+  const AnalyticShape ellipsoid = AnalyticShape::Ellipsoid(Eigen::Vector3d(0, 0, 0.05), Eigen::Vector3d(0.05, 0.05, 0.04));
+  const SurfaceSnapshot s = SampleShapeSnapshot(ellipsoid, MakeSphereGridTopology(10));
+  LocalGraspPlanner planner(MakeSymmetricHand(4));
+  ASSERT_TRUE(planner.Initialize(s));
   GlobalSearchOptions options;
-  options.normal_tolerance_deg = 30;
+  options.multi_start_heights = 2;
+  options.multi_start_yaws = 1;
   const GlobalSearchResult global =
-      GlobalGraspSearch(planner.hand(), local.palm.world_from_palm, sequence.back(), planner.options(), options);
+      GlobalGraspSearch(planner.hand(), planner.Result().palm.world_from_palm, s, planner.options(), options);
+  EXPECT_EQ(global.method, "multi-start local search");
+  EXPECT_EQ(global.starts, 2);
   ASSERT_TRUE(global.found) << global.message;
-  EXPECT_TRUE(global.best.acceptable);
-  EXPECT_GE(global.best.score, local.grasp.score * (1 - 1e-9));
-  EXPECT_LE(global.best.geometry.cei_deg, 15.0);
-  EXPECT_LE(global.best.geometry.eegi_deg, 10.0);
-  long long sum = global.discarded.passed;
-  for (long long c : global.discarded.by_reason) sum += c;
-  EXPECT_EQ(sum, global.triples_evaluated);
+  EXPECT_EQ(global.best.contacts.size(), 4u);
+  EXPECT_TRUE(global.best.wrench.force_closure);
 }
 
 }  // namespace

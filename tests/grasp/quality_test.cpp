@@ -3,7 +3,9 @@
 #include <Eigen/LU>
 #include <cmath>
 #include <limits>
+#include <random>
 
+#include "fvg/core/error.h"
 #include "fvg/grasp/quality.h"
 
 namespace fvg {
@@ -78,6 +80,31 @@ TEST(GraspGeometryTest, ParallelLinesGiveAnUnboundedPrism) {
   EXPECT_FALSE(g.prism_bounded);
 }
 
+// The planner's two-stage evaluator gives the same numbers as EvaluateGraspGeometry.
+TEST(GraspGeometryTest, TwoStageEvaluatorMatchesTheOneCall) {
+  std::mt19937 random(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  GraspGeometryEvaluator evaluator;
+  for (int trial = 0; trial < 200; ++trial) {
+    const int n = 3 + trial % 3;
+    std::vector<Eigen::Vector3d> p(n), nn(n);
+    for (int i = 0; i < n; ++i) {
+      p[i] = Eigen::Vector3d(u(random), u(random), 0.2 * u(random));
+      nn[i] = (p[i] + 0.3 * Eigen::Vector3d(u(random), u(random), u(random))).normalized();
+    }
+    const GraspGeometry one = EvaluateGraspGeometry(p, nn);
+    GraspGeometry two;
+    evaluator.Indices(p.data(), nn.data(), n, &two);
+    evaluator.Prism(&two, true);
+    EXPECT_EQ(one.degenerate, two.degenerate);
+    EXPECT_EQ(one.cei_deg, two.cei_deg);
+    EXPECT_EQ(one.eegi_deg, two.eegi_deg);
+    EXPECT_EQ(one.prism_bounded, two.prism_bounded);
+    EXPECT_EQ(one.prism_area, two.prism_area);
+    EXPECT_EQ(one.prism_vertices.size(), two.prism_vertices.size());
+  }
+}
+
 TEST(GraspGeometryTest, FourContactsOnASquare) {
   // Four fingers at 0, 90, 180, 270 deg, radius 1: gaps of 90 = 360/4 -> EEGI 0; outer square side 2.
   std::vector<Eigen::Vector3d> p, n;
@@ -121,8 +148,8 @@ double BruteForceEpsilon(const Eigen::MatrixXd& w) {
 }
 
 // Three contacts 120 deg apart on the equator of a sphere of radius r, cones of m = 4 edges along
-// +-z and +-e_phi (t1 = z), torque about the centre divided by r (the convention of
-// WrenchQualityOptions::torque_scale <= 0). With d = (a, b) a unit direction of wrench space the
+// +-z and +-e_phi (t1 = z), torque about the centre divided by r (the sphere's radius: the
+// object scale the planner uses, WrenchQualityOptions::torque_scale). With d = (a, b) a unit direction of wrench space the
 // hull's support is h(d) = max_j [-a.e_j + mu max(|a_z - b.e_phi_j|, |a.e_phi_j + b_z|)] and
 // epsilon = min_d h(d) (docs/planner.md). Worked by hand along three families of directions:
 //   pure torque about z (b = z):                  h = mu
@@ -145,6 +172,7 @@ TEST(WrenchQualityTest, EquilateralSphereGraspAgainstIndependentTruth) {
         WrenchQualityOptions options;
         options.friction = mu;
         options.cone_edges = 4;
+        options.torque_scale = radius;
         const WrenchQuality q = EvaluateWrenchQuality(p, n, c, options);
         ASSERT_TRUE(q.force_closure) << q.message;
         const double bound = std::min({mu, 0.5 + std::sqrt(3.0) / 2.0 * mu, 3.0 * mu / std::sqrt(17.0)});
@@ -163,12 +191,28 @@ TEST(WrenchQualityTest, FrictionlessOrOneSidedGraspsAreNotForceClosure) {
   for (double a : {0.0, 120.0, 240.0}) { p.push_back(Polar(a)); n.push_back(Polar(a)); }
   WrenchQualityOptions frictionless;
   frictionless.friction = 0.0;
+  frictionless.torque_scale = 1.0;
   EXPECT_FALSE(EvaluateWrenchQuality(p, n, c, frictionless).force_closure);
   // All three contacts on one side (within 60 deg): the object can escape.
   std::vector<Eigen::Vector3d> p2, n2;
   for (double a : {0.0, 30.0, 60.0}) { p2.push_back(Polar(a)); n2.push_back(Polar(a)); }
-  EXPECT_FALSE(EvaluateWrenchQuality(p2, n2, c).force_closure);
-  EXPECT_EQ(EvaluateWrenchQuality(p2, n2, c).epsilon_l1, 0.0);
+  WrenchQualityOptions options;
+  options.torque_scale = 1.0;
+  EXPECT_FALSE(EvaluateWrenchQuality(p2, n2, c, options).force_closure);
+  EXPECT_EQ(EvaluateWrenchQuality(p2, n2, c, options).epsilon_l1, 0.0);
+}
+
+// epsilon is defined only with a torque scale: without one it is an error, not a per-grasp guess.
+TEST(WrenchQualityTest, NeedsATorqueScale) {
+  std::vector<Eigen::Vector3d> p, n;
+  for (double a : {0.0, 120.0, 240.0}) { p.push_back(Polar(a)); n.push_back(Polar(a)); }
+  EXPECT_THROW(EvaluateWrenchQuality(p, n, Eigen::Vector3d::Zero(), WrenchQualityOptions{}), Error);
+  // Doubling lambda halves every torque: epsilon changes, as it must for one fixed grasp.
+  WrenchQualityOptions one, two;
+  one.torque_scale = 1.0;
+  two.torque_scale = 2.0;
+  EXPECT_NE(EvaluateWrenchQuality(p, n, Eigen::Vector3d::Zero(), one).epsilon_l1,
+            EvaluateWrenchQuality(p, n, Eigen::Vector3d::Zero(), two).epsilon_l1);
 }
 
 }  // namespace

@@ -35,11 +35,22 @@ TEST(TrajectoryTest, FingersFloatAtDeltaAndEndExactlyOnTheContacts) {
   for (std::size_t f = 0; f < 3; ++f) {
     const auto& t = trajectories[f];
     const auto& contact = planner.Result().grasp.contacts[f];
-    for (std::size_t i = 0; i < t.via_points.size(); ++i)
-      EXPECT_NEAR((t.floating[i] - t.via_points[i]).dot(t.via_normals[i]), 0.012, 1e-9);
+    ASSERT_EQ(t.filtered.size(), t.via_points.size());
+    ASSERT_EQ(t.floating.size(), t.via_points.size());
+    // The paper's order: filter the via points, then float: every floating point is exactly
+    // delta_f from the filtered path along its unit (filtered) normal.
+    EXPECT_EQ(t.filtered, LowPassFilter(t.via_points, options.smoothing_half_window));
+    for (std::size_t i = 0; i < t.floating.size(); ++i) {
+      EXPECT_NEAR(t.filtered_normals[i].norm(), 1.0, 1e-12);
+      EXPECT_NEAR((t.floating[i] - t.filtered[i]).norm(), 0.012, 1e-12);
+      EXPECT_NEAR((t.floating[i] - t.filtered[i]).dot(t.filtered_normals[i]), 0.012, 1e-12);
+    }
     const auto path = t.Path();
     EXPECT_LT((path.back() - contact.position).norm(), 1e-12);  // final point exact
-    EXPECT_NEAR((t.approach.front() - contact.position).norm(), 0.012, 1e-9);  // approach from delta_f
+    // The approach starts delta_f above the final contact along its normal, and stays on that line.
+    EXPECT_LT((t.approach.front() - (contact.position + 0.012 * contact.normal.normalized())).norm(), 1e-12);
+    for (const auto& q : t.approach)
+      EXPECT_LT((q - contact.position).cross(contact.normal).norm(), 1e-12);
   }
   testing::TempDir dir;
   WriteTrajectories(dir.path(), trajectories, options);

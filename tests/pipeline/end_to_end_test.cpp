@@ -22,14 +22,13 @@ PipelineOptions SmallRun(const std::string& object, ExecutionMode mode) {
   options.mode = mode;
   options.figures = false;
   options.progress = false;
-  options.planner.objective = PlannerObjective::kPenalizedArea;
   return options;
 }
 
 void ExpectWithinThresholds(const PipelineResult& r) {
   const auto& g = r.run.planner.grasp;
   EXPECT_EQ(r.run.planner.status, PlannerStatus::kConverged) << r.run.planner.message;
-  EXPECT_TRUE(g.acceptable) << g.rejection;
+  EXPECT_TRUE(g.acceptable) << g.RejectionName();
   EXPECT_LE(g.geometry.cei_deg, 15.0);
   EXPECT_LE(g.geometry.eegi_deg, 10.0);
   EXPECT_GT(g.geometry.prism_area, 0.0);
@@ -56,29 +55,21 @@ TEST(EndToEnd, SphereLockStep) {
   EXPECT_TRUE(r.summary.contains("stage_ms"));
 }
 
-TEST(EndToEnd, SmoothPrismLockStepHasThePapersContactLayout) {
+// The default objective on the smooth prism, end to end; the grasp is also scored on the rendered
+// mesh. (No contact layout is asserted: see PlannerTest.PaperLayoutIsNotTheAreaOptimum.)
+TEST(EndToEnd, SmoothPrismLockStepGraspHoldsOnTheObject) {
   const PipelineResult r = RunPipeline(SmallRun("smooth-prism", ExecutionMode::kLockStep));
   ExpectWithinThresholds(r);
-  // Paper Fig. 8: two fingers on rounded vertical edges (both |x| and |y| beyond the flat part
-  // of the faces, 0.04 - 0.015 = 0.025) and one in the middle of the opposite face.
-  int on_edge = 0, mid_face = 0;
-  Eigen::Vector2d edge_sum = Eigen::Vector2d::Zero(), face_point = Eigen::Vector2d::Zero();
   for (const auto& c : r.run.planner.grasp.contacts) {
-    const double ax = std::abs(c.position.x()), ay = std::abs(c.position.y());
     EXPECT_GT(c.position.z(), 0.01);
     EXPECT_LT(c.position.z(), 0.115);
-    if (ax > 0.022 && ay > 0.022) {
-      ++on_edge;
-      edge_sum += c.position.head<2>();
-    } else if (std::min(ax, ay) < 0.012 && std::max(ax, ay) > 0.035) {
-      ++mid_face;
-      face_point = c.position.head<2>();
-    }
   }
-  EXPECT_EQ(on_edge, 2);
-  EXPECT_EQ(mid_face, 1);
-  // "Opposite": the face contact is on the other side of the centre from the two edges.
-  if (on_edge == 2 && mid_face == 1) EXPECT_LT(edge_sum.dot(face_point), 0.0);
+  ASSERT_TRUE(r.grasp_truth.has_value());
+  const GroundTruthScore& t = *r.grasp_truth;
+  EXPECT_TRUE(t.wrench.force_closure);
+  EXPECT_LT(t.max_gap, 0.005) << "largest contact gap to the prism " << t.max_gap;
+  EXPECT_EQ(t.wrench.torque_scale, r.run.planner.torque_scale);
+  ASSERT_TRUE(r.summary["grasp"].contains("ground_truth"));
 }
 
 TEST(EndToEnd, ThreadedCompletesAndPassesTheThresholds) {
@@ -108,8 +99,11 @@ TEST(EndToEnd, WritesEveryOutput) {
                            "figures/indices.png", "figures/centring.png", "figures/stage_times.png"})
     EXPECT_TRUE(std::filesystem::exists(options.out_dir / file)) << file;
   const Json grasp = ReadJsonFile(options.out_dir / "grasp.json");
-  for (const char* key : {"status", "contacts", "cei_deg", "eegi_deg", "prism_area", "epsilon_l1", "force_closure"})
+  for (const char* key : {"status", "contacts", "cei_deg", "eegi_deg", "prism_area", "epsilon_l1", "force_closure",
+                          "objective", "criteria", "torque", "ground_truth"})
     EXPECT_TRUE(grasp.contains(key)) << key;
+  EXPECT_EQ(grasp["objective"], "lexicographic");
+  EXPECT_GT(grasp["torque"]["scale_m"].get<double>(), 0.0);
   const Json summary = ReadJsonFile(options.out_dir / "summary.json");
   EXPECT_GT(summary.at("total_ms").get<double>(), 0.0);
   EXPECT_TRUE(summary.at("stage_ms").contains("reconstruction_and_planning"));

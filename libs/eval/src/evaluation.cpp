@@ -11,6 +11,7 @@
 #include "fvg/core/error.h"
 #include "fvg/core/limits.h"
 #include "fvg/core/progress.h"
+#include "fvg/eval/grasp_truth.h"
 #include "fvg/hull/polygons.h"
 #include "fvg/hull/voxel_carving.h"
 #include "fvg/io/image_io.h"
@@ -40,6 +41,13 @@ std::vector<std::string> ParseMethodList(const std::string& text) {
   return out;
 }
 
+SurfacePlanOptions EvalOptions::DefaultGraspPlan() {
+  SurfacePlanOptions plan;
+  plan.planner.min_contact_height = kDefaultTableClearance;  // as fvg-plan: the table is z = 0
+  plan.global_search = false;
+  return plan;
+}
+
 bool EvalOptions::Check(std::string* why) const {
   auto fail = [&](const std::string& m) {
     if (why) *why = m;
@@ -53,6 +61,9 @@ bool EvalOptions::Check(std::string* why) const {
   if (!limits::kThreads.Allows(hull_threads)) return fail("hull threads: " + limits::kThreads.Message(hull_threads));
   if (folds < 0 || folds == 1) return fail("folds must be 0 (off) or >= 2");
   if (!(simplify_px >= 0)) return fail("simplify_px must be >= 0");
+  std::string sub;
+  if (grasp && !grasp_plan.Check(&sub)) return fail("grasp: " + sub);
+  if (grasp && !grasp_truth.Check(&sub)) return fail(sub);
   return compare.Check(why);
 }
 
@@ -128,6 +139,7 @@ Reconstruction RunMethod(const std::string& method, const EvalInputs& in, const 
     SphereCompressionSummary summary;
     const auto snap = CompressSphere(hull, in.center, in.radius, so, &summary);
     r.time_ms = watch.ElapsedMs();
+    r.snapshot = snap;
     for (std::size_t i = 0; i < snap->positions.size(); ++i) {
       if (snap->states[i] != PointState::kFixed) continue;
       r.points.push_back(snap->positions[i]);
@@ -219,7 +231,30 @@ namespace {
 const char* const kMetricKeys[] = {"acc_mean", "acc_median", "acc_p95", "acc_max", "comp_mean", "comp_median",
                                    "comp_p95", "hausdorff", "chamfer", "normal_err_mean_deg", "normal_err_median_deg",
                                    "volume_iou", "sil_iou_kfold", "sil_iou_min", "dist_to_hull_mean",
-                                   "dist_to_hull_p95", "dist_to_hull_max"};
+                                   "dist_to_hull_p95", "dist_to_hull_max", "grasp_cei_deg", "grasp_eegi_deg",
+                                   "grasp_epsilon", "grasp_gt_epsilon", "grasp_gt_max_gap_mm"};
+
+// A grasp planned on a sphere method's surface and, with a ground truth, scored on the object.
+void EvaluateGrasp(const EvalInputs& in, const Reconstruction& r, const EvalOptions& options, Json* m) {
+  const SurfacePlan plan = PlanOnSurface(MakeTriFingerHand(), *r.snapshot, options.grasp_plan);
+  const PlannerResult& p = plan.planner;
+  (*m)["grasp_status"] = ToString(p.status);
+  (*m)["grasp_objective"] = ToString(options.grasp_plan.planner.objective);
+  (*m)["grasp_acceptable"] = p.grasp.acceptable;
+  (*m)["grasp_cei_deg"] = p.grasp.geometry.cei_deg;
+  (*m)["grasp_eegi_deg"] = p.grasp.geometry.eegi_deg;
+  (*m)["grasp_epsilon"] = p.grasp.wrench.epsilon_l1;
+  (*m)["grasp_force_closure"] = p.grasp.wrench.force_closure;
+  (*m)["grasp_planning_ms"] = p.total_time_ms;
+  if (!in.has_truth || p.grasp.contacts.empty() || !(p.torque_scale > 0.0)) return;
+  const MeshTrueSurface truth(in.truth, in.dataset.GroundTruthMeshPath().string());
+  const GroundTruthScore score = ScorePlanOnMesh(p, truth, options.grasp_plan.planner, options.grasp_truth);
+  (*m)["grasp_gt_epsilon"] = score.wrench.epsilon_l1;
+  (*m)["grasp_gt_force_closure"] = score.wrench.force_closure;
+  (*m)["grasp_gt_max_gap_mm"] = 1e3 * score.max_gap;
+  (*m)["grasp_gt_on_air"] = score.contacts_on_air;
+  (*m)["grasp_gt_holds"] = score.Holds();
+}
 }  // namespace
 
 std::vector<MethodEvaluation> ErrorRows(const std::string& dataset, const EvalOptions& options,
@@ -308,6 +343,13 @@ MethodEvaluation EvaluateMethod(const EvalInputs& in, const std::string& method,
         m["sil_iou_kfold"] = sum / count;
         m["sil_iou_min"] = worst;
         m["folds"] = k;
+      }
+    }
+    if (options.grasp && r.snapshot && !r.empty()) {
+      try {
+        EvaluateGrasp(in, r, options, &m);
+      } catch (const Error& e) {
+        m["grasp_status"] = std::string("error: ") + e.what();
       }
     }
     m["details"] = r.details;

@@ -18,7 +18,9 @@ const std::vector<std::string> kColumns{
     "dataset", "method", "status", "views", "time_ms", "peak_rss_mb", "points", "faces", "closed", "volume",
     "acc_mean", "acc_median", "acc_p95", "acc_max", "comp_mean", "comp_median", "comp_p95", "hausdorff", "chamfer",
     "normal_err_mean_deg", "normal_err_median_deg", "volume_iou", "sil_iou_kfold", "sil_iou_min",
-    "dist_to_hull_mean", "dist_to_hull_p95", "dist_to_hull_max", "message"};
+    "dist_to_hull_mean", "dist_to_hull_p95", "dist_to_hull_max", "grasp_status", "grasp_cei_deg", "grasp_eegi_deg",
+    "grasp_epsilon", "grasp_force_closure", "grasp_gt_epsilon", "grasp_gt_force_closure", "grasp_gt_max_gap_mm",
+    "grasp_gt_on_air", "message"};
 
 std::string Cell(const Json& v) {
   if (v.is_null()) return "";
@@ -266,6 +268,35 @@ void WriteEvaluationReport(const std::filesystem::path& out, const std::vector<E
     html << "</tr>";
   }
   html << "</table><p>volume in cm&sup3;; full columns in metrics.csv / metrics.json.</p>";
+
+  // Grasps planned on the sphere methods' surfaces, scored on the object.
+  bool any_grasp = false;
+  for (const auto& e : results) any_grasp = any_grasp || e.metrics.contains("grasp_status");
+  if (any_grasp) {
+    html << "<h2>Grasps on the reconstruction and on the object</h2><p>The default planner (as fvg-plan: the "
+            "compression replayed toward the surface, objective "
+         << Html(results.empty() ? std::string() : Cell(results.front().metrics.value("grasp_objective", Json())))
+         << ") on each sphere method's surface; with a ground-truth mesh every contact is moved onto the nearest true "
+            "point with the true normal there: <i>gt_max_gap</i> is the largest contact gap to the object (mm), "
+            "<i>on air</i> the fingertips more than 3 mm outside it, epsilon and force closure are recomputed "
+            "there with the same torque origin and scale.</p><table><tr>";
+    const std::vector<std::string> grasp_shown{"dataset", "method", "grasp_status", "grasp_cei_deg", "grasp_eegi_deg",
+                                               "grasp_epsilon", "grasp_force_closure", "grasp_gt_epsilon",
+                                               "grasp_gt_force_closure", "grasp_gt_max_gap_mm", "grasp_gt_on_air"};
+    for (const auto& c : grasp_shown) html << "<th>" << c << "</th>";
+    html << "</tr>";
+    for (const auto& e : results) {
+      if (!e.metrics.contains("grasp_status")) continue;
+      html << "<tr>";
+      for (const auto& c : grasp_shown) {
+        const Json& v = e.metrics.contains(c) ? e.metrics[c] : Json();
+        html << "<td>" << Html(v.is_number_float() ? (std::isfinite(v.get<double>()) ? Fmt(v.get<double>(), 4) : "") : Cell(v))
+             << "</td>";
+      }
+      html << "</tr>";
+    }
+    html << "</table>";
+  }
 
   html << "<h2>Accuracy against time</h2>";
   WriteImageAtomic(out / "figures" / "chamfer_vs_time.png",

@@ -5,6 +5,7 @@
 #include <pcl/point_types.h>
 #include <pcl/search/kdtree.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "fvg/core/error.h"
@@ -59,16 +60,19 @@ void SurfaceNormalEstimator::SetInput(const std::vector<Eigen::Vector3d>& points
 
 std::size_t SurfaceNormalEstimator::size() const { return impl_->outward.size(); }
 
-Eigen::Vector3d SurfaceNormalEstimator::Normal(int index) const {
+Eigen::Vector3d SurfaceNormalEstimator::Normal(int index, std::vector<int>* neighbourhood, double* bound2) const {
   Require(index >= 0 && static_cast<std::size_t>(index) < size(), "SurfaceNormalEstimator: index out of range");
   std::vector<int> neighbours;
   std::vector<float> distances;
   const pcl::PointXYZ& query = (*impl_->cloud)[index];
   if (impl_->options.radius > 0.0) {
     impl_->tree->radiusSearch(query, impl_->options.radius, neighbours, distances);
+    if (bound2) *bound2 = impl_->options.radius * impl_->options.radius;
   } else {
     impl_->tree->nearestKSearch(query, impl_->options.k_neighbors, neighbours, distances);
+    if (bound2) *bound2 = distances.empty() ? 0.0 : static_cast<double>(*std::max_element(distances.begin(), distances.end()));
   }
+  if (neighbourhood) *neighbourhood = neighbours;
   if (neighbours.size() < 3) return impl_->outward[index].normalized();
   Eigen::Vector4f plane;
   float curvature = 0.0f;

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "fvg/core/error.h"
+#include "fvg/grasp/grasp_json.h"
 #include "fvg/io/mesh_io.h"
 
 namespace fvg {
@@ -16,7 +17,7 @@ bool TrajectoryOptions::Check(std::string* why) const {
 }
 
 std::vector<Eigen::Vector3d> FingerTrajectory::Path() const {
-  std::vector<Eigen::Vector3d> path = smoothed;
+  std::vector<Eigen::Vector3d> path = floating;
   for (std::size_t i = 1; i < approach.size(); ++i) path.push_back(approach[i]);
   return path;
 }
@@ -50,17 +51,24 @@ std::vector<FingerTrajectory> PlanFingerTrajectories(const PlannerResult& result
       t.via_normals.push_back(record.normals[f]);
       t.via_snapshot.push_back(record.snapshot_iteration);
     }
-    // The final point is the reported grasp's contact (the last acceptable target).
+    // The final point is the reported grasp's contact (on the newest surface the planner had).
     const auto& final_contact = result.grasp.contacts[f];
+    t.closes_on_surface = !final_contact.lost;
     if (t.via_points.empty() || (t.via_points.back() - final_contact.position).norm() > 1e-9) {
       t.via_points.push_back(final_contact.position);
       t.via_normals.push_back(final_contact.normal);
-      t.via_snapshot.push_back(t.via_snapshot.empty() ? 0 : t.via_snapshot.back());
+      t.via_snapshot.push_back(result.grasp.snapshot_iteration);
     }
-    for (std::size_t i = 0; i < t.via_points.size(); ++i)
-      t.floating.push_back(t.via_points[i] + options.floating_distance * t.via_normals[i].normalized());
-    t.smoothed = LowPassFilter(t.floating, options.smoothing_half_window);
-    const Eigen::Vector3d start = t.smoothed.back();
+    // Filter first, then float at delta_f along the filtered (renormalised) normals.
+    t.filtered = LowPassFilter(t.via_points, options.smoothing_half_window);
+    t.filtered_normals = LowPassFilter(t.via_normals, options.smoothing_half_window);
+    for (std::size_t i = 0; i < t.filtered.size(); ++i) {
+      Eigen::Vector3d& normal = t.filtered_normals[i];
+      // Opposite normals averaging to nothing: keep the via point's own.
+      normal = normal.norm() > 1e-9 ? Eigen::Vector3d(normal.normalized()) : Eigen::Vector3d(t.via_normals[i].normalized());
+      t.floating.push_back(t.filtered[i] + options.floating_distance * normal);
+    }
+    const Eigen::Vector3d start = t.floating.back();
     for (int s = 0; s <= options.approach_steps; ++s) {
       const double remaining = 1.0 - static_cast<double>(s) / options.approach_steps;
       t.approach.push_back(s == options.approach_steps ? final_contact.position
@@ -69,30 +77,6 @@ std::vector<FingerTrajectory> PlanFingerTrajectories(const PlannerResult& result
     trajectories.push_back(std::move(t));
   }
   return trajectories;
-}
-
-Json TrajectoriesToJson(const std::vector<FingerTrajectory>& trajectories, const TrajectoryOptions& options) {
-  auto points = [](const std::vector<Eigen::Vector3d>& v) {
-    Json a = Json::array();
-    for (const auto& p : v) a.push_back(ToJson(p));
-    return a;
-  };
-  Json fingers = Json::array();
-  for (const auto& t : trajectories) {
-    fingers.push_back({{"finger", t.finger},
-                       {"via_points", points(t.via_points)},
-                       {"via_normals", points(t.via_normals)},
-                       {"via_snapshot", t.via_snapshot},
-                       {"floating_path", points(t.smoothed)},
-                       {"approach", points(t.approach)},
-                       {"path", points(t.Path())}});
-  }
-  return {{"format", "fvg-trajectories"},
-          {"version", 1},
-          {"floating_distance", options.floating_distance},
-          {"smoothing_half_window", options.smoothing_half_window},
-          {"approach_steps", options.approach_steps},
-          {"fingers", fingers}};
 }
 
 void WriteTrajectories(const std::filesystem::path& dir, const std::vector<FingerTrajectory>& trajectories,

@@ -17,7 +17,7 @@ bool WrenchQualityOptions::Check(std::string* why) const {
   auto fail = [&](const char* m) { if (why) *why = m; return false; };
   if (!(friction >= 0.0) || !std::isfinite(friction)) return fail("friction coefficient must be >= 0");
   if (cone_edges < 3) return fail("friction cones need at least 3 edges");
-  if (!std::isfinite(torque_scale)) return fail("torque scale must be finite");
+  if (!std::isfinite(torque_scale) || torque_scale < 0.0) return fail("torque scale must be finite and >= 0");
   if (!(up.norm() > 0.0)) return fail("cone reference 'up' must be non-zero");
   return true;
 }
@@ -26,12 +26,9 @@ Eigen::MatrixXd PrimitiveWrenches(const std::vector<Eigen::Vector3d>& positions,
                                   const std::vector<Eigen::Vector3d>& normals,
                                   const Eigen::Vector3d& torque_origin, const WrenchQualityOptions& options) {
   Require(positions.size() == normals.size() && !positions.empty(), "PrimitiveWrenches: one normal per contact");
-  double scale = options.torque_scale;
-  if (scale <= 0.0) {
-    scale = 0.0;
-    for (const auto& p : positions) scale = std::max(scale, (p - torque_origin).norm());
-    if (scale <= 0.0) scale = 1.0;
-  }
+  Require(options.torque_scale > 0.0,
+          "wrench quality: the torque scale must be positive (one length per object, e.g. its largest radius)");
+  const double scale = options.torque_scale;
   const int m = options.cone_edges;
   Eigen::MatrixXd wrenches(6, static_cast<int>(positions.size()) * m);
   const Eigen::Vector3d up = options.up.normalized();
@@ -59,6 +56,7 @@ WrenchQuality EvaluateWrenchQuality(const std::vector<Eigen::Vector3d>& position
   std::string why;
   Require(options.Check(&why), "wrench quality: ", why);
   WrenchQuality quality;
+  quality.torque_scale = options.torque_scale;
   const Eigen::MatrixXd wrenches = PrimitiveWrenches(positions, normals, torque_origin, options);
   const int count = static_cast<int>(wrenches.cols());
   if (count < 7) {

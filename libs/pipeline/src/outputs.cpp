@@ -12,6 +12,7 @@
 #include "fvg/core/provenance.h"
 #include "fvg/figures/html_report.h"
 #include "fvg/figures/scene_figure.h"
+#include "fvg/grasp/grasp_json.h"
 #include "fvg/io/image_io.h"
 #include "fvg/pipeline/paper_figures.h"
 #include "fvg/recon/surface_io.h"
@@ -56,7 +57,9 @@ void WriteRunOutputs(const PipelineResult& result, const PipelineOptions& option
   const auto& run = result.run;
   Require(run.stats.final_snapshot != nullptr, "no final surface to write");
   WriteSurfacePly(dir / "surface.ply", *run.stats.final_snapshot);
-  WriteJsonFile(dir / "grasp.json", PlannerResultToJson(run.planner, result.hand));
+  Json grasp = PlannerResultToJson(run.planner, result.hand, options.planner);
+  if (result.grasp_truth) grasp["ground_truth"] = GroundTruthToJson(*result.grasp_truth);
+  WriteJsonFile(dir / "grasp.json", grasp);
   WriteTrajectories(dir, run.trajectories, options.trajectories);
   if (result.centering) WriteJsonFile(dir / "centring.json", result.centering->ToJson());
 }
@@ -210,13 +213,15 @@ Json RunSummaryJson(const PipelineResult& result, const PipelineOptions& options
                           {"message", result.sphere.message}};
   j["ns"] = result.run.compression.points_total;
   j["planning"] = result.run.ToJson(result.hand);
-  const auto& g = result.run.planner.grasp;
-  j["grasp"] = {{"status", ToString(result.run.planner.status)},
-                {"cei_deg", g.geometry.cei_deg},
-                {"eegi_deg", g.geometry.eegi_deg},
-                {"prism_area", g.geometry.prism_area},
-                {"epsilon_l1", g.wrench.epsilon_l1},
-                {"force_closure", g.wrench.force_closure}};
+  j["grasp"] = GraspSummaryJson(result.run.planner, options.planner);
+  if (result.grasp_truth) {
+    const Json truth = GroundTruthToJson(*result.grasp_truth);
+    j["grasp"]["ground_truth"] = {{"max_gap_mm", truth["max_gap_mm"]},
+                                  {"contacts_on_air", truth["contacts_on_air"]},
+                                  {"epsilon_l1", truth["epsilon_l1"]},
+                                  {"force_closure", truth["force_closure"]},
+                                  {"holds", truth["holds"]}};
+  }
   j["time_to_final_grasp_ms"] = result.run.stats.time_to_final_grasp_ms;
   if (result.other_run) {
     j["other_run"] = result.other_run->ToJson(result.hand);
@@ -237,6 +242,7 @@ void WriteRunReport(const PipelineResult& result, const PipelineOptions& options
   report.AddSection("Result");
   report.AddTable(Json{{"planner status", ToString(run.planner.status)},
                        {"planner message", run.planner.message},
+                       {"objective", ToString(options.planner.objective)},
                        {"CEI (deg)", g.geometry.cei_deg},
                        {"EEGI (deg)", g.geometry.eegi_deg},
                        {"prism area (m^2)", g.geometry.prism_area},
@@ -250,6 +256,32 @@ void WriteRunReport(const PipelineResult& result, const PipelineOptions& options
                        {"planner snapshots seen / published", std::to_string(run.stats.planner_updates) + " / " +
                                                                   std::to_string(run.stats.snapshots_published)}},
                   "final grasp");
+  if (result.grasp_truth) {
+    const GroundTruthScore& t = *result.grasp_truth;
+    report.AddSubsection("The grasp on the real object");
+    report.AddParagraph("The planner sees the visual hull, which contains the object but bulges over cavities and "
+                        "between the views. Each contact moved onto the nearest point of the ground-truth mesh (" +
+                        t.source + "), with the true normal there; a fingertip more than " +
+                        Fixed(1e3 * t.on_air_gap, 1) + " mm outside the object closes on air.");
+    Json contacts = Json::array();
+    for (std::size_t f = 0; f < t.contacts.size(); ++f) {
+      const auto& c = t.contacts[f];
+      contacts.push_back({{"finger", f < result.hand.fingers.size() ? result.hand.fingers[f].name : std::to_string(f)},
+                          {"gap (mm)", Fixed(1e3 * c.signed_gap, 2)},
+                          {"normal error (deg)", Fixed(c.normal_error_deg, 1)},
+                          {"on air", c.on_air}});
+    }
+    report.AddTable(contacts, "contacts against the ground truth (gap > 0: outside the object)", true,
+                    {"finger", "gap (mm)", "normal error (deg)", "on air"});
+    report.AddTable(Json{{"largest gap (mm)", Fixed(1e3 * t.max_gap, 2)},
+                         {"contacts on air", t.contacts_on_air},
+                         {"CEI on the object (deg)", t.geometry.cei_deg},
+                         {"EEGI on the object (deg)", t.geometry.eegi_deg},
+                         {"epsilon L1 on the object", t.wrench.epsilon_l1},
+                         {"force closure on the object", t.wrench.force_closure},
+                         {"torque scale (m)", t.wrench.torque_scale}},
+                    "epsilon with the same torque origin and scale as on the reconstruction");
+  }
   auto figure = [&](const std::string& name, const std::string& caption) {
     const std::string rel = "figures/" + name;
     if (std::find(result.figures.begin(), result.figures.end(), rel) != result.figures.end())

@@ -7,6 +7,8 @@
 #include "fvg/core/error.h"
 #include "fvg/core/fs.h"
 #include "fvg/core/progress.h"
+#include "fvg/eval/grasp_truth.h"
+#include "fvg/grasp/grasp_json.h"
 #include "fvg/io/image_io.h"
 #include "outputs.h"
 #include "fvg/recon/surface_io.h"
@@ -59,6 +61,7 @@ bool PipelineOptions::Check(std::string* why) const {
   if (!compression.Check(&s)) return fail("reconstruction: " + s);
   if (!planner.Check(&s)) return fail("planner: " + s);
   if (!trajectories.Check(&s)) return fail("trajectories: " + s);
+  if (!grasp_truth.Check(&s)) return fail(s);
   if (figures && (figure_width < 320 || figure_height < 240)) return fail("figures must be at least 320 x 240");
   if (figures && (figure_width > 16384 || figure_height > 16384)) return fail("figures must be at most 16384 x 16384");
   return true;
@@ -74,6 +77,7 @@ Json PlanningRun::ToJson(const HandModel& hand) const {
   j["prism_area"] = g.geometry.prism_area;
   j["epsilon_l1"] = g.wrench.epsilon_l1;
   j["force_closure"] = g.wrench.force_closure;
+  j["torque_scale_m"] = planner.torque_scale;
   j["acceptable"] = g.acceptable;
   j["contact_grid_indices"] = g.indices();
   j["planner_moves"] = planner.moves;
@@ -352,6 +356,20 @@ PipelineResult RunPipeline(const PipelineOptions& options) {
         std::to_string(st.planner_updates) + "/" + std::to_string(st.snapshots_published) +
         " snapshots, final grasp after " + Ms(st.time_to_final_grasp_ms) + "; planner: " + result.run.planner.message);
   });
+  if (result.ground_truth && !result.run.planner.grasp.contacts.empty() && result.run.planner.torque_scale > 0.0) {
+    stage("grasp_on_ground_truth", [&] {
+      const MeshTrueSurface truth(*result.ground_truth, options.object.empty() ? result.dataset.GroundTruthMeshPath().string()
+                                                                              : "the rendered object (" + options.object + ")");
+      result.grasp_truth = ScorePlanOnMesh(result.run.planner, truth, options.planner, options.grasp_truth);
+      std::ostringstream line;
+      line.setf(std::ios::fixed);
+      line.precision(2);
+      line << "grasp on the ground truth: largest contact gap " << 1e3 * result.grasp_truth->max_gap << " mm, "
+           << result.grasp_truth->contacts_on_air << " on air, epsilon " << result.grasp_truth->wrench.epsilon_l1
+           << (result.grasp_truth->wrench.force_closure ? ", force closure" : ", no force closure");
+      log(line.str());
+    });
+  }
   if (options.compare_modes) {
     const ExecutionMode other =
         options.mode == ExecutionMode::kThreaded ? ExecutionMode::kLockStep : ExecutionMode::kThreaded;

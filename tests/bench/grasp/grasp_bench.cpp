@@ -4,6 +4,7 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <ctime>
 
 #include "fvg/grasp/global_search.h"
 #include "fvg/grasp/normals.h"
@@ -15,36 +16,61 @@ namespace {
 
 AnalyticShape Prism() { return AnalyticShape::SmoothPrism(Eigen::Vector3d(0, 0, 0.06), 0.04, 0.02, 0.06); }
 
-// range(0) = grid resolution N (ns = 6 N^2): 16 -> 1536, 23 -> 3174, 32 -> 6144.
+double ThreadCpuMs() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return 1e3 * t.tv_sec + 1e-6 * t.tv_nsec;
+}
+
+// range(0) = grid resolution N (ns = 6 N^2): 16 -> 1536, 23 -> 3174, 32 -> 6144; range(1) = the
+// objective (0 lexicographic, the default; 1 paper-area; 2 penalized). Counters: per Update, the
+// thread's CPU time (mean and max over the snapshots; the shared machine's wall time is in
+// ms_per_snapshot_wall) and the final grasp's indices, so that runs can be compared.
 void BM_PlanCompressionReplay(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
   const auto sequence = MakeCompressionSequence(SampleShapeSnapshot(Prism(), MakeSphereGridTopology(n)),
                                                 1.15 * Prism().MaxRadius(), 30);
-  double per_step_mean = 0, per_step_max = 0, total = 0;
+  LocalPlannerOptions options;
+  options.objective = static_cast<PlannerObjective>(state.range(1));
+  double cpu_mean = 0, cpu_max = 0, wall_mean = 0;
   int snapshots = 0;
+  Grasp grasp;
   for (auto _ : state) {
-    LocalGraspPlanner planner(MakeTriFingerHand());
+    LocalGraspPlanner planner(MakeTriFingerHand(), options);
     planner.Initialize(sequence.front());
+    cpu_mean = cpu_max = 0;
     for (const auto& s : sequence) {
+      const double start = ThreadCpuMs();
       planner.Update(s);
+      const double cpu = ThreadCpuMs() - start;
+      cpu_mean += cpu;
+      cpu_max = std::max(cpu_max, cpu);
       if (planner.Finished()) break;
     }
     const auto& r = planner.Result();
     snapshots = r.snapshots;
-    total = r.total_time_ms;
-    per_step_max = *std::max_element(r.step_time_ms.begin(), r.step_time_ms.end());
-    per_step_mean = 0;
-    for (double t : r.step_time_ms) per_step_mean += t;
-    per_step_mean /= r.step_time_ms.size();
+    cpu_mean /= snapshots;
+    wall_mean = 0;
+    for (double t : r.step_time_ms) wall_mean += t;
+    wall_mean /= r.step_time_ms.size();
+    grasp = r.grasp;
     benchmark::DoNotOptimize(r.grasp.geometry.prism_area);
   }
+  state.SetLabel(ToString(options.objective));
   state.counters["ns"] = 6.0 * n * n;
   state.counters["snapshots"] = snapshots;
-  state.counters["ms_per_snapshot_mean"] = per_step_mean;
-  state.counters["ms_per_snapshot_max"] = per_step_max;
-  state.counters["ms_total"] = total;
+  state.counters["ms_per_snapshot_cpu"] = cpu_mean;
+  state.counters["ms_per_snapshot_cpu_max"] = cpu_max;
+  state.counters["ms_per_snapshot_wall"] = wall_mean;
+  state.counters["cei"] = grasp.geometry.cei_deg;
+  state.counters["eegi"] = grasp.geometry.eegi_deg;
+  state.counters["contact0"] = grasp.contacts.empty() ? -1 : grasp.contacts[0].grid_index;
 }
-BENCHMARK(BM_PlanCompressionReplay)->Arg(16)->Arg(23)->Arg(32)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PlanCompressionReplay)
+    ->ArgsProduct({{16, 23, 32}, {0}})
+    ->Args({32, 1})
+    ->Args({32, 2})
+    ->Unit(benchmark::kMillisecond);
 
 void BM_ClikSolve(benchmark::State& state) {
   const HandModel hand = MakeTriFingerHand();

@@ -10,6 +10,8 @@
 #include "fvg/core/camera.h"
 #include "fvg/core/json.h"
 #include "fvg/eval/metrics.h"
+#include "fvg/grasp/ground_truth.h"
+#include "fvg/grasp/plan_surface.h"
 #include "fvg/hull/exact_hull.h"
 #include "fvg/io/dataset.h"
 #include "fvg/io/mesh_io.h"
@@ -37,6 +39,12 @@ struct EvalOptions {
   std::size_t exact_hull_max_edges = 0;
   bool use_true_poses = false;    // reconstruct with cam_from_world_true when present
   SurfaceComparisonOptions compare;
+  // Sphere methods: plan a grasp on the result (as fvg-plan does, default hand) and, with a
+  // ground-truth mesh, score it on the object (grasp_* columns, fvg/grasp/ground_truth.h).
+  bool grasp = true;
+  SurfacePlanOptions grasp_plan = DefaultGraspPlan();
+  GroundTruthOptions grasp_truth;
+  static SurfacePlanOptions DefaultGraspPlan();  // fvg-plan's defaults, without the global search
   bool Check(std::string* why = nullptr) const;
 };
 
@@ -64,6 +72,7 @@ struct Reconstruction {
   bool is_mesh = false;
   TriangleMesh mesh;
   std::vector<Eigen::Vector3d> points, normals;
+  std::shared_ptr<const SurfaceSnapshot> snapshot;  // sphere methods: the final compression snapshot
   double time_ms = 0.0;
   std::string status = "ok";
   std::string message;

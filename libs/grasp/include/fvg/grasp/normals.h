@@ -28,8 +28,11 @@ class SurfaceNormalEstimator {
   void SetInput(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::Vector3d>& outward);
   std::size_t size() const;
   // Unit outward normal of input point `index`; `outward[index]` (normalised) when the
-  // neighbourhood is degenerate (fewer than 3 neighbours or a zero-variance fit).
-  Eigen::Vector3d Normal(int index) const;
+  // neighbourhood is degenerate (fewer than 3 neighbours or a zero-variance fit). Optionally the
+  // neighbourhood it was fitted to (input indices) and the squared distance that bounds it (the
+  // k-th neighbour's, or the radius'): the normal stays what it is while those points stay and
+  // no other point comes closer.
+  Eigen::Vector3d Normal(int index, std::vector<int>* neighbourhood = nullptr, double* bound2 = nullptr) const;
   // Every normal (pcl::NormalEstimation over the whole cloud).
   std::vector<Eigen::Vector3d> ComputeAll() const;
 

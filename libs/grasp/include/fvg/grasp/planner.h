@@ -11,20 +11,22 @@
 //
 // Per snapshot the current target's contacts are moved virtually onto the new surface (same
 // grid indices); then, repeatedly, every combination of "each contact or one of its 8 ring
-// neighbours" (9^n for n fingers) is filtered by the local kinematic index (CLIK reach, joint
-// limits, finger Jacobian condition), the global kinematic index (fingertip safety distance,
-// hand Jacobian condition), CEI and EEGI; the one with the largest outer triangle becomes the new
-// target when it beats the current one. Every rejected combination is counted by its reason.
+// neighbours" (9^n for n fingers) is checked against the criteria of fvg/grasp/criteria.h (local
+// kinematic index, link collisions, global kinematic index, CEI, EEGI), and the best passing one
+// by the objective becomes the new target when it beats the current one. Every rejected
+// combination is counted by its reason.
 #include <Eigen/Core>
 #include <array>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "fvg/core/json.h"
 #include "fvg/core/rigid3.h"
 #include "fvg/core/surface.h"
+#include "fvg/grasp/criteria.h"
 #include "fvg/grasp/normals.h"
 #include "fvg/grasp/quality.h"
 #include "fvg/hand/hand.h"
@@ -32,34 +34,53 @@
 
 namespace fvg {
 
-// How the passing candidates are ranked.
+// How the passing candidates are ranked: every objective is a score (Grasp::score), the larger
+// the better (docs/planner.md: what each does and why the default). They use the deviation from
+// Mirtich-Canny's force optimum, normalised by the thresholds,
+//   D = (CEI / Phi_CEI + EEGI / Phi_EEGI) / 2   (0: coplanar, equilateral normals; 1: on both thresholds),
+// and the prism (outer triangle) area, also as a_n = area / (3 sqrt(3) lambda^2): the area relative
+// to the equilateral triangle around the object's bounding circle (lambda: ObjectTorqueScale).
 enum class PlannerObjective {
-  kPrismArea,      // the paper: the largest outer triangle among those within Phi_CEI / Phi_EEGI
-  kPenalizedArea,  // area * (1 - w * (CEI / Phi_CEI + EEGI / Phi_EEGI) / 2): the thresholds become a
-                   // soft pull toward the equilateral, coplanar grasp Mirtich-Canny rank first
+  // Mirtich-Canny's order, forces first, then torques, in its weighted form:
+  // score = margin * a_n - D. A grasp with a smaller D wins unless the other's prism is larger
+  // by more than (difference of D) / margin: a prism can make up for at most `margin` of D
+  // (lexicographic_margin), so between grasps whose D differ by less the larger prism wins.
+  kLexicographic,
+  kPaperArea,   // the paper's literal rule: score = area, the largest outer triangle under the thresholds
+  kPenalized,   // score = area * (1 - w D)
 };
-const char* ToString(PlannerObjective objective);
-PlannerObjective ParsePlannerObjective(const std::string& text);  // "area" | "penalized"
+const char* ToString(PlannerObjective objective);  // "lexicographic" | "paper-area" | "penalized"
+// Throws fvg::Error naming the accepted values.
+PlannerObjective ParsePlannerObjective(const std::string& text);
+std::vector<std::string> PlannerObjectiveNames();
 
 struct LocalPlannerOptions {
-  PlannerObjective objective = PlannerObjective::kPrismArea;
-  double penalty_weight = 1.0;       // w of kPenalizedArea, in [0, 1]
+  PlannerObjective objective = PlannerObjective::kLexicographic;
+  // kLexicographic: the most of D a prism can make up for (docs/planner.md: why 0.1).
+  double lexicographic_margin = 0.1;
+  double penalty_weight = 1.0;       // w of kPenalized, in [0, 1]
   double max_cei_deg = 15.0;         // Phi_CEI (paper)
   double max_eegi_deg = 10.0;        // Phi_EEGI (paper)
-  double safety_distance = 0.015;    // metres between any two fingertips
+  double safety_distance = 0.015;    // metres between any two fingertips (> 0)
   double max_finger_condition = 25;  // local kinematic index: finger Jacobian condition number
   double max_hand_condition = 50;    // global kinematic index: hand Jacobian condition number
   // Beyond the paper (fingertips only are modelled, so a finger could "reach through" the
   // object): the joint before the fingertip must lie on the outer side of the contact's tangent
   // plane, (p_last_joint - p) . n > 0, i.e. the last link arrives from outside.
   bool require_outside_approach = true;
-  // Contacts lower than this world z are dropped (SPEC: the table is z = 0; fvg-plan uses a
-  // fingertip's clearance above it). -inf: no table.
+  // Beyond the paper: finger links as capsules (FingerModel::link_radius) must not touch the
+  // surface points (the fingertip pad excepted) nor each other.
+  bool check_link_collisions = true;
+  // Contacts lower than this world z are dropped (SPEC: the table is z = 0; fvg-plan and fvg-run
+  // use a fingertip's clearance above it, kDefaultTableClearance). -inf: no table.
   double min_contact_height = -std::numeric_limits<double>::infinity();
   double initial_azimuth_deg = 0.0;  // palm yaw: finger i's initial contact at its base azimuth + this
   int max_moves_per_snapshot = 1000; // safety bound on target changes within one snapshot
-  double min_relative_gain = 1e-9;   // a candidate beats the target when area > (1 + gain) * area
+  double min_relative_gain = 1e-9;   // a candidate beats the target when its value > (1 + gain) * the target's
   bool stop_when_all_dropped = true; // SPEC: the search ends when every candidate is dropped
+  // 9^n combinations per move for n fingers: hands whose neighbourhood is larger than this are
+  // refused when the planner is built (a 12-finger hand would need 9^12 = 2.8e11 per move).
+  double max_combinations_per_move = 1e6;
   // Beyond the paper: when the target has become unacceptable on a new surface (its normals
   // changed) and none of its 9^n neighbour combinations passes, move instead to the kinematically
   // valid combination with the smallest threshold violation
@@ -67,7 +88,7 @@ struct LocalPlannerOptions {
   // while V decreases (feasibility restoration); every candidate is dropped only when V cannot
   // decrease there and no single finger moved within `restore_rings` rings lowers it (a flat
   // face is a plateau of V: the wider single-finger search steps off it). false = the paper's
-  // rule (LocalPlannerOptions::Paper()); the objective itself is the paper's by default.
+  // rule (LocalPlannerOptions::Paper()).
   bool restore_feasibility = true;
   int restore_rings = 6;
   // SPEC stage 7: normals by PCL. true: use SurfaceSnapshot::normals when filled (e.g. fvg_recon's
@@ -76,17 +97,27 @@ struct LocalPlannerOptions {
   ClikOptions ik;
   PalmSearchOptions palm;
   NormalEstimationOptions normals;
-  WrenchQualityOptions wrench;       // epsilon / force closure reported for the targets
+  WrenchQualityOptions wrench;       // epsilon / force closure of the reported grasps
   bool Check(std::string* why = nullptr) const;
-  // The paper's rule exactly: no feasibility restoration (ends when the 9^n neighbours all fail)
-  // and no approach-side test.
-  static LocalPlannerOptions Paper() {
-    LocalPlannerOptions o;
-    o.restore_feasibility = false;
-    o.require_outside_approach = false;
-    return o;
-  }
+  // The paper's rule exactly: its objective (kPaperArea), no feasibility restoration (ends when
+  // the 9^n neighbours all fail), no approach-side test, no link collisions.
+  static LocalPlannerOptions Paper();
+  void ApplyPaperRule();  // the same on these options (their other fields kept)
 };
+
+// The table clearance fvg-plan and fvg-run give min_contact_height (m above z = 0).
+inline constexpr double kDefaultTableClearance = 0.01;
+
+// D, a_n and the score of the objectives above (torque_scale: lambda of the surface).
+double ForceDeviation(const GraspGeometry& geometry, const LocalPlannerOptions& options);
+double NormalizedPrismArea(double prism_area, double torque_scale);
+double ObjectiveScore(const GraspGeometry& geometry, const LocalPlannerOptions& options, double torque_scale);
+
+// Torque scale lambda of epsilon for a surface: the largest distance from its centre to a
+// non-lost point (one length per object, as GraspIt!'s max radius). options.wrench.torque_scale,
+// when positive, is used instead (ScaledWrenchOptions).
+double ObjectTorqueScale(const SurfaceSnapshot& surface);
+WrenchQualityOptions ScaledWrenchOptions(const WrenchQualityOptions& options, const SurfaceSnapshot& surface);
 
 enum class PlannerStatus {
   kNotStarted,              // Initialize not called
@@ -97,57 +128,40 @@ enum class PlannerStatus {
 };
 const char* ToString(PlannerStatus status);
 
-// Why a combination was rejected (the first criterion it failed, in this order).
-enum class DiscardReason : int {
-  kLostPoint = 0,      // a contact on a lost grid point (no surface there)
-  kUnreachable,        // local kinematic index: CLIK did not converge (out of reach)
-  kJointLimits,        // local kinematic index: solution outside the joint limits
-  kFingerCondition,    // local kinematic index: finger Jacobian condition too large
-  kApproachSide,       // local kinematic index: the last link would come from inside the surface
-  kBelowMinHeight,     // contact below min_contact_height (the table the object rests on)
-  kSafetyDistance,     // global kinematic index: two fingertips closer than the safety distance
-  kHandCondition,      // global kinematic index: hand Jacobian condition too large
-  kDegenerate,         // collinear contacts, a normal along the grip-plane normal, or an unbounded outer polygon
-  kCei,                // CEI above Phi_CEI
-  kEegi,               // EEGI above Phi_EEGI
-  kCount
-};
-const char* ToString(DiscardReason reason);
-
-struct DiscardCounts {
-  std::array<long long, static_cast<int>(DiscardReason::kCount)> by_reason{};
-  long long passed = 0;     // passed every criterion (candidates for the largest outer triangle)
-  long long evaluated = 0;  // = passed + sum(by_reason)
-  void Add(DiscardReason reason) { ++by_reason[static_cast<int>(reason)]; ++evaluated; }
-  void AddPassed() { ++passed; ++evaluated; }
-  void Merge(const DiscardCounts& other);
-  long long operator[](DiscardReason reason) const { return by_reason[static_cast<int>(reason)]; }
-  Json ToJson() const;
-};
-
 struct GraspContact {
   int grid_index = -1;
   Eigen::Vector3d position = Eigen::Vector3d::Zero();
   Eigen::Vector3d normal = Eigen::Vector3d::Zero();  // outward
   Eigen::VectorXd joints;                            // finger joints reaching it (radians)
-  double finger_condition = 0.0;
+  // What the contact criteria measured (NaN: not reached, an earlier criterion failed).
+  bool lost = false;
+  double ik_error = std::numeric_limits<double>::quiet_NaN();            // m
+  double joint_limit_excess = std::numeric_limits<double>::quiet_NaN();  // rad beyond the nearest limit (0 inside)
+  double finger_condition = std::numeric_limits<double>::quiet_NaN();
+  double approach_clearance = std::numeric_limits<double>::quiet_NaN();  // (last joint - p) . n, m
+  double link_surface_clearance = std::numeric_limits<double>::quiet_NaN();  // m (> horizon: reported as the horizon)
 };
 
 struct Grasp {
   std::vector<GraspContact> contacts;  // one per finger, in finger order
   GraspGeometry geometry;
-  double hand_condition = 0.0;
-  double score = 0.0;                  // the planner's objective (prism area for the paper's)
+  double min_fingertip_distance = std::numeric_limits<double>::quiet_NaN();
+  double link_clearance = std::numeric_limits<double>::quiet_NaN();  // between fingers' capsules, m
+  double hand_condition = std::numeric_limits<double>::quiet_NaN();
+  double deviation = 0.0;              // D (ForceDeviation)
+  double score = 0.0;                  // the objective's value (PlannerObjective)
   bool acceptable = false;             // passes every criterion of the planner
-  std::string rejection;               // the reason when not acceptable
-  WrenchQuality wrench;                // filled for reported grasps (not for every candidate)
+  std::optional<DiscardReason> rejection;  // the first criterion it fails when not acceptable
+  WrenchQuality wrench;                // filled for the reported grasp once the search has ended (and the initial one)
+  int snapshot_iteration = -1;         // the surface it was evaluated on
   std::vector<int> indices() const;
+  std::string RejectionName() const;   // "" when acceptable
 };
 
 // One entry of the sequence of targets (the via points of the finger trajectories).
 struct TargetRecord {
   int snapshot_iteration = 0;
-  int move = 0;                 // 0: the target moved onto the new snapshot; k: k-th improvement
+  int move = 0;                 // 0: the target moved onto the new snapshot; k: k-th move there
   std::vector<int> indices;
   std::vector<Eigen::Vector3d> positions;
   std::vector<Eigen::Vector3d> normals;
@@ -172,9 +186,15 @@ struct PlannerResult {
   PlannerStatus status = PlannerStatus::kNotStarted;
   std::string message;
   Grasp initial_grasp;           // ideal grasp on the continuous sphere (before grid snapping)
-  Grasp grasp;                   // the final target (the best grasp found, on the newest surface it was valid on)
+  // The reported grasp, always evaluated on the newest surface the planner was given (the final
+  // one once it has finished): after kAllCandidatesDropped it is the last acceptable target
+  // re-scored on that surface (it may then fail a criterion there: grasp.acceptable says so).
+  Grasp grasp;
+  int dropped_at_iteration = -1; // kAllCandidatesDropped: the snapshot where the search ended
+  int last_acceptable_iteration = -1;  // snapshot where the reported contacts last passed every criterion
   PalmSearchResult palm;
   Eigen::Vector3d center = Eigen::Vector3d::Zero();
+  double torque_scale = 0.0;     // lambda of the reported epsilon (m)
   std::vector<TargetRecord> targets;
   DiscardCounts discarded;       // totals over every step
   int snapshots = 0;
@@ -186,6 +206,8 @@ struct PlannerResult {
 
 class LocalGraspPlanner {
  public:
+  // Throws fvg::Error for an invalid hand or options, and when the hand's 9^n neighbourhood
+  // exceeds options.max_combinations_per_move.
   LocalGraspPlanner(HandModel hand, LocalPlannerOptions options = {});
   ~LocalGraspPlanner();
 
@@ -194,9 +216,14 @@ class LocalGraspPlanner {
   // (120 deg apart for the three-finger hand), snapped to the nearest grid points; palm pose by
   // ChoosePalmPose. Returns false (status kInitialGraspUnreachable) when no palm pose works.
   bool Initialize(const SurfaceSnapshot& first);
-  // Moves the target onto `snapshot` and iterates to a local optimum there.
+  // Moves the target onto `snapshot` and iterates to a local optimum there. Once every candidate
+  // has been dropped the search is over; later snapshots only re-score the held grasp, so that
+  // the reported figures are those of the newest (finally the last) surface.
   PlannerStepResult Update(const SurfaceSnapshot& snapshot);
+  // True once a final snapshot has been planned (or the initial grasp was unreachable).
   bool Finished() const;
+  // True once the search has ended (Finished, or every candidate dropped).
+  bool SearchEnded() const;
   PlannerStatus status() const;
   const PlannerResult& Result() const;
   const HandModel& hand() const;
@@ -207,18 +234,15 @@ class LocalGraspPlanner {
   std::unique_ptr<Impl> impl_;
 };
 
-// Threaded mode (SPEC stage 10): runs the planner on the newest snapshot of `channel` until it
-// finishes or a final snapshot has been planned. `first` initialises it. Blocks.
+// Threaded mode (SPEC stage 10): runs the planner on the newest snapshot of `channel` until a
+// final snapshot has been planned. Initialises it on the first snapshot when needed. Blocks.
 const PlannerResult& RunPlannerOnChannel(LocalGraspPlanner& planner, const SnapshotChannel& channel);
 
-// Evaluates a given grasp of `hand` on a surface (IK seeded at rest), with the planner's criteria
-// (used by tests and the global search). `indices[i]` is finger i's contact.
-Grasp EvaluateGraspOnSurface(const HandModel& hand, const Rigid3d& world_from_palm,
-                             const std::vector<Eigen::Vector3d>& positions,
+// Evaluates a given grasp of `hand` on a surface (IK seeded at rest) with the planner's
+// criteria and objective; `indices[i]` is finger i's contact. Fills grasp.wrench with the
+// surface's torque scale (ScaledWrenchOptions).
+Grasp EvaluateGraspOnSurface(const HandModel& hand, const Rigid3d& world_from_palm, const SurfaceSnapshot& surface,
                              const std::vector<Eigen::Vector3d>& normals, const std::vector<int>& indices,
-                             const LocalPlannerOptions& options, DiscardReason* reason = nullptr);
-
-Json GraspToJson(const Grasp& grasp, const HandModel& hand);
-Json PlannerResultToJson(const PlannerResult& result, const HandModel& hand);
+                             const LocalPlannerOptions& options);
 
 }  // namespace fvg

@@ -35,11 +35,33 @@ GraspGeometry EvaluateGraspGeometry(const std::vector<Eigen::Vector3d>& position
                                     const std::vector<Eigen::Vector3d>& normals,
                                     double collinear_tolerance = 1e-6);
 
+// The same numbers in two stages for the planner's inner loop, where most combinations fail on
+// CEI or EEGI and never need their outer polygon: Indices() fills degenerate, the plane, CEI and
+// EEGI; Prism() (after Indices(), same contacts) the outer polygon. Reuses its buffers: no
+// allocation after the first calls. One evaluator per thread.
+class GraspGeometryEvaluator {
+ public:
+  void Indices(const Eigen::Vector3d* positions, const Eigen::Vector3d* normals, int count, GraspGeometry* geometry,
+               double collinear_tolerance = 1e-6);
+  void Prism(GraspGeometry* geometry, bool with_vertices);
+
+ private:
+  int count_ = 0;
+  bool projection_defined_ = false;
+  double scale_ = 0.0;
+  Eigen::Vector3d centroid_, e1_, e2_;
+  std::vector<Eigen::Vector2d> m_, q_, polygon_, clipped_;
+  std::vector<double> angles_;
+};
+
 struct WrenchQualityOptions {
   double friction = 0.5;       // Coulomb coefficient mu (> 0 for force closure)
   int cone_edges = 8;          // edges of the polyhedral friction cone (>= 3)
-  // Torque scale: torques are divided by this length (metres); <= 0 means the largest distance
-  // from the torque origin to a contact (makes epsilon independent of the object's size).
+  // Torque scale lambda: torques are divided by this length (metres), so that epsilon is
+  // size-free. One length per object, as GraspIt!'s "max radius" or Dex-Net's bounding-box scale:
+  // the planner uses the largest distance from the centre to the surface (ObjectTorqueScale in
+  // planner.h) when this is 0; a positive value is used as given. EvaluateWrenchQuality needs a
+  // positive value.
   double torque_scale = 0.0;
   // Reference "up" for the first cone edge (see docs/planner.md): edge k of contact j is
   // -n_j + mu (cos(2 pi k/m) t1 + sin(2 pi k/m) t2), t1 = the component of `up` orthogonal to
@@ -52,12 +74,14 @@ struct WrenchQuality {
   bool force_closure = false;   // origin strictly inside the convex hull of the wrenches
   double epsilon_l1 = 0.0;      // radius of the largest origin-centred ball inside the hull (0 if none)
   int hull_facets = 0;
+  double torque_scale = 0.0;    // lambda the torques were divided by (m)
   std::string message;          // why the hull could not be computed, if so
 };
 
 // Ferrari-Canny L1 quality: the convex hull (qhull) of the union of the contacts' primitive
 // wrenches w = (f, (p - origin) x f / torque_scale), each edge with unit normal component
 // (so the hull is the set of wrenches reachable with normal forces summing to at most 1).
+// options.torque_scale must be positive (throws fvg::Error otherwise).
 WrenchQuality EvaluateWrenchQuality(const std::vector<Eigen::Vector3d>& positions,
                                     const std::vector<Eigen::Vector3d>& normals,
                                     const Eigen::Vector3d& torque_origin,

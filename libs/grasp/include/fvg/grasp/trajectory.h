@@ -1,15 +1,15 @@
 #pragma once
-// Finger trajectories (SPEC stage 9): the sequence of targets gives each finger its via points;
-// each via point floats at delta_f along its outward normal; a spatial low-pass filter (a
-// centred moving average whose window shrinks at the ends, so the first and the final point are
-// kept exactly) smooths them; then the final approach brings delta_f to zero along the final
-// contact's normal.
+// Finger trajectories (SPEC stage 9, the paper's order): the sequence of targets gives each finger
+// its via points on the surface; a spatial low-pass filter (a centred moving average whose window
+// shrinks at the ends, so the first and the final point are kept exactly) smooths them and their
+// normals; the finger path floats at exactly delta_f from the filtered path along its (unit)
+// filtered normals; then the final approach brings delta_f to zero along the final contact's
+// normal.
 #include <Eigen/Core>
 #include <filesystem>
 #include <string>
 #include <vector>
 
-#include "fvg/core/json.h"
 #include "fvg/grasp/planner.h"
 
 namespace fvg {
@@ -23,13 +23,15 @@ struct TrajectoryOptions {
 
 struct FingerTrajectory {
   std::string finger;
-  std::vector<Eigen::Vector3d> via_points;   // contact positions (surface), consecutive duplicates removed
+  std::vector<Eigen::Vector3d> via_points;        // contact positions (surface), consecutive duplicates removed
   std::vector<Eigen::Vector3d> via_normals;
-  std::vector<int> via_snapshot;             // snapshot iteration of each via point
-  std::vector<Eigen::Vector3d> floating;     // via + delta_f * normal
-  std::vector<Eigen::Vector3d> smoothed;     // low-pass filtered floating path (ends exact)
-  std::vector<Eigen::Vector3d> approach;     // from the last smoothed point to the final contact
-  // The whole path: smoothed then approach (ends exactly at the final contact).
+  std::vector<int> via_snapshot;                  // snapshot iteration of each via point
+  std::vector<Eigen::Vector3d> filtered;          // low-pass filtered via points (ends exact)
+  std::vector<Eigen::Vector3d> filtered_normals;  // low-pass filtered via normals, unit
+  std::vector<Eigen::Vector3d> floating;          // filtered + delta_f * filtered normal
+  std::vector<Eigen::Vector3d> approach;          // from the last floating point to the final contact
+  bool closes_on_surface = true;                  // false when the final contact is on a lost grid point
+  // The whole path: floating then approach (ends exactly at the final contact).
   std::vector<Eigen::Vector3d> Path() const;
 };
 
@@ -39,7 +41,6 @@ std::vector<Eigen::Vector3d> LowPassFilter(const std::vector<Eigen::Vector3d>& p
 std::vector<FingerTrajectory> PlanFingerTrajectories(const PlannerResult& result, const HandModel& hand,
                                                      const TrajectoryOptions& options = {});
 
-Json TrajectoriesToJson(const std::vector<FingerTrajectory>& trajectories, const TrajectoryOptions& options);
 // Writes DIR/trajectories.json, DIR/trajectories.ply (every finger) and DIR/trajectory_<finger>.ply.
 void WriteTrajectories(const std::filesystem::path& dir, const std::vector<FingerTrajectory>& trajectories,
                        const TrajectoryOptions& options);

@@ -18,6 +18,7 @@
 #include "fvg/core/camera.h"
 #include "fvg/core/json.h"
 #include "fvg/core/surface.h"
+#include "fvg/grasp/ground_truth.h"
 #include "fvg/grasp/planner.h"
 #include "fvg/grasp/trajectory.h"
 #include "fvg/hand/hand.h"
@@ -90,7 +91,8 @@ struct PipelineOptions {
   LocalPlannerOptions planner;
   // Fingertips cannot reach the part of the object that rests on the table: with the table plane
   // on, the planner's min_contact_height is raised to this (m).
-  double table_clearance = 0.01;
+  double table_clearance = kDefaultTableClearance;
+  GroundTruthOptions grasp_truth;       // scoring the grasp on the ground-truth mesh, when there is one
   TrajectoryOptions trajectories;       // δf, low-pass filter, final approach
 
   // ---- Concurrency ----
@@ -141,6 +143,7 @@ struct PipelineResult {
   bool table_plane = false;                  // the table z = 0 bounded the visual hull
   HandModel hand;
   PlanningRun run;                           // the selected mode
+  std::optional<GroundTruthScore> grasp_truth;  // run's grasp on the ground-truth mesh (when there is one)
   std::optional<PlanningRun> other_run;      // compare_modes: the other mode
   std::vector<StageTiming> stages;
   double total_ms = 0.0;

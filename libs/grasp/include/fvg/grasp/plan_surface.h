@@ -1,0 +1,41 @@
+#pragma once
+// Planning on a finished surface (fvg-plan, fvg-eval): the method's planner needs the
+// compression's sequence of snapshots, so the compression is replayed from a sphere around the
+// surface down to it (MakeCompressionSequence), the planner runs on every snapshot, then the
+// finger trajectories and, optionally, the global search on the final surface.
+#include <functional>
+#include <optional>
+#include <vector>
+
+#include "fvg/core/surface.h"
+#include "fvg/grasp/global_search.h"
+#include "fvg/grasp/planner.h"
+#include "fvg/grasp/trajectory.h"
+
+namespace fvg {
+
+struct SurfacePlanOptions {
+  LocalPlannerOptions planner;
+  TrajectoryOptions trajectory;
+  int replay_steps = 20;            // snapshots from the sphere to the surface (0: the sphere, then the surface)
+  double sphere_radius = 0.0;       // replay's initial sphere; 0: sphere_radius_factor x the largest surface radius
+  double sphere_radius_factor = 1.15;
+  bool global_search = true;
+  GlobalSearchOptions global;
+  bool Check(std::string* why = nullptr) const;
+};
+
+struct SurfacePlan {
+  PlannerResult planner;
+  std::vector<FingerTrajectory> trajectories;
+  std::optional<GlobalSearchResult> global;
+  double sphere_radius = 0.0;
+  SurfaceSnapshot final_surface;  // the last snapshot of the replay (the input surface)
+};
+
+// Throws fvg::Error when the surface has no usable point or the hand cannot reach the initial
+// grasp on the sphere. `progress(done, total)` after each snapshot, when given.
+SurfacePlan PlanOnSurface(const HandModel& hand, const SurfaceSnapshot& surface, const SurfacePlanOptions& options,
+                          const std::function<void(int, int)>& progress = {});
+
+}  // namespace fvg

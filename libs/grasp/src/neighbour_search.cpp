@@ -1,0 +1,579 @@
+#include "neighbour_search.h"
+
+#include <Eigen/SVD>
+#include <algorithm>
+#include <cmath>
+
+#include "fvg/core/error.h"
+
+namespace fvg::internal {
+namespace {
+
+// Link clearances beyond this are reported as this (the search around a capsule stops there).
+constexpr double kLinkHorizon = 0.02;
+
+double JointLimitExcess(const FingerModel& finger, const Eigen::VectorXd& q) {
+  double excess = 0.0;
+  for (int i = 0; i < finger.dof() && i < q.size(); ++i)
+    excess = std::max({excess, finger.joints[i].lower - q[i], q[i] - finger.joints[i].upper});
+  return excess;
+}
+
+bool IsViolation(DiscardReason reason) { return reason == DiscardReason::kCei || reason == DiscardReason::kEegi; }
+
+}  // namespace
+
+bool Ranking::Better(double score_a, double score_b) const { return score_a > score_b; }
+
+bool Ranking::Beats(double candidate, double target) const {
+  return candidate > target + std::abs(target) * min_relative_gain;
+}
+
+NeighbourSearch::NeighbourSearch(const HandModel& hand, const LocalPlannerOptions& options)
+    : hand_(hand), options_(options), estimator_(options.normals) {
+  links_checked_ = false;
+  if (options_.check_link_collisions)
+    for (const auto& f : hand_.fingers) links_checked_ = links_checked_ || f.link_radius > 0.0;
+  cache_.resize(hand_.finger_count());
+  stamp_.resize(hand_.finger_count());
+}
+
+void NeighbourSearch::SetSurface(const SurfaceSnapshot& s, const std::vector<Eigen::Vector3d>* normals) {
+  const std::size_t n = s.positions.size();
+  Require(n >= 3, "planner: a snapshot needs at least 3 points");
+  Require(s.states.empty() || s.states.size() == n, "planner: snapshot states do not match its positions");
+  Require(s.topology && s.topology->size() == n, "planner: snapshot topology does not match its positions");
+  surface_ = &s;
+  ++epoch_;
+  scale_ = ObjectTorqueScale(s);
+  for (int f = 0; f < hand_.finger_count(); ++f) {
+    if (cache_[f].size() != n) {
+      cache_[f].assign(n, CandidateEval{});
+      stamp_[f].assign(n, 0u);
+    }
+  }
+  if (links_checked_) {
+    // Links are tested against the surface found so far: fixed points (and those that entered
+    // the hull once); a point still moving is only known to lie outside the object.
+    std::vector<char> found(n, 1);
+    for (std::size_t i = 0; i < n; ++i)
+      found[i] = s.states.empty() || s.states[i] == PointState::kFixed || s.states[i] == PointState::kEntered;
+    double radius = 0.0;
+    for (const auto& f : hand_.fingers) radius = std::max(radius, f.link_radius);
+    points_.Build(s.positions, found, 2.0 * radius);
+  }
+  estimator_ready_ = false;
+  if (normals) {
+    Require(normals->size() == n, "planner: one normal per surface point expected");
+    normal_cache_ = *normals;
+    normal_known_.assign(n, 1);
+    normals_persist_ = false;
+    return;
+  }
+  if (options_.use_snapshot_normals && s.normals.size() == n) {
+    normal_cache_.resize(n);
+    for (std::size_t i = 0; i < n; ++i) normal_cache_[i] = s.normals[i].normalized();
+    normal_known_.assign(n, 1);
+    normals_persist_ = false;
+    return;
+  }
+  if (normals_persist_ && normals_topology_ == s.topology.get() && previous_positions_.size() == n) {
+    InvalidateMovedNormals(s);
+  } else {
+    normal_cache_.assign(n, Eigen::Vector3d::Zero());
+    normal_known_.assign(n, 0);
+    normal_neighbourhood_.assign(n, {});
+    normal_bound2_.assign(n, 0.0);
+  }
+  normals_persist_ = true;
+  normals_topology_ = s.topology.get();
+  previous_positions_ = s.positions;
+  previous_lost_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) previous_lost_[i] = Lost(static_cast<int>(i));
+}
+
+void NeighbourSearch::InvalidateMovedNormals(const SurfaceSnapshot& s) {
+  const std::size_t n = s.positions.size();
+  std::vector<char> moved(n, 0);
+  bool any = false;
+  for (std::size_t i = 0; i < n; ++i) {
+    moved[i] = previous_lost_[i] != static_cast<char>(Lost(static_cast<int>(i))) || s.positions[i] != previous_positions_[i];
+    any = any || moved[i];
+  }
+  if (!any) return;
+  double largest2 = 0.0;
+  for (std::size_t i = 0; i < n; ++i)
+    if (normal_known_[i]) largest2 = std::max(largest2, normal_bound2_[i]);
+  std::vector<char> index_moved(n, 0);
+  for (std::size_t i = 0; i < n; ++i) index_moved[i] = moved[i] && !Lost(static_cast<int>(i));
+  moved_.Build(s.positions, index_moved, std::max(1e-4, std::sqrt(largest2)));
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!normal_known_[i]) continue;
+    bool stale = moved[i];
+    for (int j : normal_neighbourhood_[i]) stale = stale || moved[j];
+    if (!stale && !moved_.empty()) {
+      // A moved point inside the bound (slightly inflated against rounding: float distances).
+      const double bound = std::sqrt(normal_bound2_[i]) * (1.0 + 1e-4) + 1e-9;
+      stale = moved_.SegmentClearance(s.positions[i], s.positions[i], 0.0, bound, 0.0) < bound;
+    }
+    if (stale) normal_known_[i] = 0;
+  }
+}
+
+void NeighbourSearch::EnsureEstimator() {
+  if (estimator_ready_) return;
+  const SurfaceSnapshot& s = *surface_;
+  const std::size_t n = s.positions.size();
+  std::vector<Eigen::Vector3d>& points = estimator_points_;
+  std::vector<Eigen::Vector3d>& outward = estimator_outward_;
+  points.clear();
+  outward.clear();
+  estimator_index_.assign(n, -1);
+  estimator_grid_.clear();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (Lost(static_cast<int>(i))) continue;
+    estimator_index_[i] = static_cast<int>(points.size());
+    estimator_grid_.push_back(static_cast<int>(i));
+    points.push_back(s.positions[i]);
+    outward.push_back(Outward(static_cast<int>(i)));
+  }
+  estimator_.SetInput(points, outward);
+  estimator_ready_ = true;
+}
+
+Eigen::Vector3d NeighbourSearch::Outward(int gi) const {
+  const auto& topo = surface_->topology;
+  if (topo && topo->size() == surface_->positions.size()) return topo->directions[gi];
+  const Eigen::Vector3d d = surface_->positions[gi] - surface_->center;
+  return d.norm() > 0 ? Eigen::Vector3d(d.normalized()) : Eigen::Vector3d::UnitZ();
+}
+
+Eigen::Vector3d NeighbourSearch::Normal(int gi) {
+  if (!normal_known_[gi]) {
+    if (Lost(gi)) return Outward(gi);
+    EnsureEstimator();
+    std::vector<int> neighbourhood;
+    double bound2 = 0.0;
+    normal_cache_[gi] = estimator_.Normal(estimator_index_[gi], &neighbourhood, &bound2);
+    for (int& j : neighbourhood) j = estimator_grid_[j];
+    normal_neighbourhood_[gi] = std::move(neighbourhood);
+    normal_bound2_[gi] = bound2;
+    normal_known_[gi] = 1;
+  }
+  return normal_cache_[gi];
+}
+
+CandidateEval NeighbourSearch::EvaluateContact(int finger_index, int grid_index, const Eigen::Vector3d& position,
+                                               const Eigen::Vector3d& normal, const Eigen::VectorXd& seed) {
+  const FingerModel& finger = hand_.fingers[finger_index];
+  CandidateEval c;
+  c.grid_index = grid_index;
+  c.position = position;
+  c.normal = normal;
+  // The contact criteria in list order (fvg/grasp/criteria.h); the lost point is the caller's.
+  if (position.z() < options_.min_contact_height) {
+    c.joints = seed;
+    c.reason = DiscardReason::kBelowMinHeight;
+    return c;
+  }
+  const IkResult ik = SolveFingerIk(finger, world_from_palm_, position, seed, options_.ik);
+  c.joints = ik.joints;
+  c.condition = ik.condition;
+  c.ik_error = ik.error;
+  if (ik.status == IkStatus::kNotConverged) {
+    c.reason = DiscardReason::kUnreachable;
+    return c;
+  }
+  c.joint_limit_excess = JointLimitExcess(finger, ik.joints);
+  if (ik.status == IkStatus::kJointLimits) {
+    c.reason = DiscardReason::kJointLimits;
+    return c;
+  }
+  const Eigen::MatrixXd jacobian = FingertipJacobian(finger, world_from_palm_, ik.joints);
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(jacobian);
+  const auto& s = svd.singularValues();
+  c.sigma_max = s[0];
+  c.sigma_min = s[std::min<int>(2, static_cast<int>(s.size()) - 1)];
+  if (!(ik.condition <= options_.max_finger_condition)) {
+    c.reason = DiscardReason::kFingerCondition;
+    return c;
+  }
+  c.links = MakeFingerCapsules(finger, world_from_palm_, ik.joints);
+  const Eigen::Vector3d& last_joint = c.links.points[c.links.points.size() - 2];
+  c.approach_clearance = (last_joint - position).dot(normal);
+  if (options_.require_outside_approach && !(c.approach_clearance > 0.0)) {
+    c.reason = DiscardReason::kApproachSide;
+    return c;
+  }
+  if (links_checked_) {
+    c.link_surface_clearance = LinkSurfaceClearance(c.links, points_, kLinkHorizon, 0.0);
+    if (c.link_surface_clearance < 0.0) {
+      c.reason = DiscardReason::kLinkSurface;
+      return c;
+    }
+  }
+  c.ok = true;
+  return c;
+}
+
+const CandidateEval& NeighbourSearch::Candidate(int finger, int gi, const Eigen::VectorXd& seed) {
+  CandidateEval& slot = cache_[finger][gi];
+  if (stamp_[finger][gi] == epoch_) return slot;
+  stamp_[finger][gi] = epoch_;
+  if (Lost(gi)) {
+    slot = CandidateEval{};
+    slot.grid_index = gi;
+    slot.lost = true;
+    slot.position = surface_->positions[gi];
+    slot.normal = Outward(gi);
+    slot.joints = seed;
+    slot.reason = DiscardReason::kLostPoint;
+  } else {
+    slot = EvaluateContact(finger, gi, surface_->positions[gi], Normal(gi), seed);
+    ++ik_solves_;
+  }
+  return slot;
+}
+
+double NeighbourSearch::Deviation(const GraspGeometry& g) const { return ForceDeviation(g, options_); }
+
+double NeighbourSearch::Score(const GraspGeometry& g, double deviation) const {
+  (void)deviation;
+  return ObjectiveScore(g, options_, scale_);
+}
+
+double NeighbourSearch::Violation(const GraspGeometry& g) const {
+  return std::max(0.0, g.cei_deg - options_.max_cei_deg) / std::max(1e-9, options_.max_cei_deg) +
+         std::max(0.0, g.eegi_deg - options_.max_eegi_deg) / std::max(1e-9, options_.max_eegi_deg);
+}
+
+Ranking NeighbourSearch::ObjectiveRanking() const {
+  Ranking r;
+  r.min_relative_gain = options_.min_relative_gain;
+  return r;
+}
+
+bool NeighbourSearch::EvaluateCombination(const CandidateEval* const* contacts, ComboEval* out) {
+  const int n = hand_.finger_count();
+  ComboEval& e = *out;
+  e.passed = false;
+  e.link_clearance = kNaN;
+  e.hand_condition = kNaN;
+  e.deviation = kNaN;
+  // The combination criteria in list order (fvg/grasp/criteria.h).
+  double closest2 = std::numeric_limits<double>::infinity();
+  bool same_point = false;
+  for (int a = 0; a < n; ++a)
+    for (int b = a + 1; b < n; ++b) {
+      closest2 = std::min(closest2, (contacts[a]->position - contacts[b]->position).squaredNorm());
+      same_point = same_point || contacts[a]->grid_index == contacts[b]->grid_index;
+    }
+  e.min_fingertip_distance = same_point ? 0.0 : std::sqrt(closest2);
+  if (same_point || closest2 < options_.safety_distance * options_.safety_distance) {
+    e.reason = DiscardReason::kSafetyDistance;
+    return false;
+  }
+  if (links_checked_) {
+    double clearance = std::numeric_limits<double>::infinity();
+    for (int a = 0; a < n && clearance >= 0.0; ++a)
+      for (int b = a + 1; b < n && clearance >= 0.0; ++b)
+        clearance = std::min(clearance, CapsulesClearance(contacts[a]->links, contacts[b]->links, 0.0));
+    e.link_clearance = clearance;
+    if (clearance < 0.0) {
+      e.reason = DiscardReason::kLinkCollision;
+      return false;
+    }
+  }
+  double largest = 0.0, smallest = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < n; ++i) {
+    largest = std::max(largest, contacts[i]->sigma_max);
+    smallest = std::min(smallest, contacts[i]->sigma_min);
+  }
+  e.hand_condition = smallest > 1e-12 ? largest / smallest : std::numeric_limits<double>::infinity();
+  if (!(e.hand_condition <= options_.max_hand_condition)) {
+    e.reason = DiscardReason::kHandCondition;
+    return false;
+  }
+  scratch_positions_.resize(n);
+  scratch_normals_.resize(n);
+  for (int i = 0; i < n; ++i) {
+    scratch_positions_[i] = contacts[i]->position;
+    scratch_normals_[i] = contacts[i]->normal;
+  }
+  geometry_.Indices(scratch_positions_.data(), scratch_normals_.data(), n, &e.geometry);
+  if (e.geometry.degenerate) {
+    e.reason = DiscardReason::kDegenerate;
+    return false;
+  }
+  if (e.geometry.cei_deg > options_.max_cei_deg) {
+    e.reason = DiscardReason::kCei;
+    return false;
+  }
+  if (e.geometry.eegi_deg > options_.max_eegi_deg) {
+    e.reason = DiscardReason::kEegi;
+    return false;
+  }
+  geometry_.Prism(&e.geometry, false);
+  if (!e.geometry.prism_bounded) {
+    e.reason = DiscardReason::kUnboundedPrism;
+    return false;
+  }
+  e.deviation = Deviation(e.geometry);
+  e.passed = true;
+  return true;
+}
+
+Grasp NeighbourSearch::MakeGrasp(const std::vector<const CandidateEval*>& contacts) {
+  Grasp grasp;
+  grasp.snapshot_iteration = surface_ ? surface_->iteration : -1;
+  std::vector<Eigen::Vector3d> positions, normals;
+  std::optional<DiscardReason> local_reason;
+  for (const auto* c : contacts) {
+    GraspContact gc;
+    gc.grid_index = c->grid_index;
+    gc.position = c->position;
+    gc.normal = c->normal;
+    gc.joints = c->joints;
+    gc.lost = c->lost;
+    gc.ik_error = c->ik_error;
+    gc.joint_limit_excess = c->joint_limit_excess;
+    gc.finger_condition = c->condition;
+    gc.approach_clearance = c->approach_clearance;
+    gc.link_surface_clearance = c->link_surface_clearance;
+    grasp.contacts.push_back(gc);
+    positions.push_back(c->position);
+    normals.push_back(c->normal);
+    if (!c->ok && (!local_reason || c->reason < *local_reason)) local_reason = c->reason;
+  }
+  grasp.geometry = EvaluateGraspGeometry(positions, normals);
+  if (!local_reason) {
+    ComboEval e;
+    grasp.acceptable = EvaluateCombination(contacts.data(), &e);
+    grasp.min_fingertip_distance = e.min_fingertip_distance;
+    grasp.hand_condition = e.hand_condition;
+    if (!grasp.acceptable) grasp.rejection = e.reason;
+    if (links_checked_ && (e.passed || e.reason != DiscardReason::kSafetyDistance)) {
+      double clearance = std::numeric_limits<double>::infinity();  // exact, for the record
+      for (std::size_t a = 0; a < contacts.size(); ++a)
+        for (std::size_t b = a + 1; b < contacts.size(); ++b)
+          clearance = std::min(clearance, CapsulesClearance(contacts[a]->links, contacts[b]->links));
+      grasp.link_clearance = clearance;
+    }
+  } else {
+    grasp.rejection = local_reason;
+  }
+  grasp.deviation = Deviation(grasp.geometry);
+  grasp.score = Score(grasp.geometry, grasp.deviation);
+  return grasp;
+}
+
+Grasp NeighbourSearch::EvaluateIndices(const std::vector<int>& indices, const std::vector<Eigen::VectorXd>& seeds) {
+  std::vector<const CandidateEval*> contacts;
+  for (int f = 0; f < hand_.finger_count(); ++f) contacts.push_back(&Candidate(f, indices[f], seeds[f]));
+  return MakeGrasp(contacts);
+}
+
+std::vector<std::vector<int>> NeighbourSearch::NeighbourhoodOf(const Grasp& centre) const {
+  const auto& neighbors = surface_->topology->neighbors;
+  std::vector<std::vector<int>> out(centre.contacts.size());
+  for (std::size_t f = 0; f < centre.contacts.size(); ++f) {
+    const int gi = centre.contacts[f].grid_index;
+    out[f].push_back(gi);
+    for (int nb : neighbors[gi])
+      if (nb >= 0) out[f].push_back(nb);
+  }
+  return out;
+}
+
+NeighbourSearch::ScanResult NeighbourSearch::Scan(const Grasp& centre, const Ranking& ranking,
+                                                  const std::vector<std::vector<int>>* previous, bool track_violation,
+                                                  DiscardCounts* counts) {
+  const int n = hand_.finger_count();
+  const std::vector<std::vector<int>> indices = NeighbourhoodOf(centre);
+  std::vector<std::vector<const CandidateEval*>> lists(n);
+  std::vector<std::vector<char>> seen(n);
+  for (int f = 0; f < n; ++f) {
+    const Eigen::VectorXd& seed = centre.contacts[f].joints;
+    for (int gi : indices[f]) {
+      lists[f].push_back(&Candidate(f, gi, seed));
+      seen[f].push_back(previous && std::find((*previous)[f].begin(), (*previous)[f].end(), gi) != (*previous)[f].end());
+    }
+  }
+  ScanResult result;
+  std::vector<int> digit(n, 0);
+  std::vector<const CandidateEval*> combo(n);
+  ComboEval e;
+  for (;;) {
+    bool all_seen = previous != nullptr;
+    std::optional<DiscardReason> local;
+    for (int f = 0; f < n; ++f) {
+      combo[f] = lists[f][digit[f]];
+      all_seen = all_seen && seen[f][digit[f]];
+      if (!combo[f]->ok && (!local || combo[f]->reason < *local)) local = combo[f]->reason;
+    }
+    if (all_seen) {
+      // Ranked in the previous scan, whose best is the centre: it cannot beat the centre.
+    } else if (local) {
+      counts->Add(*local);
+    } else if (!EvaluateCombination(combo.data(), &e)) {
+      counts->Add(e.reason);
+      if (track_violation && IsViolation(e.reason)) {
+        const double v = Violation(e.geometry);
+        if (v < result.least_violation) {
+          result.least_violation = v;
+          result.least_violating = combo;
+        }
+      }
+    } else {
+      counts->AddPassed();
+      const double area = e.geometry.prism_area;
+      const double score = Score(e.geometry, e.deviation);
+      if (result.best.empty() ||
+          ranking.Better(score, result.best_score)) {
+        result.best = combo;
+        result.best_deviation = e.deviation;
+        result.best_area = area;
+        result.best_score = score;
+      }
+    }
+    int f = 0;
+    while (f < n && ++digit[f] == static_cast<int>(lists[f].size())) digit[f++] = 0;
+    if (f == n) break;
+  }
+  return result;
+}
+
+NeighbourSearch::ScanResult NeighbourSearch::WideScan(const Grasp& centre, const Ranking& ranking,
+                                                      DiscardCounts* counts) {
+  const auto& neighbors = surface_->topology->neighbors;
+  const std::vector<int> current = centre.indices();
+  const int n = hand_.finger_count();
+  std::vector<Eigen::VectorXd> seeds;
+  for (const auto& c : centre.contacts) seeds.push_back(c.joints);
+  std::vector<const CandidateEval*> base(n);
+  for (int f = 0; f < n; ++f) base[f] = &Candidate(f, current[f], seeds[f]);
+  ScanResult result;
+  ComboEval e;
+  for (int f = 0; f < n; ++f) {
+    std::vector<int> region = {current[f]};
+    std::size_t begin = 0;
+    for (int r = 0; r < options_.restore_rings; ++r) {
+      const std::size_t end = region.size();
+      for (std::size_t k = begin; k < end; ++k)
+        for (int nb : neighbors[region[k]])
+          if (nb >= 0 && std::find(region.begin(), region.end(), nb) == region.end()) region.push_back(nb);
+      begin = end;
+    }
+    for (int gi : region) {
+      std::vector<const CandidateEval*> trial = base;
+      trial[f] = &Candidate(f, gi, seeds[f]);
+      std::optional<DiscardReason> local;
+      for (const auto* c : trial)
+        if (!c->ok && (!local || c->reason < *local)) local = c->reason;
+      if (local) {
+        counts->Add(*local);  // these trials are counted too
+        continue;
+      }
+      if (EvaluateCombination(trial.data(), &e)) {
+        counts->AddPassed();
+        const double area = e.geometry.prism_area;
+        const double score = Score(e.geometry, e.deviation);
+        if (result.best.empty() ||
+            ranking.Better(score, result.best_score)) {
+          result.best = trial;
+          result.best_deviation = e.deviation;
+          result.best_area = area;
+          result.best_score = score;
+        }
+      } else {
+        counts->Add(e.reason);
+        if (IsViolation(e.reason)) {
+          const double v = Violation(e.geometry);
+          if (v < result.least_violation) {
+            result.least_violation = v;
+            result.least_violating = trial;
+          }
+        }
+      }
+    }
+  }
+  return result;
+}
+
+int NeighbourSearch::ClimbRanking(Grasp* target, const Ranking& ranking, int moves_left, DiscardCounts* counts,
+                                  const std::function<void(const Grasp&)>& on_move) {
+  int moves = 0;
+  std::vector<std::vector<int>> previous;
+  bool have_previous = false;
+  while (moves < moves_left) {
+    const ScanResult scan = Scan(*target, ranking, have_previous ? &previous : nullptr, false, counts);
+    if (scan.best.empty() || !ranking.Beats(scan.best_score, target->score))
+      break;
+    previous = NeighbourhoodOf(*target);
+    have_previous = true;
+    *target = MakeGrasp(scan.best);
+    ++moves;
+    if (on_move) on_move(*target);
+  }
+  return moves;
+}
+
+NeighbourSearch::ClimbResult NeighbourSearch::Climb(Grasp start, bool allow_restoration, DiscardCounts* counts,
+                                                    const std::function<void(const Grasp&)>& on_move) {
+  ClimbResult out;
+  Grasp& target = out.grasp;
+  target = std::move(start);
+  const int max_moves = options_.max_moves_per_snapshot;
+  const Ranking ranking = ObjectiveRanking();
+  const bool restore = allow_restoration && options_.restore_feasibility;
+  auto move_to = [&](const std::vector<const CandidateEval*>& contacts) {
+    target = MakeGrasp(contacts);
+    ++out.moves;
+    if (on_move) on_move(target);
+  };
+
+  // Reach the feasible set: from an unacceptable target the best passing neighbour (any beats
+  // it), else feasibility restoration, else every candidate is dropped.
+  while (!target.acceptable) {
+    ScanResult scan = Scan(target, ranking, nullptr, restore, counts);
+    if (!scan.best.empty()) {
+      move_to(scan.best);
+      if (out.moves >= max_moves) return out;
+      break;
+    }
+    const bool restorable = target.rejection && IsViolation(*target.rejection);
+    const double target_violation = Violation(target.geometry);
+    if (restore && !restorable && out.moves < max_moves) {
+      // A kinematic or link failure (new surface points under a link, say) has no violation to
+      // descend: the fingers slide one at a time within restore_rings rings to a passing grasp.
+      const ScanResult wide = WideScan(target, ranking, counts);
+      if (!wide.best.empty()) {
+        move_to(wide.best);
+        ++out.restorations;
+        continue;
+      }
+    }
+    if (restore && restorable && out.moves < max_moves && !(scan.least_violation < target_violation - 1e-12)) {
+      // Plateau of V (a flat face): move one finger at a time within restore_rings rings.
+      ScanResult wide = WideScan(target, ranking, counts);
+      if (wide.least_violation < scan.least_violation) {
+        scan.least_violation = wide.least_violation;
+        scan.least_violating = wide.least_violating;
+      }
+      if (!wide.best.empty()) scan.least_violating = wide.best, scan.least_violation = 0.0;
+    }
+    if (restore && restorable && !scan.least_violating.empty() && scan.least_violation < target_violation - 1e-12 &&
+        out.moves < max_moves) {
+      move_to(scan.least_violating);  // one step toward the feasible set
+      ++out.restorations;
+      continue;
+    }
+    out.all_dropped = true;
+    return out;
+  }
+
+  out.moves += ClimbRanking(&target, ranking, max_moves - out.moves, counts, on_move);
+  return out;
+}
+
+}  // namespace fvg::internal
