@@ -110,7 +110,7 @@ GlobalSearchResult GlobalGraspSearch(const HandModel& hand, const Rigid3d& world
     std::vector<Eigen::VectorXd> seeds;
     for (const auto& f : hand.fingers) seeds.push_back(f.rest);
     Grasp start = search.EvaluateIndices(indices, seeds);
-    NeighbourSearch::ClimbResult climb = search.Climb(start, restore, &result.climb_discarded);
+    NeighbourSearch::ClimbResult climb = search.Climb(start, restore, true, &result.climb_discarded);
     result.refinement_moves += climb.moves;
     ++result.starts;
     if (climb.grasp.acceptable) finals.push_back(std::move(climb.grasp));

@@ -500,6 +500,39 @@ NeighbourSearch::ScanResult NeighbourSearch::WideScan(const Grasp& centre, const
   return result;
 }
 
+bool NeighbourSearch::RepairContacts(const Grasp& centre, std::vector<const CandidateEval*>* repaired) {
+  const auto& neighbors = surface_->topology->neighbors;
+  const int n = hand_.finger_count();
+  repaired->assign(n, nullptr);
+  bool changed = false;
+  for (int f = 0; f < n; ++f) {
+    const int start = centre.contacts[f].grid_index;
+    const Eigen::VectorXd& seed = centre.contacts[f].joints;
+    const CandidateEval& own = Candidate(f, start, seed);
+    if (own.ok) {
+      (*repaired)[f] = &own;
+      continue;
+    }
+    // Breadth first over the rings: the nearest passing point (ties: the first in ring order).
+    std::vector<int> region = {start};
+    std::size_t begin = 0;
+    for (int r = 0; r < options_.restore_rings && !(*repaired)[f]; ++r) {
+      const std::size_t end = region.size();
+      for (std::size_t k = begin; k < end; ++k)
+        for (int nb : neighbors[region[k]])
+          if (nb >= 0 && std::find(region.begin(), region.end(), nb) == region.end()) region.push_back(nb);
+      for (std::size_t k = end; k < region.size() && !(*repaired)[f]; ++k) {
+        const CandidateEval& c = Candidate(f, region[k], seed);
+        if (c.ok) (*repaired)[f] = &c;
+      }
+      begin = end;
+    }
+    if (!(*repaired)[f]) return false;
+    changed = true;
+  }
+  return changed;
+}
+
 int NeighbourSearch::ClimbRanking(Grasp* target, const Ranking& ranking, int moves_left, DiscardCounts* counts,
                                   const std::function<void(const Grasp&)>& on_move) {
   int moves = 0;
@@ -518,7 +551,8 @@ int NeighbourSearch::ClimbRanking(Grasp* target, const Ranking& ranking, int mov
   return moves;
 }
 
-NeighbourSearch::ClimbResult NeighbourSearch::Climb(Grasp start, bool allow_restoration, DiscardCounts* counts,
+NeighbourSearch::ClimbResult NeighbourSearch::Climb(Grasp start, bool allow_restoration, bool final_surface,
+                                                    DiscardCounts* counts,
                                                     const std::function<void(const Grasp&)>& on_move) {
   ClimbResult out;
   Grasp& target = out.grasp;
@@ -552,6 +586,19 @@ NeighbourSearch::ClimbResult NeighbourSearch::Climb(Grasp start, bool allow_rest
         ++out.restorations;
         continue;
       }
+      // Several fingers fail their contact criteria: each moves to its nearest passing point
+      // (ring by ring), and the grasp goes on from there when only CEI/EEGI are left to restore.
+      std::vector<const CandidateEval*> repaired;
+      if (RepairContacts(target, &repaired)) {
+        ComboEval e;
+        const bool passes = EvaluateCombination(repaired.data(), &e);
+        if (passes) counts->AddPassed(); else counts->Add(e.reason);
+        if (passes || IsViolation(e.reason)) {
+          move_to(repaired);
+          ++out.restorations;
+          continue;
+        }
+      }
     }
     if (restore && restorable && out.moves < max_moves && !(scan.least_violation < target_violation - 1e-12)) {
       // Plateau of V (a flat face): move one finger at a time within restore_rings rings.
@@ -573,7 +620,44 @@ NeighbourSearch::ClimbResult NeighbourSearch::Climb(Grasp start, bool allow_rest
   }
 
   out.moves += ClimbRanking(&target, ranking, max_moves - out.moves, counts, on_move);
+  // Forces first: a local optimum whose D is still above the margin sits, as a rule, on a plateau
+  // of the visual hull's piecewise constant normals (its faces lie between the views), where no
+  // neighbour changes D. On the final surface single-finger moves within restore_rings rings look
+  // past it (only there: earlier surfaces still change under the fingers).
+  while (final_surface && options_.objective == PlannerObjective::kLexicographic && restore &&
+         target.deviation > options_.lexicographic_margin && out.moves < max_moves) {
+    const ScanResult wide = WideScan(target, ranking, counts);
+    if (wide.best.empty() || !ranking.Beats(wide.best_score, target.score)) break;
+    // D is a proxy: a step that loses force closure is no better grasp.
+    if (ForceClosure(target.contacts) && !ForceClosure(wide.best)) break;
+    move_to(wide.best);
+    out.moves += ClimbRanking(&target, ranking, max_moves - out.moves, counts, on_move);
+  }
   return out;
+}
+
+bool NeighbourSearch::ForceClosure(const std::vector<GraspContact>& contacts) const {
+  std::vector<Eigen::Vector3d> p, n;
+  for (const auto& c : contacts) {
+    if (c.lost) return false;
+    p.push_back(c.position);
+    n.push_back(c.normal);
+  }
+  WrenchQualityOptions wrench = options_.wrench;
+  if (!(wrench.torque_scale > 0.0)) wrench.torque_scale = scale_;
+  return EvaluateWrenchQuality(p, n, surface_->center, wrench).force_closure;
+}
+
+bool NeighbourSearch::ForceClosure(const std::vector<const CandidateEval*>& contacts) const {
+  std::vector<GraspContact> copy;
+  for (const auto* c : contacts) {
+    GraspContact g;
+    g.position = c->position;
+    g.normal = c->normal;
+    g.lost = c->lost;
+    copy.push_back(g);
+  }
+  return ForceClosure(copy);
 }
 
 }  // namespace fvg::internal

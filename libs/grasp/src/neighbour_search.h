@@ -89,14 +89,15 @@ class NeighbourSearch {
   void ResetIkSolves() { ik_solves_ = 0; }
 
   // The hill climb from `start` (a grasp on the current surface) to a local optimum of the
-  // objective. `on_move` sees every new target. Restoration as LocalPlannerOptions describes.
+  // objective. `on_move` sees every new target. Restoration as LocalPlannerOptions describes;
+  // `final_surface`: no later surface will come (the plateau search of kLexicographic).
   struct ClimbResult {
     Grasp grasp;
     int moves = 0;
     int restorations = 0;
     bool all_dropped = false;
   };
-  ClimbResult Climb(Grasp start, bool allow_restoration, DiscardCounts* counts,
+  ClimbResult Climb(Grasp start, bool allow_restoration, bool final_surface, DiscardCounts* counts,
                     const std::function<void(const Grasp&)>& on_move = {});
 
  private:
@@ -110,6 +111,9 @@ class NeighbourSearch {
   // those made only of points of `previous` (per finger; already ranked against the centre).
   ScanResult Scan(const Grasp& centre, const Ranking& ranking, const std::vector<std::vector<int>>* previous,
                   bool track_violation, DiscardCounts* counts);
+  // Each finger failing its contact criteria moved to its nearest passing point within
+  // restore_rings rings (false when a finger has none, or none failed).
+  bool RepairContacts(const Grasp& centre, std::vector<const CandidateEval*>* repaired);
   // One finger at a time moved anywhere within restore_rings rings of its contact.
   ScanResult WideScan(const Grasp& centre, const Ranking& ranking, DiscardCounts* counts);
   std::vector<std::vector<int>> NeighbourhoodOf(const Grasp& centre) const;
@@ -117,6 +121,8 @@ class NeighbourSearch {
   int ClimbRanking(Grasp* target, const Ranking& ranking, int moves_left, DiscardCounts* counts,
                    const std::function<void(const Grasp&)>& on_move);
   double Violation(const GraspGeometry& g) const;
+  bool ForceClosure(const std::vector<GraspContact>& contacts) const;  // qhull, the surface's torque scale
+  bool ForceClosure(const std::vector<const CandidateEval*>& contacts) const;
 
   HandModel hand_;
   LocalPlannerOptions options_;

@@ -349,7 +349,7 @@ PlannerStepResult LocalGraspPlanner::Update(const SurfaceSnapshot& snapshot) {
     m.result.targets.push_back(MakeRecord(m.target, snapshot.iteration, 0));
     int move = 0;
     internal::NeighbourSearch::ClimbResult climb =
-        m.search.Climb(m.target, true, &step.discarded, [&](const Grasp& g) {
+        m.search.Climb(m.target, true, snapshot.final, &step.discarded, [&](const Grasp& g) {
           m.result.targets.push_back(MakeRecord(g, snapshot.iteration, ++move));
         });
     m.target = std::move(climb.grasp);
