@@ -7,6 +7,7 @@
 #include "bindings.h"
 #include "convert.h"
 #include "fvg/grasp/global_search.h"
+#include "fvg/grasp/grasp_json.h"
 #include "fvg/grasp/normals.h"
 #include "fvg/grasp/planner.h"
 #include "fvg/grasp/quality.h"
@@ -100,6 +101,7 @@ void BindGrasp(py::module_& m) {
       .def_readonly("force_closure", &WrenchQuality::force_closure)
       .def_readonly("epsilon_l1", &WrenchQuality::epsilon_l1)
       .def_readonly("hull_facets", &WrenchQuality::hull_facets)
+      .def_readonly("torque_scale", &WrenchQuality::torque_scale, "lambda the torques were divided by (m)")
       .def_readonly("message", &WrenchQuality::message);
   py::class_<GraspGeometry>(m, "GraspGeometry", "CEI, EEGI and the outer polygon (prism) of point contacts.")
       .def_readonly("degenerate", &GraspGeometry::degenerate)
@@ -130,13 +132,17 @@ void BindGrasp(py::module_& m) {
       "Ferrari-Canny epsilon (L1) and force closure from friction-cone wrenches (qhull).");
 
   py::enum_<PlannerObjective> objective(m, "PlannerObjective");
-  objective.value("PRISM_AREA", PlannerObjective::kPrismArea, "the paper: the largest outer triangle")
-      .value("PENALIZED_AREA", PlannerObjective::kPenalizedArea)
-      .def(py::init(&ParsePlannerObjective), py::arg("name"), "From 'area' or 'penalized'.");
+  objective
+      .value("LEXICOGRAPHIC", PlannerObjective::kLexicographic,
+             "default: forces first (CEI/EEGI deviation D), then the prism: margin * a_n - D")
+      .value("PAPER_AREA", PlannerObjective::kPaperArea, "the paper: the largest outer triangle")
+      .value("PENALIZED", PlannerObjective::kPenalized, "area * (1 - w D)")
+      .def(py::init(&ParsePlannerObjective), py::arg("name"), "From 'lexicographic', 'paper-area' or 'penalized'.");
   py::implicitly_convertible<py::str, PlannerObjective>();
 
   auto options = OptionsClass<LocalPlannerOptions>(m, "LocalPlannerOptions", "The local planner's criteria (docs/planner.md).");
   options.def_readwrite("objective", &LocalPlannerOptions::objective)
+      .def_readwrite("lexicographic_margin", &LocalPlannerOptions::lexicographic_margin)
       .def_readwrite("penalty_weight", &LocalPlannerOptions::penalty_weight)
       .def_readwrite("max_cei_deg", &LocalPlannerOptions::max_cei_deg, "Phi_CEI")
       .def_readwrite("max_eegi_deg", &LocalPlannerOptions::max_eegi_deg, "Phi_EEGI")
@@ -144,11 +150,13 @@ void BindGrasp(py::module_& m) {
       .def_readwrite("max_finger_condition", &LocalPlannerOptions::max_finger_condition)
       .def_readwrite("max_hand_condition", &LocalPlannerOptions::max_hand_condition)
       .def_readwrite("require_outside_approach", &LocalPlannerOptions::require_outside_approach)
+      .def_readwrite("check_link_collisions", &LocalPlannerOptions::check_link_collisions)
       .def_readwrite("min_contact_height", &LocalPlannerOptions::min_contact_height)
       .def_readwrite("initial_azimuth_deg", &LocalPlannerOptions::initial_azimuth_deg)
       .def_readwrite("max_moves_per_snapshot", &LocalPlannerOptions::max_moves_per_snapshot)
       .def_readwrite("min_relative_gain", &LocalPlannerOptions::min_relative_gain)
       .def_readwrite("stop_when_all_dropped", &LocalPlannerOptions::stop_when_all_dropped)
+      .def_readwrite("max_combinations_per_move", &LocalPlannerOptions::max_combinations_per_move)
       .def_readwrite("restore_feasibility", &LocalPlannerOptions::restore_feasibility)
       .def_readwrite("restore_rings", &LocalPlannerOptions::restore_rings)
       .def_readwrite("use_snapshot_normals", &LocalPlannerOptions::use_snapshot_normals)
@@ -178,7 +186,10 @@ void BindGrasp(py::module_& m) {
       .def_readonly("hand_condition", &Grasp::hand_condition)
       .def_readonly("score", &Grasp::score, "The planner's objective (the prism area for the paper's).")
       .def_readonly("acceptable", &Grasp::acceptable)
-      .def_readonly("rejection", &Grasp::rejection)
+      .def_property_readonly("rejection", &Grasp::RejectionName,
+                             "The first criterion it fails (a discard-count key); '' when acceptable.")
+      .def_readonly("deviation", &Grasp::deviation, "D = (CEI / Phi_CEI + EEGI / Phi_EEGI) / 2")
+      .def_readonly("snapshot_iteration", &Grasp::snapshot_iteration)
       .def_readonly("wrench", &Grasp::wrench)
       .def("indices", &Grasp::indices)
       .def_property_readonly("positions",
@@ -200,7 +211,7 @@ void BindGrasp(py::module_& m) {
       .def_readonly("target_changed", &PlannerStepResult::target_changed)
       .def_readonly("status", &PlannerStepResult::status)
       .def_readonly("target", &PlannerStepResult::target)
-      .def_property_readonly("discarded", [](const PlannerStepResult& r) { return JsonToPython(r.discarded.ToJson()); })
+      .def_property_readonly("discarded", [](const PlannerStepResult& r) { return JsonToPython(DiscardCountsToJson(r.discarded)); })
       .def_readonly("ik_solves", &PlannerStepResult::ik_solves)
       .def_readonly("time_ms", &PlannerStepResult::time_ms);
   py::class_<PlannerResult>(m, "PlannerResult")
@@ -210,7 +221,9 @@ void BindGrasp(py::module_& m) {
       .def_readonly("grasp", &PlannerResult::grasp, "The best grasp found.")
       .def_readonly("palm", &PlannerResult::palm)
       .def_readonly("center", &PlannerResult::center)
-      .def_property_readonly("discarded", [](const PlannerResult& r) { return JsonToPython(r.discarded.ToJson()); })
+      .def_readonly("torque_scale", &PlannerResult::torque_scale, "lambda of the reported epsilon (m)")
+      .def_readonly("last_acceptable_iteration", &PlannerResult::last_acceptable_iteration)
+      .def_property_readonly("discarded", [](const PlannerResult& r) { return JsonToPython(DiscardCountsToJson(r.discarded)); })
       .def_readonly("snapshots", &PlannerResult::snapshots)
       .def_readonly("moves", &PlannerResult::moves)
       .def_readonly("ik_solves", &PlannerResult::ik_solves)
@@ -250,7 +263,7 @@ void BindGrasp(py::module_& m) {
       .def_property_readonly("hand", [](const Planner& p) { return p.planner.hand(); })
       .def_property_readonly("options", [](const Planner& p) { return p.planner.options(); })
       .def(
-          "to_json", [](const Planner& p) { return JsonToPython(PlannerResultToJson(p.planner.Result(), p.planner.hand())); },
+          "to_json", [](const Planner& p) { return JsonToPython(PlannerResultToJson(p.planner.Result(), p.planner.hand(), p.planner.options())); },
           "The result as grasp.json holds it (a dict).")
       .def(
           "finger_trajectories",
@@ -262,14 +275,17 @@ void BindGrasp(py::module_& m) {
 
   m.def(
       "evaluate_grasp_on_surface",
-      [](const HandModel& hand, const Rigid3d& world_from_palm, const DoubleArray& positions, const DoubleArray& normals,
+      [](const HandModel& hand, const Rigid3d& world_from_palm, const SurfaceSnapshot& surface, const DoubleArray& normals,
          const std::vector<int>& indices, const LocalPlannerOptions& options) {
-        return EvaluateGraspOnSurface(hand, world_from_palm, ArrayToPoints3(positions, "positions"),
-                                      ArrayToPoints3(normals, "normals"), indices, options);
+        const auto n = ArrayToPoints3(normals, "normals");
+        Require(n.size() == surface.positions.size(), "evaluate_grasp_on_surface: one normal per surface point is needed");
+        py::gil_scoped_release release;
+        return EvaluateGraspOnSurface(hand, world_from_palm, surface, n, indices, options);
       },
-      py::arg("hand"), py::arg("world_from_palm"), py::arg("positions"), py::arg("normals"), py::arg("indices"),
+      py::arg("hand"), py::arg("world_from_palm"), py::arg("surface"), py::arg("normals"), py::arg("indices"),
       py::arg("options") = LocalPlannerOptions(),
-      "A given grasp (indices[i]: finger i's contact among positions) with the planner's criteria.");
+      "A given grasp (indices[i]: finger i's contact among the surface's points, normals: one per point) with the "
+      "planner's criteria, objective and the surface's torque scale.");
 
   auto global = OptionsClass<GlobalSearchOptions>(m, "GlobalSearchOptions");
   global.def_readwrite("normal_tolerance_deg", &GlobalSearchOptions::normal_tolerance_deg)
@@ -285,7 +301,7 @@ void BindGrasp(py::module_& m) {
           global = GlobalGraspSearch(p.planner.hand(), p.planner.Result().palm.world_from_palm, surface,
                                      p.planner.options(), options);
         }
-        return JsonToPython(GlobalSearchToJson(global, p.planner.Result().grasp, p.planner.hand()));
+        return JsonToPython(GlobalSearchToJson(global, p.planner.Result().grasp, p.planner.hand(), p.planner.options()));
       },
       py::arg("planner"), py::arg("surface"), py::arg("options") = GlobalSearchOptions(),
       "Best grasp over the whole surface with the planner's criteria and palm pose, against the planner's grasp "

@@ -39,15 +39,19 @@ def test_equilateral_grasp_quality():
     # The outer triangle of three tangents to a circle 120 deg apart: area 3 sqrt(3) r^2.
     assert g.prism_area == pytest.approx(3 * np.sqrt(3) * 0.04**2, rel=1e-9)
     assert g.prism_vertices.shape == (3, 3)
-    w = fvg.evaluate_wrench_quality(positions, normals, np.zeros(3))
-    assert w.force_closure and w.epsilon_l1 > 0
+    # epsilon needs the object's torque scale (here the circle's radius); without one it is an error.
+    with pytest.raises(fvg.Error, match="torque scale"):
+        fvg.evaluate_wrench_quality(positions, normals, np.zeros(3))
+    w = fvg.evaluate_wrench_quality(positions, normals, np.zeros(3), fvg.WrenchQualityOptions(torque_scale=0.04))
+    assert w.force_closure and w.epsilon_l1 > 0 and w.torque_scale == 0.04
     # Tilted normals: CEI is the mean tilt out of the grip plane.
     tilted = normals + np.array([0, 0, np.tan(np.radians(10))])
     tilted /= np.linalg.norm(tilted, axis=1, keepdims=True)
     assert fvg.evaluate_grasp_geometry(positions, tilted).cei_deg == pytest.approx(10, abs=1e-9)
     # All contacts on one side cannot resist every wrench.
     positions, normals = circle_grasp(0.04, [0, 20, 40])
-    assert not fvg.evaluate_wrench_quality(positions, normals, np.zeros(3)).force_closure
+    assert not fvg.evaluate_wrench_quality(positions, normals, np.zeros(3),
+                                           fvg.WrenchQualityOptions(torque_scale=0.04)).force_closure
 
 
 def test_hand_files():
@@ -97,6 +101,16 @@ def test_planner_lock_step_on_a_reconstruction(sphere_setup):
         assert key in as_json
     assert as_json["cei_deg"] == pytest.approx(grasp.geometry.cei_deg)
     json.dumps(as_json)
+    # The same contacts evaluated on their own give the planner's figures and torque scale.
+    normals = np.zeros((len(last.positions), 3))
+    normals[:, 2] = 1.0
+    normals[grasp.indices()] = grasp.normals
+    again = fvg.evaluate_grasp_on_surface(planner.hand, result.palm.world_from_palm, last, normals, grasp.indices(),
+                                          options)
+    assert again.geometry.cei_deg == pytest.approx(grasp.geometry.cei_deg, abs=1e-9)
+    assert again.geometry.eegi_deg == pytest.approx(grasp.geometry.eegi_deg, abs=1e-9)
+    assert again.wrench.torque_scale == pytest.approx(result.torque_scale, rel=1e-12)
+    assert again.acceptable == grasp.acceptable
     trajectories = planner.finger_trajectories()
     assert len(trajectories["fingers"]) == 3
 
@@ -104,4 +118,6 @@ def test_planner_lock_step_on_a_reconstruction(sphere_setup):
 def test_planner_option_errors():
     with pytest.raises(fvg.Error):
         fvg.LocalPlannerOptions(max_cei_deg=-1).check()
-    assert fvg.LocalPlannerOptions(objective="penalized").objective == fvg.PlannerObjective.PENALIZED_AREA
+    assert fvg.LocalPlannerOptions(objective="penalized").objective == fvg.PlannerObjective.PENALIZED
+    assert fvg.LocalPlannerOptions().objective == fvg.PlannerObjective.LEXICOGRAPHIC
+    assert fvg.LocalPlannerOptions(objective="paper-area").objective == fvg.PlannerObjective.PAPER_AREA
