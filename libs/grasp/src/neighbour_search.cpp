@@ -417,30 +417,31 @@ NeighbourSearch::ScanResult NeighbourSearch::Scan(const Grasp& centre, const Ran
       counts->Add(*local);
     } else if (!EvaluateCombination(combo.data(), &e)) {
       counts->Add(e.reason);
-      if (track_violation && IsViolation(e.reason)) {
-        const double v = Violation(e.geometry);
-        if (v < result.least_violation) {
-          result.least_violation = v;
-          result.least_violating = combo;
-        }
-      }
+      if (track_violation && IsViolation(e.reason)) result.OfferViolating(combo, Violation(e.geometry));
     } else {
       counts->AddPassed();
-      const double area = e.geometry.prism_area;
-      const double score = Score(e.geometry, e.deviation);
-      if (result.best.empty() ||
-          ranking.Better(score, result.best_score)) {
-        result.best = combo;
-        result.best_deviation = e.deviation;
-        result.best_area = area;
-        result.best_score = score;
-      }
+      result.OfferPassed(combo, e, Score(e.geometry, e.deviation), ranking);
     }
     int f = 0;
     while (f < n && ++digit[f] == static_cast<int>(lists[f].size())) digit[f++] = 0;
     if (f == n) break;
   }
   return result;
+}
+
+void NeighbourSearch::ScanResult::OfferPassed(const std::vector<const CandidateEval*>& combo, const ComboEval& e,
+                                              double score, const Ranking& ranking) {
+  if (!best.empty() && !ranking.Better(score, best_score)) return;
+  best = combo;
+  best_deviation = e.deviation;
+  best_area = e.geometry.prism_area;
+  best_score = score;
+}
+
+void NeighbourSearch::ScanResult::OfferViolating(const std::vector<const CandidateEval*>& combo, double violation) {
+  if (!(violation < least_violation)) return;
+  least_violation = violation;
+  least_violating = combo;
 }
 
 NeighbourSearch::ScanResult NeighbourSearch::WideScan(const Grasp& centre, const Ranking& ranking,
@@ -476,24 +477,10 @@ NeighbourSearch::ScanResult NeighbourSearch::WideScan(const Grasp& centre, const
       }
       if (EvaluateCombination(trial.data(), &e)) {
         counts->AddPassed();
-        const double area = e.geometry.prism_area;
-        const double score = Score(e.geometry, e.deviation);
-        if (result.best.empty() ||
-            ranking.Better(score, result.best_score)) {
-          result.best = trial;
-          result.best_deviation = e.deviation;
-          result.best_area = area;
-          result.best_score = score;
-        }
+        result.OfferPassed(trial, e, Score(e.geometry, e.deviation), ranking);
       } else {
         counts->Add(e.reason);
-        if (IsViolation(e.reason)) {
-          const double v = Violation(e.geometry);
-          if (v < result.least_violation) {
-            result.least_violation = v;
-            result.least_violating = trial;
-          }
-        }
+        if (IsViolation(e.reason)) result.OfferViolating(trial, Violation(e.geometry));
       }
     }
   }

@@ -106,6 +106,10 @@ class NeighbourSearch {
     double best_deviation = kNaN, best_area = kNaN, best_score = kNaN;
     std::vector<const CandidateEval*> least_violating;
     double least_violation = std::numeric_limits<double>::infinity();
+    // Keeps `combo` when it ranks first so far (a passing combination) or violates least.
+    void OfferPassed(const std::vector<const CandidateEval*>& combo, const ComboEval& e, double score,
+                     const Ranking& ranking);
+    void OfferViolating(const std::vector<const CandidateEval*>& combo, double violation);
   };
   // Every combination of the neighbourhood of `centre` (its contacts and their rings), except
   // those made only of points of `previous` (per finger; already ranked against the centre).
