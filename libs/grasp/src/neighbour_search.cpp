@@ -21,6 +21,16 @@ double JointLimitExcess(const FingerModel& finger, const Eigen::VectorXd& q) {
 
 bool IsViolation(DiscardReason reason) { return reason == DiscardReason::kCei || reason == DiscardReason::kEegi; }
 
+// A candidate's point as a contact (no joints or recorded criteria).
+GraspContact ContactOf(const CandidateEval& c) {
+  GraspContact contact;
+  contact.grid_index = c.grid_index;
+  contact.position = c.position;
+  contact.normal = c.normal;
+  contact.lost = c.lost;
+  return contact;
+}
+
 }  // namespace
 
 bool Ranking::Better(double score_a, double score_b) const { return score_a > score_b; }
@@ -329,12 +339,8 @@ Grasp NeighbourSearch::MakeGrasp(const std::vector<const CandidateEval*>& contac
   std::vector<Eigen::Vector3d> positions, normals;
   std::optional<DiscardReason> local_reason;
   for (const auto* c : contacts) {
-    GraspContact gc;
-    gc.grid_index = c->grid_index;
-    gc.position = c->position;
-    gc.normal = c->normal;
+    GraspContact gc = ContactOf(*c);
     gc.joints = c->joints;
-    gc.lost = c->lost;
     gc.ik_error = c->ik_error;
     gc.joint_limit_excess = c->joint_limit_excess;
     gc.finger_condition = c->condition;
@@ -637,13 +643,7 @@ bool NeighbourSearch::ForceClosure(const std::vector<GraspContact>& contacts) co
 
 bool NeighbourSearch::ForceClosure(const std::vector<const CandidateEval*>& contacts) const {
   std::vector<GraspContact> copy;
-  for (const auto* c : contacts) {
-    GraspContact g;
-    g.position = c->position;
-    g.normal = c->normal;
-    g.lost = c->lost;
-    copy.push_back(g);
-  }
+  for (const auto* c : contacts) copy.push_back(ContactOf(*c));
   return ForceClosure(copy);
 }
 
