@@ -4,14 +4,18 @@
 #include <ceres/ceres.h>
 #include <ceres/manifold.h>
 
+#include <Eigen/Dense>
 #include <Eigen/Geometry>
 #include <array>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
+#include <map>
 #include <memory>
 
 #include "fvg/core/error.h"
 #include "fvg/core/progress.h"
+#include "parallel.h"
 
 namespace fvg {
 namespace {
@@ -174,6 +178,88 @@ void ValidateProblem(const BundleProblem& problem) {
   }
 }
 
+Eigen::Matrix3d SkewMatrix(const Eigen::Vector3d& v) {
+  Eigen::Matrix3d m;
+  m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+  return m;
+}
+
+// Camera-part columns of one parameter "group" (a pose: rotation tangent 3 + translation 3).
+constexpr int kPoseDim = 6;
+
+// Reduced camera system of a Jacobian whose columns are [pose groups (6 each) | points] and
+// whose rows each touch at most one point: S = U - W V^-1 W^T, accumulated point by point.
+// `point_column` / `point_dim` give each point's first column and size (2 or 3).
+Eigen::MatrixXd ReducedCameraSystem(const ceres::CRSMatrix& jacobian, int pose_columns,
+                                    const std::vector<int>& column_point, const std::vector<int>& point_column,
+                                    const std::vector<int>& point_dim) {
+  Eigen::MatrixXd reduced = Eigen::MatrixXd::Zero(pose_columns, pose_columns);
+  const int num_points = static_cast<int>(point_column.size());
+  // Rows of each point (rows without a point only add to U).
+  std::vector<std::vector<int>> rows_of_point(num_points);
+  for (int r = 0; r < jacobian.num_rows; ++r) {
+    int point = -1;
+    for (int k = jacobian.rows[r]; k < jacobian.rows[r + 1]; ++k) {
+      if (jacobian.cols[k] >= pose_columns) {
+        point = column_point[jacobian.cols[k] - pose_columns];
+        break;
+      }
+    }
+    if (point >= 0) {
+      rows_of_point[point].push_back(r);
+    } else {
+      for (int a = jacobian.rows[r]; a < jacobian.rows[r + 1]; ++a)
+        for (int b = jacobian.rows[r]; b < jacobian.rows[r + 1]; ++b)
+          reduced(jacobian.cols[a], jacobian.cols[b]) += jacobian.values[a] * jacobian.values[b];
+    }
+  }
+  for (int j = 0; j < num_points; ++j) {
+    const std::vector<int>& rows = rows_of_point[j];
+    if (rows.empty()) continue;
+    // The pose groups this point's rows touch, and the local dense blocks A (poses), B (point).
+    std::map<int, int> group_slot;
+    for (const int r : rows) {
+      for (int k = jacobian.rows[r]; k < jacobian.rows[r + 1]; ++k) {
+        if (jacobian.cols[k] < pose_columns) group_slot.emplace(jacobian.cols[k] / kPoseDim, 0);
+      }
+    }
+    int slot = 0;
+    for (auto& [group, index] : group_slot) index = slot++;
+    const int dim = point_dim[j];
+    Eigen::MatrixXd A = Eigen::MatrixXd::Zero(static_cast<int>(rows.size()), kPoseDim * slot);
+    Eigen::MatrixXd B = Eigen::MatrixXd::Zero(static_cast<int>(rows.size()), dim);
+    for (int i = 0; i < static_cast<int>(rows.size()); ++i) {
+      const int r = rows[i];
+      for (int k = jacobian.rows[r]; k < jacobian.rows[r + 1]; ++k) {
+        const int c = jacobian.cols[k];
+        if (c < pose_columns) {
+          A(i, kPoseDim * group_slot[c / kPoseDim] + c % kPoseDim) = jacobian.values[k];
+        } else {
+          B(i, c - pose_columns - point_column[j]) = jacobian.values[k];
+        }
+      }
+    }
+    const Eigen::MatrixXd V = B.transpose() * B;
+    // Pseudo-inverse of V: a point seen along (nearly) one ray constrains no pose through its depth.
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(V);
+    const double largest = eig.eigenvalues().maxCoeff();
+    Eigen::VectorXd inverse_values = Eigen::VectorXd::Zero(dim);
+    for (int k = 0; k < dim; ++k) {
+      if (eig.eigenvalues()(k) > 1e-12 * largest) inverse_values(k) = 1.0 / eig.eigenvalues()(k);
+    }
+    const Eigen::MatrixXd V_inverse = eig.eigenvectors() * inverse_values.asDiagonal() * eig.eigenvectors().transpose();
+    const Eigen::MatrixXd W = A.transpose() * B;
+    const Eigen::MatrixXd local = A.transpose() * A - W * V_inverse * W.transpose();
+    for (const auto& [ga, sa] : group_slot) {
+      for (const auto& [gb, sb] : group_slot) {
+        reduced.block<kPoseDim, kPoseDim>(kPoseDim * ga, kPoseDim * gb) +=
+            local.block<kPoseDim, kPoseDim>(kPoseDim * sa, kPoseDim * sb);
+      }
+    }
+  }
+  return reduced;
+}
+
 }  // namespace
 
 RobustLoss ParseRobustLoss(const std::string& name) {
@@ -181,6 +267,26 @@ RobustLoss ParseRobustLoss(const std::string& name) {
   if (name == "huber") return RobustLoss::kHuber;
   if (name == "cauchy") return RobustLoss::kCauchy;
   throw Error("unknown robust loss '" + name + "' (expected none, huber or cauchy)");
+}
+
+SchurSolver ParseSchurSolver(const std::string& name) {
+  if (name == "sparse") return SchurSolver::kSparse;
+  if (name == "dense") return SchurSolver::kDense;
+  throw Error("unknown Schur solver '" + name + "' (expected sparse or dense)");
+}
+
+std::string SchurSolverName(SchurSolver solver) { return solver == SchurSolver::kSparse ? "sparse" : "dense"; }
+
+Json PoseUncertainty::ToJson() const {
+  Json fractions = Json::array();
+  for (int k = 0; k < 6; ++k) fractions.push_back(prior_fraction(k));
+  return Json{{"computed", computed},
+              {"rotation_std_deg", rotation_std_deg},
+              {"center_std_m", center_std_m},
+              {"conditional_rotation_std_deg", conditional_rotation_std_deg},
+              {"conditional_center_std_m", conditional_center_std_m},
+              {"prior_share", prior_share},
+              {"prior_fraction", fractions}};
 }
 
 std::string RobustLossName(RobustLoss loss) {
@@ -204,7 +310,7 @@ bool BundleOptions::Check(std::string* why) const {
   if (!std::isfinite(hand_eye_prior_rotation_deg) || !std::isfinite(hand_eye_prior_translation_m))
     return fail("hand-eye prior sigmas must be finite (<= 0: no prior)");
   if (max_iterations < 1) return fail("max_iterations must be >= 1");
-  if (num_threads < 1) return fail("num_threads must be >= 1");
+  if (num_threads < 0) return fail("num_threads must be >= 0 (0: all cores)");
   return true;
 }
 
@@ -218,7 +324,10 @@ Json BundleSummary::ToJson() const {
               {"final_cost", final_cost},
               {"time_ms", time_ms},
               {"num_residual_blocks", num_residual_blocks},
-              {"num_parameters", num_parameters}};
+              {"num_parameters", num_parameters},
+              {"linear_solver", linear_solver},
+              {"num_threads", num_threads},
+              {"uncertainty_ms", uncertainty_ms}};
 }
 
 std::vector<double> ReprojectionErrors(const BundleProblem& problem) {
@@ -308,6 +417,9 @@ BundleSummary BundleAdjust(const BundleOptions& options, BundleProblem* problem)
   };
 
   std::vector<bool> camera_used(num_cameras, false);
+  std::vector<bool> point_used(num_points, false);
+  std::vector<ceres::ResidualBlockId> reprojection_blocks, prior_blocks;
+  reprojection_blocks.reserve(problem->observations.size());
   for (const BundleObservation& obs : problem->observations) {
     const Camera& camera = problem->cameras[obs.view];
     const ReprojectionResidual base(camera.intrinsics.NormalizedFromImage(obs.pixel),
@@ -318,24 +430,29 @@ BundleSummary BundleAdjust(const BundleOptions& options, BundleProblem* problem)
       if (on_table(obs.point)) {
         auto* cost = new ceres::AutoDiffCostFunction<HandEyeTableReprojectionResidual, 2, 4, 3, 4, 3, 2>(
             new HandEyeTableReprojectionResidual(base));
-        ceres_problem.AddResidualBlock(cost, make_loss(), he_rotation.data(), he_translation.data(), rotation,
-                                       translation, points[obs.point].data());
+        reprojection_blocks.push_back(ceres_problem.AddResidualBlock(
+            cost, make_loss(), he_rotation.data(), he_translation.data(), rotation, translation,
+            points[obs.point].data()));
       } else {
         auto* cost = new ceres::AutoDiffCostFunction<HandEyeReprojectionResidual, 2, 4, 3, 4, 3, 3>(
             new HandEyeReprojectionResidual(base));
-        ceres_problem.AddResidualBlock(cost, make_loss(), he_rotation.data(), he_translation.data(), rotation,
-                                       translation, points[obs.point].data());
+        reprojection_blocks.push_back(ceres_problem.AddResidualBlock(
+            cost, make_loss(), he_rotation.data(), he_translation.data(), rotation, translation,
+            points[obs.point].data()));
       }
     } else if (on_table(obs.point)) {
       auto* cost = new ceres::AutoDiffCostFunction<TableReprojectionResidual, 2, 4, 3, 2>(
           new TableReprojectionResidual(base));
-      ceres_problem.AddResidualBlock(cost, make_loss(), rotation, translation, points[obs.point].data());
+      reprojection_blocks.push_back(
+          ceres_problem.AddResidualBlock(cost, make_loss(), rotation, translation, points[obs.point].data()));
     } else {
       auto* cost = new ceres::AutoDiffCostFunction<ReprojectionResidual, 2, 4, 3, 3>(
           new ReprojectionResidual(base));
-      ceres_problem.AddResidualBlock(cost, make_loss(), rotation, translation, points[obs.point].data());
+      reprojection_blocks.push_back(
+          ceres_problem.AddResidualBlock(cost, make_loss(), rotation, translation, points[obs.point].data()));
     }
     camera_used[obs.view] = true;
+    point_used[obs.point] = true;
   }
 
   const double rotation_sigma_rad = options.prior_rotation_sigma_deg * kPi / 180.0;
@@ -347,7 +464,7 @@ BundleSummary BundleAdjust(const BundleOptions& options, BundleProblem* problem)
     if (!fixed) {
       auto* prior = new ceres::AutoDiffCostFunction<PosePriorResidual, 6, 4, 3>(new PosePriorResidual(
           problem->prior_cam_from_world[i], rotation_sigma_rad, options.prior_center_sigma_m));
-      ceres_problem.AddResidualBlock(prior, nullptr, rotation, translation);
+      prior_blocks.push_back(ceres_problem.AddResidualBlock(prior, nullptr, rotation, translation));
     }
     ceres_problem.SetManifold(rotation, new ceres::EigenQuaternionManifold());
     if (fixed) {
@@ -365,24 +482,35 @@ BundleSummary BundleAdjust(const BundleOptions& options, BundleProblem* problem)
     if (options.hand_eye_prior_rotation_deg > 0 && options.hand_eye_prior_translation_m > 0) {
       auto* prior = new ceres::AutoDiffCostFunction<HandEyePriorResidual, 6, 4, 3>(new HandEyePriorResidual(
           options.hand_eye_prior_rotation_deg * kPi / 180.0, options.hand_eye_prior_translation_m));
-      ceres_problem.AddResidualBlock(prior, nullptr, he_rotation.data(), he_translation.data());
+      prior_blocks.push_back(ceres_problem.AddResidualBlock(prior, nullptr, he_rotation.data(), he_translation.data()));
     }
   }
 
   ceres::Solver::Options solver_options;
   solver_options.linear_solver_type = ceres::DENSE_SCHUR;
+  if (options.schur_solver == SchurSolver::kSparse) {
+    for (const auto library : {ceres::SUITE_SPARSE, ceres::EIGEN_SPARSE, ceres::CX_SPARSE}) {
+      if (ceres::IsSparseLinearAlgebraLibraryTypeAvailable(library)) {
+        solver_options.linear_solver_type = ceres::SPARSE_SCHUR;
+        solver_options.sparse_linear_algebra_library_type = library;
+        break;
+      }
+    }
+  }
   solver_options.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
   solver_options.max_num_iterations = options.max_iterations;
   solver_options.function_tolerance = options.function_tolerance;
   solver_options.gradient_tolerance = options.gradient_tolerance;
   solver_options.parameter_tolerance = options.parameter_tolerance;
-  solver_options.num_threads = options.num_threads;
+  solver_options.num_threads = calib_internal::ThreadCount(options.num_threads);
   solver_options.minimizer_progress_to_stdout = false;
   solver_options.logging_type = ceres::SILENT;
 
   BundleSummary summary;
   summary.num_residual_blocks = ceres_problem.NumResidualBlocks();
   summary.num_parameters = ceres_problem.NumParameters();
+  summary.num_threads = solver_options.num_threads;
+  summary.linear_solver = ceres::LinearSolverTypeToString(solver_options.linear_solver_type);
   if (problem->observations.empty()) {
     summary.solved = true;
     summary.termination = "NO_OBSERVATIONS";
@@ -403,6 +531,91 @@ BundleSummary BundleAdjust(const BundleOptions& options, BundleProblem* problem)
   summary.solved = ceres_summary.IsSolutionUsable();
   summary.time_ms = watch.ElapsedMs();
   if (!summary.solved) return summary;  // inputs untouched
+
+  problem->uncertainty.assign(num_cameras, PoseUncertainty{});
+  if (options.compute_uncertainty && options.refine_poses) {
+    const Stopwatch uncertainty_watch;
+    // Columns: pose groups (rotation tangent 3 + translation 3) of the refined cameras, the
+    // hand-eye block when estimated, then the points.
+    ceres::Problem::EvaluateOptions evaluate;
+    evaluate.num_threads = solver_options.num_threads;
+    std::vector<int> group_camera;  // camera of each pose group (-1: hand-eye)
+    for (std::size_t i = 0; i < num_cameras; ++i) {
+      if (!camera_used[i] || is_fixed(i)) continue;
+      evaluate.parameter_blocks.push_back(rotations[i].data());
+      evaluate.parameter_blocks.push_back(translations[i].data());
+      group_camera.push_back(static_cast<int>(i));
+    }
+    if (hand_eye_used) {
+      evaluate.parameter_blocks.push_back(he_rotation.data());
+      evaluate.parameter_blocks.push_back(he_translation.data());
+      group_camera.push_back(-1);
+    }
+    const int pose_columns = kPoseDim * static_cast<int>(group_camera.size());
+    std::vector<int> column_point, point_column, point_dim;
+    for (std::size_t j = 0; j < num_points; ++j) {
+      if (!point_used[j]) continue;
+      const int dim = on_table(j) ? 2 : 3;
+      point_column.push_back(static_cast<int>(column_point.size()));
+      point_dim.push_back(dim);
+      for (int k = 0; k < dim; ++k) column_point.push_back(static_cast<int>(point_dim.size()) - 1);
+      evaluate.parameter_blocks.push_back(points[j].data());
+    }
+    if (pose_columns > 0) {
+      evaluate.residual_blocks = reprojection_blocks;
+      ceres::CRSMatrix data_jacobian, prior_jacobian;
+      double cost = 0.0;
+      const bool data_ok = ceres_problem.Evaluate(evaluate, &cost, nullptr, nullptr, &data_jacobian);
+      evaluate.residual_blocks = prior_blocks;
+      const bool prior_ok =
+          prior_blocks.empty() || ceres_problem.Evaluate(evaluate, &cost, nullptr, nullptr, &prior_jacobian);
+      if (data_ok && prior_ok) {
+        Eigen::MatrixXd information =
+            ReducedCameraSystem(data_jacobian, pose_columns, column_point, point_column, point_dim);
+        if (!prior_blocks.empty()) {
+          information += ReducedCameraSystem(prior_jacobian, pose_columns, column_point, point_column, point_dim);
+        }
+        const Eigen::LDLT<Eigen::MatrixXd> ldlt(information);
+        if (ldlt.info() == Eigen::Success && ldlt.isPositive()) {
+          const Eigen::MatrixXd covariance = ldlt.solve(Eigen::MatrixXd::Identity(pose_columns, pose_columns));
+          Eigen::Matrix<double, 6, 1> prior_sigma;
+          prior_sigma << Eigen::Vector3d::Constant(rotation_sigma_rad), Eigen::Vector3d::Constant(options.prior_center_sigma_m);
+          for (std::size_t g = 0; g < group_camera.size(); ++g) {
+            const int i = group_camera[g];
+            if (i < 0) continue;
+            // Tangent (delta, t) -> prior coordinates (v = 2 R^T delta, dC = -2 R^T [t]x delta - R^T dt).
+            const Eigen::Matrix3d R =
+                Eigen::Quaterniond(rotations[i][3], rotations[i][0], rotations[i][1], rotations[i][2]).normalized().toRotationMatrix();
+            const Eigen::Vector3d t(translations[i][0], translations[i][1], translations[i][2]);
+            Eigen::Matrix<double, 6, 6> M = Eigen::Matrix<double, 6, 6>::Zero();
+            M.topLeftCorner<3, 3>() = 2.0 * R.transpose();
+            M.bottomLeftCorner<3, 3>() = -2.0 * R.transpose() * SkewMatrix(t);
+            M.bottomRightCorner<3, 3>() = -R.transpose();
+            PoseUncertainty& u = problem->uncertainty[i];
+            const auto block = information.block<kPoseDim, kPoseDim>(kPoseDim * g, kPoseDim * g);
+            u.covariance = M * covariance.block<kPoseDim, kPoseDim>(kPoseDim * g, kPoseDim * g) * M.transpose();
+            u.conditional_covariance =
+                M * Eigen::Matrix<double, 6, 6>(block).inverse() * M.transpose();
+            auto largest_std = [](const Eigen::Matrix3d& c) {
+              return std::sqrt(std::max(0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(c).eigenvalues().maxCoeff()));
+            };
+            u.rotation_std_deg = largest_std(u.covariance.topLeftCorner<3, 3>()) * 180.0 / kPi;
+            u.center_std_m = largest_std(u.covariance.bottomRightCorner<3, 3>());
+            u.conditional_rotation_std_deg = largest_std(u.conditional_covariance.topLeftCorner<3, 3>()) * 180.0 / kPi;
+            u.conditional_center_std_m = largest_std(u.conditional_covariance.bottomRightCorner<3, 3>());
+            const Eigen::Matrix<double, 6, 6> whitened = prior_sigma.cwiseInverse().asDiagonal() *
+                                                         u.conditional_covariance *
+                                                         prior_sigma.cwiseInverse().asDiagonal();
+            const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(whitened);
+            u.prior_fraction = eig.eigenvalues();
+            u.prior_share = eig.eigenvalues().maxCoeff();
+            u.computed = true;
+          }
+        }
+      }
+    }
+    summary.uncertainty_ms = uncertainty_watch.ElapsedMs();
+  }
 
   const Rigid3d hand_eye_final =
       hand_eye_used ? Rigid3d(Eigen::Quaterniond(he_rotation[3], he_rotation[0], he_rotation[1], he_rotation[2]).normalized(),

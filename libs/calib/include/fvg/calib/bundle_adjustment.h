@@ -7,7 +7,16 @@
 // near the given one. Points marked `on_table` have z = 0 exactly (2 parameters x, y): the
 // known table plane fixes the tilt and height of the shared (gauge) transform. Yaw, x, y and
 // scale of that transform are invisible in the images; only the priors hold them.
-// Rotations live on ceres::EigenQuaternionManifold.
+// Rotations live on ceres::EigenQuaternionManifold. Solved with Levenberg-Marquardt on the
+// Schur complement (the points eliminated; sparse by default, a thread per core).
+//
+// Uncertainty (compute_uncertainty): at the solution, the reduced camera system S (points
+// eliminated) of the robustified Jacobian plus the priors gives each pose's posterior
+// covariance (the block of S^-1: includes the gauge, which only the priors hold) and its
+// covariance given the other poses (the inverse of S's diagonal block: what the images
+// determine about this pose relative to the rest). The latter, whitened by the prior, says how
+// much of its prior variance the images leave (prior_share): near 1 in some direction, the
+// images do not determine the pose there and only its prior holds it.
 //
 // Optional shared hand-eye correction (estimate_hand_eye): cam_from_world_i = H * P_i with one
 // rigid H (camera frame, shared by every refined view: the robot's hand-eye error) and per-view
@@ -27,6 +36,10 @@ namespace fvg {
 enum class RobustLoss { kNone, kHuber, kCauchy };
 RobustLoss ParseRobustLoss(const std::string& name);  // "none", "huber", "cauchy"
 std::string RobustLossName(RobustLoss loss);
+
+enum class SchurSolver { kSparse, kDense };
+SchurSolver ParseSchurSolver(const std::string& name);  // "sparse", "dense"
+std::string SchurSolverName(SchurSolver solver);
 
 struct BundleOptions {
   // Standard deviation of a keypoint position (px). 0.25: SIFT keypoints re-located by affine
@@ -49,7 +62,13 @@ struct BundleOptions {
   double function_tolerance = 1e-10;
   double gradient_tolerance = 1e-12;
   double parameter_tolerance = 1e-10;
-  int num_threads = 1;
+  // SPARSE_SCHUR (SuiteSparse or Eigen's sparse Cholesky, whichever Ceres has) or DENSE_SCHUR;
+  // the reduced camera system of 50 views is small, so both are fast: the time goes into the
+  // Jacobians and the elimination of the points, which run on num_threads (0: all cores).
+  SchurSolver schur_solver = SchurSolver::kSparse;
+  int num_threads = 0;
+  // Per-pose covariance and prior share at the solution (BundleProblem::uncertainty).
+  bool compute_uncertainty = false;
 
   bool Check(std::string* why = nullptr) const;
 };
@@ -58,6 +77,25 @@ struct BundleObservation {
   int view = 0;
   int point = 0;
   Eigen::Vector2d pixel = Eigen::Vector2d::Zero();
+};
+
+// A pose's uncertainty at the solution, in the coordinates of its prior: the rotation vector
+// of q_prior^-1 q (rad) and the camera centre (m).
+struct PoseUncertainty {
+  bool computed = false;                 // false: held constant, unobserved, or not requested
+  Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Zero();  // posterior
+  double rotation_std_deg = 0.0;         // posterior: largest standard deviation over axes
+  double center_std_m = 0.0;             // posterior: largest over centre directions
+  // Given the other poses (relative to the rest of the views).
+  Eigen::Matrix<double, 6, 6> conditional_covariance = Eigen::Matrix<double, 6, 6>::Zero();
+  double conditional_rotation_std_deg = 0.0;
+  double conditional_center_std_m = 0.0;
+  // Eigenvalues of the conditional covariance whitened by the prior's (ascending, each in
+  // (0, 1]): the fraction of the prior variance left in each direction. The largest is
+  // prior_share.
+  Eigen::Matrix<double, 6, 1> prior_fraction = Eigen::Matrix<double, 6, 1>::Zero();
+  double prior_share = 1.0;
+  Json ToJson() const;
 };
 
 struct BundleProblem {
@@ -71,6 +109,8 @@ struct BundleProblem {
   // cam_from_world_i = hand_eye * P_i where P_i is what the prior of view i constrains.
   // The cameras hold the composed poses both in and out.
   Rigid3d hand_eye;
+  // Out, one per camera, with BundleOptions::compute_uncertainty.
+  std::vector<PoseUncertainty> uncertainty;
 };
 
 struct BundleSummary {
@@ -84,6 +124,9 @@ struct BundleSummary {
   double time_ms = 0.0;
   int num_residual_blocks = 0;
   int num_parameters = 0;
+  std::string linear_solver;    // what Ceres used
+  int num_threads = 0;
+  double uncertainty_ms = 0.0;  // time of the covariance computation (when requested)
   Json ToJson() const;
 };
 
