@@ -21,6 +21,8 @@ int main(int argc, char** argv) {
   fs::path dataset_dir, out;
   fvg::PoseRefinementOptions options;
   std::string detector = "sift", loss = fvg::RobustLossName(options.bundle.loss), align;
+  std::string schur = fvg::SchurSolverName(options.bundle.schur_solver);
+  std::string first_octave = "auto";
   double prior_translation_mm = options.bundle.prior_center_sigma_m * 1e3;
   double expected_translation_mm = options.matching.expected_translation_error_m * 1e3;
   double table_inlier_mm = options.table_inlier_m * 1e3;
@@ -37,7 +39,28 @@ int main(int argc, char** argv) {
         ->capture_default_str();
     app.add_option("--sift-contrast", options.features.sift_contrast_threshold,
                    "SIFT contrast threshold (lower: more features on faint texture)")->capture_default_str();
-    app.add_option("--ratio", options.matching.ratio, "Lowe ratio test")->capture_default_str();
+    app.add_option("--sift-first-octave", first_octave,
+                   "SIFT's first octave: -1 doubles the image (finest blobs, ~5x the time), 0 starts at its "
+                   "resolution, auto: -1 up to --auto-octave-mpx megapixels in all views")
+        ->capture_default_str();
+    app.add_option("--auto-octave-mpx", options.features.auto_octave_max_megapixels,
+                   "With --sift-first-octave auto: the largest total image size (Mpx) that gets octave -1")
+        ->capture_default_str();
+    app.add_option("--max-pairs-per-view", options.matching.max_pairs_per_view,
+                   "Match each view with at most this many others, the closest in viewing direction (0: all)")
+        ->capture_default_str();
+    app.add_option("--max-pair-angle-deg", options.matching.max_pair_angle_deg,
+                   "Do not match views whose viewing directions differ by more (deg)")->capture_default_str();
+    app.add_option("--min-pair-overlap", options.matching.min_pair_overlap,
+                   "Do not match views that see less of each other's image at the scene depth (fraction, 0: off)")
+        ->capture_default_str();
+    app.add_option("--guided-px", options.matching.guided_threshold_px,
+                   "Guided matching: distance to the verified epipolar line (px; 0: no guided pass)")->capture_default_str();
+    app.add_option("--ratio", options.matching.ratio, "Lowe ratio test (guided pass)")->capture_default_str();
+    app.add_option("--coarse-ratio", options.matching.coarse_ratio,
+                   "Lowe ratio test of the first, unguided pass (stricter: shorter RANSAC)")->capture_default_str();
+    app.add_option("--ecc-iterations", options.keypoint_refinement.max_iterations,
+                   "Iterations of each ECC alignment (keypoint re-location)")->capture_default_str();
     app.add_option("--expected-rotation-error-deg", options.matching.expected_rotation_error_deg,
                    "Bound on the given poses' rotation error (epipolar pre-filter)")->capture_default_str();
     app.add_option("--expected-translation-error-mm", expected_translation_mm,
@@ -76,7 +99,11 @@ int main(int argc, char** argv) {
                    "Keep the input unless the reprojection RMS drops by this fraction")->capture_default_str();
     app.add_option("--table-inlier-mm", table_inlier_mm, "Table-plane inlier tolerance (mm)")->capture_default_str();
     app.add_flag("--no-table-plane", no_table, "Do not anchor tilt and height with the table plane z = 0");
-    app.add_option("--threads", options.bundle.num_threads, "Ceres threads")->capture_default_str();
+    app.add_option("--threads", options.num_threads, "Threads of every stage (0: all cores)")->capture_default_str();
+    app.add_option("--schur-solver", schur, "Ceres Schur complement solver: sparse or dense")->capture_default_str();
+    app.add_option("--max-prior-share", options.max_prior_share,
+                   "Hold a view whose pose keeps more than this fraction of its prior variance (not observable; 1: never)")
+        ->capture_default_str();
     app.add_flag("--copy", copy_only, "Copy images and masks instead of hard-linking them");
     app.add_flag("--points", write_points, "Also write points.ply (triangulated tracks; table flag)");
     app.add_flag("--keep-input", keep_input, "Skip refinement: write the given poses (with --align-to-truth)");
@@ -91,6 +118,11 @@ int main(int argc, char** argv) {
     fvg::ParseOptionValues([&] {  // bad values are command-line errors (exit 2)
     options.features.detector = fvg::ParseFeatureDetector(detector);
     options.bundle.loss = fvg::ParseRobustLoss(loss);
+    options.bundle.schur_solver = fvg::ParseSchurSolver(schur);
+    fvg::Require(first_octave == "auto" || first_octave == "-1" || first_octave == "0",
+                 "--sift-first-octave must be auto, -1 or 0, not '" + first_octave + "'");
+    options.features.auto_first_octave = first_octave == "auto";
+    if (first_octave != "auto") options.features.sift_first_octave = std::stoi(first_octave);
     options.bundle.prior_center_sigma_m = prior_translation_mm * 1e-3;
     options.matching.expected_translation_error_m = expected_translation_mm * 1e-3;
     options.table_inlier_m = table_inlier_mm * 1e-3;
@@ -192,6 +224,13 @@ int main(int argc, char** argv) {
     summary_json["options"] = fvg::Json{
         {"detector", detector},
         {"max_features", options.features.max_features_per_view},
+        {"sift_first_octave", first_octave},
+        {"max_pairs_per_view", options.matching.max_pairs_per_view},
+        {"min_pair_overlap", options.matching.min_pair_overlap},
+        {"guided_px", options.matching.guided_threshold_px},
+        {"threads", options.num_threads},
+        {"schur_solver", schur},
+        {"max_prior_share", options.max_prior_share},
         {"pixel_sigma", options.bundle.pixel_sigma},
         {"loss", loss},
         {"loss_scale", options.bundle.loss_scale},

@@ -137,7 +137,7 @@ TEST(RefineTrackKeypoints, ObservationsMoveOntoTheReferenceSurfacePoint) {
     images.push_back(testing::RenderTexturedPlane(texture, c));
     features.push_back(DetectFeatures(images.back(), feature_options));
   }
-  const std::vector<PairMatches> matches = MatchAllPairs(features, cameras, MatchOptions{});
+  const std::vector<PairMatches> matches = MatchOverlappingPairs(features, cameras, MatchOptions{});
   ASSERT_EQ(matches.size(), 1u);
   std::vector<Track> tracks = BuildTracks(features, matches, 2);
   ASSERT_GT(tracks.size(), 50u);

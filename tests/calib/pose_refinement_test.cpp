@@ -20,6 +20,7 @@ using testing::StationCameras;
 
 PoseRefinementOptions QuietOptions() {
   PoseRefinementOptions options;
+  options.progress = false;
   return options;
 }
 

@@ -3,11 +3,16 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <numeric>
+#include <optional>
 #include <random>
 #include <sstream>
 
+#include "fvg/calib/stage_progress.h"
 #include "fvg/core/error.h"
 #include "fvg/core/progress.h"
+#include "parallel.h"
 
 namespace fvg {
 namespace {
@@ -119,16 +124,19 @@ void ValidateCameras(const std::vector<Camera>& cameras) {
   }
 }
 
-// Drops observations with errors above the threshold and points left with < 2 observations.
-// `point_track` follows the points.
-void RemoveOutliers(double threshold_px, BundleProblem* problem, std::vector<int>* point_track) {
+// Keeps the observations for which keep(k, error_k) holds, then drops points left with < 2
+// observations. `point_track` follows the points, `observation_source` (each observation's
+// index in its track) the observations.
+template <typename Keep>
+void FilterObservations(const Keep& keep, BundleProblem* problem, std::vector<int>* point_track,
+                        std::vector<int>* observation_source) {
   const std::vector<double> errors = ReprojectionErrors(*problem);
   std::vector<int> count(problem->points.size(), 0);
-  std::vector<BundleObservation> kept;
+  std::vector<std::size_t> kept;
   for (std::size_t k = 0; k < errors.size(); ++k) {
-    if (errors[k] <= threshold_px) {
-      kept.push_back(problem->observations[k]);
-      ++count[kept.back().point];
+    if (keep(k, errors[k])) {
+      kept.push_back(k);
+      ++count[problem->observations[k].point];
     }
   }
   std::vector<int> new_index(problem->points.size(), -1);
@@ -143,15 +151,44 @@ void RemoveOutliers(double threshold_px, BundleProblem* problem, std::vector<int
     tracks.push_back((*point_track)[j]);
   }
   std::vector<BundleObservation> observations;
-  for (BundleObservation obs : kept) {
+  std::vector<int> sources;
+  for (const std::size_t k : kept) {
+    BundleObservation obs = problem->observations[k];
     if (new_index[obs.point] < 0) continue;
     obs.point = new_index[obs.point];
     observations.push_back(obs);
+    sources.push_back((*observation_source)[k]);
   }
   problem->points = std::move(points);
   problem->on_table = std::move(on_table);
   problem->observations = std::move(observations);
   *point_track = std::move(tracks);
+  *observation_source = std::move(sources);
+}
+
+// Connected components of the views, joined by the points they observe together (held views
+// are their own components). Returns a component index per view.
+std::vector<int> ViewComponents(const BundleProblem& problem) {
+  const std::size_t n = problem.cameras.size();
+  std::vector<int> parent(n);
+  std::iota(parent.begin(), parent.end(), 0);
+  auto find = [&](int x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  std::vector<int> first_view(problem.points.size(), -1);
+  for (const BundleObservation& obs : problem.observations) {
+    if (!problem.camera_fixed.empty() && problem.camera_fixed[obs.view]) continue;
+    int& first = first_view[obs.point];
+    if (first < 0) {
+      first = obs.view;
+    } else {
+      parent[find(obs.view)] = find(first);
+    }
+  }
+  std::vector<int> component(n);
+  for (std::size_t i = 0; i < n; ++i) component[i] = find(static_cast<int>(i));
+  return component;
 }
 
 std::vector<int> ObservationsPerView(const BundleProblem& problem) {
@@ -172,6 +209,15 @@ std::string PoseRefinementStatusName(PoseRefinementStatus status) {
   return "?";
 }
 
+std::string ViewStatusName(ViewStatus status) {
+  switch (status) {
+    case ViewStatus::kRefined: return "refined";
+    case ViewStatus::kHeldTooFewObservations: return "held_too_few_observations";
+    case ViewStatus::kHeldNotObservable: return "held_not_observable";
+  }
+  return "?";
+}
+
 bool PoseRefinementOptions::Check(std::string* why) const {
   auto fail = [&](const std::string& m) {
     if (why) *why = m;
@@ -188,6 +234,7 @@ bool PoseRefinementOptions::Check(std::string* why) const {
   if (!(initial_outlier_threshold_px > 0)) return fail("initial_outlier_threshold_px must be > 0");
   if (!(outlier_sigmas > 0)) return fail("outlier_sigmas must be > 0");
   if (rounds < 1) return fail("rounds must be >= 1");
+  if (round_max_iterations < 1) return fail("round_max_iterations must be >= 1");
   if (!(table_search_m > 0)) return fail("table_search_m must be > 0");
   if (!(max_table_tilt_deg > 0 && max_table_tilt_deg < 90)) return fail("max_table_tilt_deg must be in (0, 90)");
   if (!(table_inlier_m > 0)) return fail("table_inlier_m must be > 0");
@@ -196,8 +243,23 @@ bool PoseRefinementOptions::Check(std::string* why) const {
   if (!(min_rms_improvement >= 0 && min_rms_improvement < 1)) return fail("min_rms_improvement must be in [0, 1)");
   if (!(max_rotation_change_deg > 0)) return fail("max_rotation_change_deg must be > 0");
   if (!(max_center_change_m > 0)) return fail("max_center_change_m must be > 0");
+  if (!(max_prior_share > 0 && max_prior_share <= 1)) return fail("max_prior_share must be in (0, 1]");
+  if (num_threads < 0) return fail("num_threads must be >= 0 (0: all cores)");
   if (!(triangulation.max_reprojection_error_px > 0)) return fail("triangulation: max_reprojection_error_px must be > 0");
   return true;
+}
+
+Json StageTimes::ToJson() const {
+  return Json{{"read_ms", read_ms},
+              {"features_ms", features_ms},
+              {"pairs_ms", pairs_ms},
+              {"matching_ms", matching_ms},
+              {"tracks_ms", tracks_ms},
+              {"triangulation_ms", triangulation_ms},
+              {"relocation_ms", relocation_ms},
+              {"bundle_ms", bundle_ms},
+              {"uncertainty_ms", uncertainty_ms},
+              {"acceptance_ms", acceptance_ms}};
 }
 
 Json PoseRefinementSummary::ToJson() const {
@@ -205,26 +267,40 @@ Json PoseRefinementSummary::ToJson() const {
   for (const auto& v : views) {
     view_list.push_back(Json{{"features", v.features},
                              {"observations", v.observations},
+                             {"status", ViewStatusName(v.status)},
                              {"refined", v.refined},
                              {"rotation_change_deg", v.rotation_change_deg},
                              {"center_change_m", v.center_change_m},
                              {"rms_before_px", v.rms_before_px},
-                             {"rms_after_px", v.rms_after_px}});
+                             {"rms_after_px", v.rms_after_px},
+                             {"median_after_px", v.median_after_px},
+                             {"max_after_px", v.max_after_px},
+                             {"uncertainty", v.uncertainty.ToJson()},
+                             {"note", v.note}});
   }
   Json pair_list = Json::array();
   for (const auto& p : pairs) {
     pair_list.push_back(Json{{"views", {p.view_a, p.view_b}},
                              {"putative", p.putative},
                              {"after_epipolar", p.after_epipolar},
-                             {"after_ransac", p.after_ransac}});
+                             {"after_ransac", p.after_ransac},
+                             {"guided", p.guided},
+                             {"guided_by_given_poses", p.guided_by_given_poses},
+                             {"verified", p.verified}});
   }
   Json round_list = Json::array();
   for (const auto& r : rounds) round_list.push_back(r.ToJson());
   return Json{{"status", PoseRefinementStatusName(status)},
               {"message", message},
+              {"sift_first_octave", sift_first_octave},
+              {"pairs_selected", pairs_selected},
               {"pairs_matched", pairs_matched},
               {"pairs", pair_list},
               {"tracks", tracks},
+              {"track_building", Json{{"components", track_building.components},
+                                      {"conflicting", track_building.conflicting},
+                                      {"too_short", track_building.too_short},
+                                      {"kept", track_building.kept}}},
               {"keypoint_refinement", Json{{"observations", keypoint_refinement.observations},
                                            {"refined", keypoint_refinement.refined},
                                            {"rejected", keypoint_refinement.rejected},
@@ -247,16 +323,16 @@ Json PoseRefinementSummary::ToJson() const {
               {"solver", final_solve.ToJson()},
               {"rounds", round_list},
               {"outlier_thresholds_px", outlier_thresholds_px},
+              {"views_not_observable", views_not_observable},
               {"views", view_list},
               {"time_ms", time_ms},
-              {"features_ms", features_ms},
-              {"matching_ms", matching_ms},
-              {"bundle_ms", bundle_ms}};
+              {"stages", stages.ToJson()}};
 }
 
 PoseRefinementResult RefinePosesFromTracks(const std::vector<Camera>& given_cameras,
                                            const std::vector<Track>& tracks,
-                                           const PoseRefinementOptions& options) {
+                                           const PoseRefinementOptions& options,
+                                           const KeypointRelocation& relocate) {
   const Stopwatch watch;
   std::string why;
   Require(options.Check(&why), "pose refinement options: ", why);
@@ -270,6 +346,11 @@ PoseRefinementResult RefinePosesFromTracks(const std::vector<Camera>& given_came
       Require(obs.pixel.allFinite(), "pose refinement: track " + std::to_string(t) + " has a non-finite pixel");
     }
   }
+  BundleOptions bundle = options.bundle;
+  bundle.num_threads = options.num_threads;
+  BundleOptions round_bundle = bundle;
+  round_bundle.max_iterations = std::min(bundle.max_iterations, options.round_max_iterations);
+  round_bundle.function_tolerance = std::max(bundle.function_tolerance, 1e-6);
 
   PoseRefinementResult result;
   PoseRefinementSummary& summary = result.summary;
@@ -285,30 +366,53 @@ PoseRefinementResult RefinePosesFromTracks(const std::vector<Camera>& given_came
   };
 
   // Triangulate with the given poses (generous error bound: they are wrong by design).
+  std::vector<Track> working = tracks;  // observations re-located in place
   BundleProblem problem;
   problem.cameras = given_cameras;
   for (const Camera& c : given_cameras) problem.prior_cam_from_world.push_back(c.cam_from_world);
-  std::vector<int> point_track;  // track index of each point
-  for (std::size_t t = 0; t < tracks.size(); ++t) {
-    const auto point = TriangulateTrack(tracks[t], given_cameras, options.triangulation);
-    if (!point) continue;
-    const int index = static_cast<int>(problem.points.size());
-    problem.points.push_back(point->point);
-    point_track.push_back(static_cast<int>(t));
-    for (const auto& obs : tracks[t].observations) problem.observations.push_back({obs.view, index, obs.pixel});
+  std::vector<int> point_track;         // track index of each point
+  std::vector<int> observation_source;  // index of each observation in its track
+  {
+    const Stopwatch triangulation_watch;
+    std::vector<std::optional<TriangulatedPoint>> triangulated(tracks.size());
+    calib_internal::ParallelFor(tracks.size(), options.num_threads, [&](std::size_t t) {
+      triangulated[t] = TriangulateTrack(tracks[t], given_cameras, options.triangulation);
+    });
+    for (std::size_t t = 0; t < tracks.size(); ++t) {
+      if (!triangulated[t]) continue;
+      const int index = static_cast<int>(problem.points.size());
+      problem.points.push_back(triangulated[t]->point);
+      point_track.push_back(static_cast<int>(t));
+      for (std::size_t k = 0; k < tracks[t].observations.size(); ++k) {
+        problem.observations.push_back({tracks[t].observations[k].view, index, tracks[t].observations[k].pixel});
+        observation_source.push_back(static_cast<int>(k));
+      }
+    }
+    summary.stages.triangulation_ms = triangulation_watch.ElapsedMs();
   }
   problem.on_table.assign(problem.points.size(), false);
   summary.tracks_triangulated = static_cast<int>(problem.points.size());
 
+  // Views held at their given pose: too few observations, or not observable (below). A held
+  // view takes no part: its observations are dropped.
+  std::vector<bool> not_observable(num_views, false);
+  std::vector<PoseUncertainty> held_uncertainty(num_views);
+  std::vector<std::string> held_note(num_views);
   auto update_fixed = [&]() {
     const std::vector<int> count = ObservationsPerView(problem);
     problem.camera_fixed.assign(num_views, false);
     int refinable = 0;
     for (std::size_t i = 0; i < num_views; ++i) {
-      problem.camera_fixed[i] = count[i] < options.min_observations_per_view;
+      problem.camera_fixed[i] = not_observable[i] || count[i] < options.min_observations_per_view;
       if (!problem.camera_fixed[i]) ++refinable;
     }
     return refinable;
+  };
+  auto drop_held_views = [&]() {
+    update_fixed();
+    FilterObservations([&](std::size_t k, double) { return !problem.camera_fixed[problem.observations[k].view]; },
+                       &problem, &point_track, &observation_source);
+    return update_fixed();
   };
 
   auto too_few = [&](const std::string& when) {
@@ -323,10 +427,13 @@ PoseRefinementResult RefinePosesFromTracks(const std::vector<Camera>& given_came
   if (static_cast<int>(problem.points.size()) < options.min_tracks || update_fixed() < 2) {
     return too_few("after triangulation");
   }
+  drop_held_views();
 
   bool have_masks = false;
   for (const Track& t : tracks) have_masks = have_masks || t.label != TrackLabel::kUnknown;
   const Stopwatch bundle_watch;
+  double relocation_ms = 0.0;
+  StageProgress progress("bundle adjustment", static_cast<std::size_t>(options.rounds) + 1, "solves", options.progress);
   for (int round = 0; round < options.rounds; ++round) {
     if (round == 1 && options.use_table_plane) {
       // Table: candidates off the object near z = 0, then a RANSAC plane among them.
@@ -355,7 +462,9 @@ PoseRefinementResult RefinePosesFromTracks(const std::vector<Camera>& given_came
         const Rigid3d new_from_old(Eigen::Quaterniond(rotation),
                                    -(rotation * on_plane).z() * Eigen::Vector3d::UnitZ());
         const Rigid3d old_from_new = new_from_old.Inverse();
-        for (Camera& camera : problem.cameras) camera.cam_from_world = camera.cam_from_world * old_from_new;
+        for (std::size_t i = 0; i < num_views; ++i) {
+          if (!problem.camera_fixed[i]) problem.cameras[i].cam_from_world = problem.cameras[i].cam_from_world * old_from_new;
+        }
         for (Eigen::Vector3d& x : problem.points) x = new_from_old * x;
         for (const int k : inliers) {
           const int j = candidate_point[k];
@@ -365,11 +474,12 @@ PoseRefinementResult RefinePosesFromTracks(const std::vector<Camera>& given_came
         summary.table_points = static_cast<int>(inliers.size());
       }
     }
-    const BundleSummary solve = BundleAdjust(options.bundle, &problem);
+    const BundleSummary solve = BundleAdjust(round_bundle, &problem);
+    progress.Add();
     summary.rounds.push_back(solve);
     summary.final_solve = solve;
     if (!solve.solved) {
-      summary.bundle_ms = bundle_watch.ElapsedMs();
+      summary.stages.bundle_ms = bundle_watch.ElapsedMs() - relocation_ms;
       return keep_input(PoseRefinementStatus::kKeptSolverFailed,
                         "the bundle adjustment failed (" + solve.termination + ": " + solve.message +
                             "); the input poses are kept unchanged");
@@ -382,37 +492,104 @@ PoseRefinementResult RefinePosesFromTracks(const std::vector<Camera>& given_came
       threshold = std::max(options.outlier_threshold_px, options.outlier_sigmas * sigma);
     }
     summary.outlier_thresholds_px.push_back(threshold);
-    RemoveOutliers(threshold, &problem, &point_track);
+    FilterObservations([&](std::size_t, double error) { return error <= threshold; }, &problem, &point_track,
+                       &observation_source);
     if (static_cast<int>(problem.points.size()) < options.min_tracks || update_fixed() < 2) {
-      summary.bundle_ms = bundle_watch.ElapsedMs();
+      summary.stages.bundle_ms = bundle_watch.ElapsedMs() - relocation_ms;
       return too_few("after outlier removal in round " + std::to_string(round + 1));
     }
+    drop_held_views();
+    if (round == 0 && relocate) {
+      // Re-locate the observations that survived the first round (the others are outliers or
+      // untriangulable: not worth the alignment), then continue with them.
+      const Stopwatch relocation_watch;
+      std::vector<Track> survivors(problem.points.size());
+      std::vector<std::vector<std::size_t>> survivor_observation(problem.points.size());
+      for (std::size_t k = 0; k < problem.observations.size(); ++k) {
+        const int j = problem.observations[k].point;
+        survivors[j].observations.push_back(working[point_track[j]].observations[observation_source[k]]);
+        survivor_observation[j].push_back(k);
+      }
+      summary.keypoint_refinement = relocate(&survivors);
+      for (std::size_t j = 0; j < survivors.size(); ++j) {
+        for (std::size_t m = 0; m < survivors[j].observations.size(); ++m) {
+          const std::size_t k = survivor_observation[j][m];
+          problem.observations[k].pixel = survivors[j].observations[m].pixel;
+          working[point_track[j]].observations[observation_source[k]].pixel = survivors[j].observations[m].pixel;
+        }
+      }
+      relocation_ms = relocation_watch.ElapsedMs();
+      summary.stages.relocation_ms = relocation_ms;
+      progress.Exclude(relocation_ms);
+    }
   }
-  // The last removal may have changed the problem slightly: one final solve on what is kept.
-  {
-    const BundleSummary solve = BundleAdjust(options.bundle, &problem);
+  // The last removal may have changed the problem slightly: one final solve on what is kept,
+  // with the poses' uncertainty. A view the images do not determine is held at its given pose
+  // and the problem solved again without it.
+  bundle.compute_uncertainty = true;
+  for (int pass = 0;; ++pass) {
+    // Views that share no track with the largest group of views float freely against it.
+    {
+      const std::vector<int> component = ViewComponents(problem);
+      std::vector<int> size(num_views, 0);
+      for (std::size_t i = 0; i < num_views; ++i) {
+        if (!problem.camera_fixed[i]) ++size[component[i]];
+      }
+      const int main = static_cast<int>(std::max_element(size.begin(), size.end()) - size.begin());
+      bool dropped = false;
+      for (std::size_t i = 0; i < num_views; ++i) {
+        if (problem.camera_fixed[i] || component[i] == main) continue;
+        not_observable[i] = true;
+        held_note[i] = "shares no track with the main group of views";
+        problem.cameras[i].cam_from_world = problem.prior_cam_from_world[i];
+        dropped = true;
+      }
+      if (dropped && (drop_held_views() < 2 || static_cast<int>(problem.points.size()) < options.min_tracks)) {
+        return too_few("after holding the views that share no track with the others");
+      }
+    }
+    const BundleSummary solve = BundleAdjust(bundle, &problem);
+    progress.Add();
     summary.rounds.push_back(solve);
     summary.final_solve = solve;
+    summary.stages.uncertainty_ms += solve.uncertainty_ms;
     if (!solve.solved) {
       return keep_input(PoseRefinementStatus::kKeptSolverFailed,
                         "the final bundle adjustment failed (" + solve.termination + ")");
     }
+    bool changed = false;
+    for (std::size_t i = 0; i < num_views; ++i) {
+      const PoseUncertainty& u = problem.uncertainty[i];
+      if (problem.camera_fixed[i] || !u.computed || u.prior_share <= options.max_prior_share) continue;
+      not_observable[i] = true;
+      held_uncertainty[i] = u;
+      held_note[i] = "given the other poses the images leave " + Fixed(100 * u.prior_share, 0) +
+                     "% of its prior variance in one direction (limit " + Fixed(100 * options.max_prior_share, 0) + "%)";
+      problem.cameras[i].cam_from_world = problem.prior_cam_from_world[i];
+      changed = true;
+    }
+    if (!changed || pass >= 2) break;
+    if (drop_held_views() < 2 || static_cast<int>(problem.points.size()) < options.min_tracks) {
+      return too_few("after holding the views the images do not determine");
+    }
   }
-  summary.bundle_ms = bundle_watch.ElapsedMs();
+  progress.Done();
+  summary.stages.bundle_ms = bundle_watch.ElapsedMs() - relocation_ms - summary.stages.uncertainty_ms;
   summary.observations = static_cast<int>(problem.observations.size());
   summary.hand_eye_estimated = options.bundle.estimate_hand_eye;
   summary.hand_eye = problem.hand_eye;
   if (!summary.table_constraint_used) summary.table_points = 0;
 
   // "Before": the same observations and model with the given poses, points re-fitted.
+  const Stopwatch acceptance_watch;
   BundleProblem before = problem;
   before.cameras = given_cameras;
-  for (std::size_t j = 0; j < before.points.size(); ++j) {
-    const auto x = TriangulateTrack(tracks[point_track[j]], given_cameras,
+  calib_internal::ParallelFor(before.points.size(), options.num_threads, [&](std::size_t j) {
+    const auto x = TriangulateTrack(working[point_track[j]], given_cameras,
                                     TriangulationOptions{0.0, 1e9, options.triangulation.gauss_newton_iterations});
     if (x) before.points[j] = x->point;
     if (before.on_table[j]) before.points[j].z() = 0.0;
-  }
+  });
   // A point may sit behind a given camera only in pathological cases; such points keep
   // the refined estimate (their errors then count against the given poses).
   for (std::size_t k = 0; k < before.observations.size(); ++k) {
@@ -421,8 +598,9 @@ PoseRefinementResult RefinePosesFromTracks(const std::vector<Camera>& given_came
     if (before.on_table[obs.point]) x.z() = 0;
     if (!(before.cameras[obs.view].Depth(x) > 1e-6)) before.points[obs.point] = problem.points[obs.point];
   }
-  BundleOptions structure_only = options.bundle;
+  BundleOptions structure_only = bundle;
   structure_only.refine_poses = false;
+  structure_only.compute_uncertainty = false;
   BundleProblem before_free = before;
   std::fill(before_free.on_table.begin(), before_free.on_table.end(), false);
   try {
@@ -438,6 +616,7 @@ PoseRefinementResult RefinePosesFromTracks(const std::vector<Camera>& given_came
   summary.rms_before_unconstrained_px = Rms(ReprojectionErrors(before_free));
   summary.error_quantiles_before_px = Quantiles(errors_before);
   summary.error_quantiles_after_px = Quantiles(errors_after);
+  summary.stages.acceptance_ms = acceptance_watch.ElapsedMs();
   {
     std::vector<std::vector<double>> per_view_before(num_views), per_view_after(num_views);
     for (std::size_t k = 0; k < problem.observations.size(); ++k) {
@@ -447,9 +626,21 @@ PoseRefinementResult RefinePosesFromTracks(const std::vector<Camera>& given_came
     for (std::size_t i = 0; i < num_views; ++i) {
       ViewRefinementStats& v = summary.views[i];
       v.observations = static_cast<int>(per_view_after[i].size());
-      v.refined = !problem.camera_fixed[i];
+      v.status = not_observable[i]         ? ViewStatus::kHeldNotObservable
+                 : problem.camera_fixed[i] ? ViewStatus::kHeldTooFewObservations
+                                           : ViewStatus::kRefined;
+      v.refined = v.status == ViewStatus::kRefined;
+      v.uncertainty = not_observable[i] ? held_uncertainty[i] : problem.uncertainty[i];
+      v.note = not_observable[i] ? held_note[i]
+               : problem.camera_fixed[i]
+                   ? "fewer than " + std::to_string(options.min_observations_per_view) + " observations"
+                   : "";
+      if (not_observable[i]) ++summary.views_not_observable;
       v.rms_before_px = Rms(per_view_before[i]);
       v.rms_after_px = Rms(per_view_after[i]);
+      const std::vector<double> q = Quantiles(per_view_after[i]);
+      v.median_after_px = q.empty() ? 0.0 : q[0];
+      v.max_after_px = per_view_after[i].empty() ? 0.0 : *std::max_element(per_view_after[i].begin(), per_view_after[i].end());
       const Rigid3d& given = given_cameras[i].cam_from_world;
       const Rigid3d& refined = problem.cameras[i].cam_from_world;
       v.rotation_change_deg = RotationAngle(given.rotation, refined.rotation) * kRadToDeg;
@@ -484,13 +675,18 @@ PoseRefinementResult RefinePosesFromTracks(const std::vector<Camera>& given_came
   }
   for (std::size_t i = 0; i < num_views; ++i) result.cam_from_world[i] = problem.cameras[i].cam_from_world;
   summary.status = PoseRefinementStatus::kRefined;
+  int held = 0;
+  for (const auto& v : summary.views) held += v.refined ? 0 : 1;
   summary.message = "poses refined: " + rms_text + "; largest change " + Fixed(max_rotation_change, 3) +
                     " deg, " + Fixed(max_center_change * 1000, 2) + " mm" +
                     (summary.table_constraint_used
                          ? "; table plane (" + std::to_string(summary.table_points) +
                                " points) fixed tilt " + Fixed(summary.table_tilt_before_deg, 3) +
                                " deg and height " + Fixed(summary.table_height_before_m * 1000, 2) + " mm"
-                         : "; no table plane found: tilt and height held by the priors only");
+                         : "; no table plane found: tilt and height held by the priors only") +
+                    (held > 0 ? "; " + std::to_string(held) + " view(s) held at the given pose (" +
+                                    std::to_string(summary.views_not_observable) + " not observable)"
+                              : "");
   summary.time_ms = watch.ElapsedMs();
   return result;
 }

@@ -1,10 +1,12 @@
-// Images and dataset folders -> tracks -> RefinePosesFromTracks.
+// Images and dataset folders -> tracks -> RefinePosesFromTracks, stage by stage with progress.
 #include <filesystem>
 
 #include "fvg/calib/pose_refinement.h"
+#include "fvg/calib/stage_progress.h"
 #include "fvg/core/error.h"
 #include "fvg/core/progress.h"
 #include "fvg/io/image_io.h"
+#include "parallel.h"
 
 namespace fvg {
 
@@ -30,48 +32,72 @@ PoseRefinementResult RefinePoses(const std::vector<Camera>& given_cameras, const
               "pose refinement: view " + std::to_string(i) + ": mask must be 8-bit, one channel, of the image's size");
     }
   }
+  const int threads = options.num_threads;
+  StageTimes times;
 
-  std::vector<ViewFeatures> features(images.size());
-  Progress progress("pose refinement: features", images.size());
-  for (std::size_t i = 0; i < images.size(); ++i) {
-    features[i] = DetectFeatures(images[i], options.features);
-    if (!masks.empty() && !masks[i].empty() && options.contour_margin_px >= 0) {
-      RemoveFeaturesNearContour(masks[i], options.contour_margin_px, &features[i]);
-    }
-    progress.Step(i + 1);
+  std::vector<ViewFeatures> features;
+  int first_octave = options.features.sift_first_octave;
+  {
+    StageProgress progress("features", images.size(), "views", options.progress);
+    features = DetectViewFeatures(images, masks, options.features, options.contour_margin_px, threads, &progress,
+                                  &first_octave);
+    times.features_ms = progress.ElapsedMs();
+    progress.Done();
   }
-  progress.Done();
-  const double features_ms = watch.ElapsedMs();
-  const std::vector<PairMatches> matches = MatchAllPairs(features, given_cameras, options.matching);
-  std::vector<Track> tracks = BuildTracks(features, matches, 2);
-  const KeypointRefinementStats keypoint_stats =
-      RefineTrackKeypoints(images, features, options.keypoint_refinement, &tracks);
+  Stopwatch stage;
+  const std::vector<ViewPair> pairs = SelectViewPairs(given_cameras, options.matching);
+  times.pairs_ms = stage.ElapsedMs();
+  std::vector<PairMatches> matches;
+  {
+    StageProgress progress("matching", pairs.size(), "pairs", options.progress);
+    matches = MatchViewPairs(features, given_cameras, pairs, options.matching, threads, &progress);
+    times.matching_ms = progress.ElapsedMs();
+    progress.Done(std::to_string(matches.size()) + " of " + std::to_string(pairs.size()) + " pairs matched");
+  }
+  stage.Restart();
+  TrackBuildStats track_stats;
+  std::vector<Track> tracks = BuildTracks(features, matches, 2, &track_stats);
   if (!masks.empty()) LabelTracksWithMasks(masks, options.mask_margin_px, &tracks);
-  const double matching_ms = watch.ElapsedMs() - features_ms;
+  times.tracks_ms = stage.ElapsedMs();
 
-  PoseRefinementResult result = RefinePosesFromTracks(given_cameras, tracks, options);
-  result.summary.pairs_matched = static_cast<int>(matches.size());
-  result.summary.keypoint_refinement = keypoint_stats;
+  // The ECC re-location runs inside RefinePosesFromTracks, on the observations that survive
+  // its first round.
+  const KeypointRelocation relocate = [&](std::vector<Track>* survivors) {
+    StageProgress progress("keypoint re-location", survivors->size(), "tracks",
+                           options.progress && options.keypoint_refinement.enabled);
+    const KeypointRefinementStats stats =
+        RefineTrackKeypoints(images, features, options.keypoint_refinement, survivors, threads, &progress);
+    progress.Done(std::to_string(stats.refined) + " of " + std::to_string(stats.observations) + " observations moved");
+    return stats;
+  };
+  PoseRefinementResult result = RefinePosesFromTracks(given_cameras, tracks, options, relocate);
+  PoseRefinementSummary& summary = result.summary;
+  summary.pairs_selected = static_cast<int>(pairs.size());
+  summary.sift_first_octave = first_octave;
+  summary.track_building = track_stats;
+  summary.pairs_matched = static_cast<int>(matches.size());
   for (const PairMatches& pair : matches) {
-    result.summary.pairs.push_back(pair);
-    result.summary.pairs.back().matches.clear();
+    summary.pairs.push_back(pair);
+    summary.pairs.back().matches.clear();
   }
-  for (std::size_t i = 0; i < features.size(); ++i) {
-    result.summary.views[i].features = static_cast<int>(features[i].size());
-  }
-  result.summary.features_ms = features_ms;
-  result.summary.matching_ms = matching_ms;
-  result.summary.time_ms = watch.ElapsedMs();
+  for (std::size_t i = 0; i < features.size(); ++i) summary.views[i].features = static_cast<int>(features[i].size());
+  times.triangulation_ms = summary.stages.triangulation_ms;
+  times.relocation_ms = summary.stages.relocation_ms;
+  times.bundle_ms = summary.stages.bundle_ms;
+  times.uncertainty_ms = summary.stages.uncertainty_ms;
+  times.acceptance_ms = summary.stages.acceptance_ms;
+  summary.stages = times;
+  summary.time_ms = watch.ElapsedMs();
   return result;
 }
 
 PoseRefinementResult RefineDatasetPoses(const Dataset& dataset, const PoseRefinementOptions& options) {
+  const Stopwatch watch;
   const std::string where = (dataset.root / "dataset.json").string();
   Require(!dataset.views.empty(), where + ": no views");
+  const std::size_t n = dataset.views.size();
   std::vector<Camera> cameras;
-  std::vector<cv::Mat> images, masks;
-  bool any_mask = false;
-  for (std::size_t i = 0; i < dataset.views.size(); ++i) {
+  for (std::size_t i = 0; i < n; ++i) {
     const DatasetView& view = dataset.views[i];
     const std::string view_where = where + ": views[" + std::to_string(i) + "] (" + view.name + ")";
     std::string why;
@@ -81,16 +107,28 @@ PoseRefinementResult RefineDatasetPoses(const Dataset& dataset, const PoseRefine
     Require(std::filesystem::exists(dataset.ImagePath(i)),
             view_where + ": image " + dataset.ImagePath(i).string() + " does not exist");
     cameras.push_back(view.GivenCamera());
-    images.push_back(ReadViewImage(dataset, i));
-    if (dataset.HasMask(i) && std::filesystem::exists(dataset.MaskPath(i))) {
-      masks.push_back(ReadViewMask(dataset, i));
-      any_mask = true;
-    } else {
-      masks.emplace_back();
-    }
   }
+  std::vector<cv::Mat> images(n), masks(n);
+  std::vector<std::string> errors(n);
+  calib_internal::ParallelFor(n, options.num_threads, [&](std::size_t i) {
+    try {
+      images[i] = ReadViewImage(dataset, i);
+      if (dataset.HasMask(i) && std::filesystem::exists(dataset.MaskPath(i))) masks[i] = ReadViewMask(dataset, i);
+    } catch (const Error& e) {
+      errors[i] = e.what();
+    }
+  });
+  for (const std::string& e : errors) {
+    if (!e.empty()) throw Error(e);  // the first view that failed, as the reader said it
+  }
+  bool any_mask = false;
+  for (const cv::Mat& m : masks) any_mask = any_mask || !m.empty();
   if (!any_mask) masks.clear();
-  return RefinePoses(cameras, images, masks, options);
+  const double read_ms = watch.ElapsedMs();
+  PoseRefinementResult result = RefinePoses(cameras, images, masks, options);
+  result.summary.stages.read_ms = read_ms;
+  result.summary.time_ms = watch.ElapsedMs();
+  return result;
 }
 
 }  // namespace fvg

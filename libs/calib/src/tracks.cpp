@@ -2,13 +2,17 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <cstdint>
 #include <cmath>
 #include <map>
+#include <cstdlib>
 #include <numeric>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/video/tracking.hpp>
 
+#include "fvg/calib/stage_progress.h"
 #include "fvg/core/error.h"
+#include "parallel.h"
 
 namespace fvg {
 namespace {
@@ -40,28 +44,51 @@ class UnionFind {
 std::vector<Track> BuildTracks(const std::vector<ViewFeatures>& features,
                                const std::vector<PairMatches>& matches, int min_views,
                                TrackBuildStats* stats) {
-  std::vector<std::size_t> offset(features.size() + 1, 0);
-  for (std::size_t i = 0; i < features.size(); ++i) offset[i + 1] = offset[i] + features[i].size();
-  UnionFind sets(offset.back());
-  std::vector<bool> matched(offset.back(), false);
-  for (const PairMatches& pair : matches) {
+  const std::size_t num_views = features.size();
+  std::vector<std::size_t> offset(num_views + 1, 0);
+  for (std::size_t i = 0; i < num_views; ++i) offset[i + 1] = offset[i] + features[i].size();
+  const std::size_t num_nodes = offset.back();
+  UnionFind sets(num_nodes);
+  std::vector<bool> matched(num_nodes, false);
+  // The views of each set (valid at its root), as bit words.
+  const std::size_t words = (num_views + 63) / 64;
+  std::vector<std::uint64_t> views(num_nodes * words, 0);
+  for (std::size_t v = 0; v < num_views; ++v) {
+    for (std::size_t n = offset[v]; n < offset[v + 1]; ++n) views[n * words + v / 64] = std::uint64_t{1} << (v % 64);
+  }
+  std::vector<std::size_t> order(matches.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t x, std::size_t y) { return matches[x].matches.size() > matches[y].matches.size(); });
+  TrackBuildStats local;
+  for (const std::size_t p : order) {
+    const PairMatches& pair = matches[p];
     Require(pair.view_a >= 0 && pair.view_b >= 0 &&
-                pair.view_a < static_cast<int>(features.size()) &&
-                pair.view_b < static_cast<int>(features.size()),
+                pair.view_a < static_cast<int>(num_views) &&
+                pair.view_b < static_cast<int>(num_views),
             "tracks: a match names a view that does not exist");
     for (const auto& [ia, ib] : pair.matches) {
       Require(ia >= 0 && ib >= 0 && ia < static_cast<int>(features[pair.view_a].size()) &&
                   ib < static_cast<int>(features[pair.view_b].size()),
               "tracks: a match names a keypoint that does not exist");
-      const std::size_t na = offset[pair.view_a] + ia;
-      const std::size_t nb = offset[pair.view_b] + ib;
-      sets.Union(na, nb);
-      matched[na] = matched[nb] = true;
+      const std::size_t ra = sets.Find(offset[pair.view_a] + ia);
+      const std::size_t rb = sets.Find(offset[pair.view_b] + ib);
+      if (ra == rb) continue;
+      bool conflict = false;
+      for (std::size_t w = 0; w < words && !conflict; ++w) conflict = (views[ra * words + w] & views[rb * words + w]) != 0;
+      if (conflict) {
+        ++local.conflicting;
+        continue;
+      }
+      sets.Union(ra, rb);
+      const std::size_t root = sets.Find(ra);
+      for (std::size_t w = 0; w < words; ++w) views[root * words + w] = views[ra * words + w] | views[rb * words + w];
+      matched[offset[pair.view_a] + ia] = matched[offset[pair.view_b] + ib] = true;
     }
   }
 
   std::map<std::size_t, Track> components;
-  for (std::size_t view = 0; view < features.size(); ++view) {
+  for (std::size_t view = 0; view < num_views; ++view) {
     for (std::size_t k = 0; k < features[view].size(); ++k) {
       const std::size_t node = offset[view] + k;
       if (!matched[node]) continue;
@@ -70,19 +97,9 @@ std::vector<Track> BuildTracks(const std::vector<ViewFeatures>& features,
     }
   }
 
-  TrackBuildStats local;
   std::vector<Track> tracks;
   for (auto& [root, track] : components) {
     ++local.components;
-    // Observations were appended view by view, so duplicates of a view are adjacent.
-    bool conflict = false;
-    for (std::size_t k = 1; k < track.observations.size(); ++k) {
-      if (track.observations[k].view == track.observations[k - 1].view) conflict = true;
-    }
-    if (conflict) {
-      ++local.conflicting;  // an ambiguous chain of matches: safer to drop than to guess
-      continue;
-    }
     if (static_cast<int>(track.observations.size()) < min_views) {
       ++local.too_short;
       continue;
@@ -111,21 +128,34 @@ bool KeypointRefinementOptions::Check(std::string* why) const {
 KeypointRefinementStats RefineTrackKeypoints(const std::vector<cv::Mat>& images,
                                              const std::vector<ViewFeatures>& features,
                                              const KeypointRefinementOptions& options,
-                                             std::vector<Track>* tracks) {
+                                             std::vector<Track>* tracks, int num_threads,
+                                             StageProgress* progress) {
   std::string why;
   Require(options.Check(&why), why);
   Require(images.size() == features.size(), "keypoint refinement: one feature set per image is required");
   KeypointRefinementStats stats;
   if (!options.enabled) return stats;
-  std::vector<cv::Mat> grey(images.size());
   for (std::size_t i = 0; i < images.size(); ++i) {
     Require(!images[i].empty(), "keypoint refinement: view " + std::to_string(i) + " has no image");
+  }
+  // Float grey images of the views that the tracks observe, once.
+  std::vector<bool> used(images.size(), false);
+  for (const Track& track : *tracks) {
+    for (const TrackObservation& o : track.observations) {
+      Require(o.view >= 0 && o.view < static_cast<int>(images.size()),
+              "keypoint refinement: a track observes view " + std::to_string(o.view) + ", which has no image");
+      used[o.view] = true;
+    }
+  }
+  std::vector<cv::Mat> grey(images.size());
+  calib_internal::ParallelFor(images.size(), num_threads, [&](std::size_t i) {
+    if (!used[i]) return;
     cv::Mat g;
     if (images[i].channels() == 3) cv::cvtColor(images[i], g, cv::COLOR_BGR2GRAY);
     else if (images[i].channels() == 4) cv::cvtColor(images[i], g, cv::COLOR_BGRA2GRAY);
     else g = images[i];
     g.convertTo(grey[i], CV_32F);
-  }
+  });
   auto size_of = [&](const TrackObservation& o) {
     const auto& f = features[o.view];
     return (o.feature >= 0 && o.feature < static_cast<int>(f.sizes.size())) ? f.sizes[o.feature] : 0.0f;
@@ -135,21 +165,28 @@ KeypointRefinementStats RefineTrackKeypoints(const std::vector<cv::Mat>& images,
     return (o.feature >= 0 && o.feature < static_cast<int>(f.angles.size())) ? f.angles[o.feature] : 0.0f;
   };
   const cv::TermCriteria criteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, options.max_iterations, 1e-5);
-  double shift_sum = 0.0;
-  for (Track& track : *tracks) {
-    if (track.observations.size() < 2) continue;
+  struct Counts {
+    int observations = 0, refined = 0, rejected = 0;
+    double shift_sum = 0.0;
+  };
+  std::vector<Counts> per_track(tracks->size());
+  calib_internal::ParallelFor(tracks->size(), num_threads, [&](std::size_t t) {
+    Track& track = (*tracks)[t];
+    Counts& counts = per_track[t];
+    if (progress) progress->Add();
+    if (track.observations.size() < 2) return;
     std::size_t ref = 0;
     for (std::size_t k = 1; k < track.observations.size(); ++k) {
       if (size_of(track.observations[k]) > size_of(track.observations[ref])) ref = k;
     }
     const TrackObservation& r = track.observations[ref];
-    if (r.feature < 0 || size_of(r) <= 0) continue;
+    if (r.feature < 0 || size_of(r) <= 0) return;
     const int h = std::clamp(static_cast<int>(std::lround(options.size_factor * size_of(r))),
                              options.min_half_size_px, options.max_half_size_px);
     const cv::Mat& image_r = grey[r.view];
     if (r.pixel.x() < h + 1 || r.pixel.y() < h + 1 || r.pixel.x() > image_r.cols - h - 2 ||
         r.pixel.y() > image_r.rows - h - 2) {
-      continue;
+      return;
     }
     cv::Mat templ;
     cv::getRectSubPix(image_r, cv::Size(2 * h + 1, 2 * h + 1), cv::Point2f(r.pixel.x(), r.pixel.y()), templ, CV_32F);
@@ -157,20 +194,22 @@ KeypointRefinementStats RefineTrackKeypoints(const std::vector<cv::Mat>& images,
       if (k == ref) continue;
       TrackObservation& o = track.observations[k];
       if (o.feature < 0 || size_of(o) <= 0) continue;
-      ++stats.observations;
+      ++counts.observations;
       const double scale = size_of(o) / size_of(r);
       const int margin = static_cast<int>(std::ceil(h * std::max(1.0, scale) * 1.5)) + 3;
       const cv::Mat& image_o = grey[o.view];
       if (o.pixel.x() < margin + 1 || o.pixel.y() < margin + 1 || o.pixel.x() > image_o.cols - margin - 2 ||
           o.pixel.y() > image_o.rows - margin - 2) {
-        ++stats.rejected;
+        ++counts.rejected;
         continue;
       }
       cv::Mat input;
       cv::getRectSubPix(image_o, cv::Size(2 * margin + 1, 2 * margin + 1), cv::Point2f(o.pixel.x(), o.pixel.y()),
                         input, CV_32F);
-      // Initial warp (template -> input coordinates): the similarity of the two keypoints. The
-      // sign convention of OpenCV's keypoint angle is not relied upon: both are tried.
+      // Initial warp (template -> input coordinates): the similarity of the two keypoints.
+      // OpenCV's keypoint angles (SIFT and ORB) turn with the image's y axis pointing down, so
+      // the rotation from the reference to this view is angle_o - angle_r in pixel
+      // coordinates; the opposite sign is tried only when that start fails (mirrored texture).
       double best_correlation = -1.0;
       cv::Mat best_warp;
       for (const double sign : {1.0, -1.0}) {
@@ -193,10 +232,11 @@ KeypointRefinementStats RefineTrackKeypoints(const std::vector<cv::Mat>& images,
         } catch (const cv::Exception&) {
           // Did not converge from this start.
         }
+        if (best_correlation >= options.min_correlation) break;
         if (std::abs(angle_of(o) - angle_of(r)) < 1e-3f) break;  // both starts are the same
       }
       if (best_warp.empty() || best_correlation < options.min_correlation) {
-        ++stats.rejected;
+        ++counts.rejected;
         continue;
       }
       const double u = best_warp.at<float>(0, 0) * h + best_warp.at<float>(0, 1) * h + best_warp.at<float>(0, 2);
@@ -204,13 +244,20 @@ KeypointRefinementStats RefineTrackKeypoints(const std::vector<cv::Mat>& images,
       const Eigen::Vector2d refined(o.pixel.x() - margin + u, o.pixel.y() - margin + v);
       const double shift = (refined - o.pixel).norm();
       if (!refined.allFinite() || shift > options.max_shift_px) {
-        ++stats.rejected;
+        ++counts.rejected;
         continue;
       }
       o.pixel = refined;
-      ++stats.refined;
-      shift_sum += shift;
+      ++counts.refined;
+      counts.shift_sum += shift;
     }
+  });
+  double shift_sum = 0.0;
+  for (const Counts& c : per_track) {
+    stats.observations += c.observations;
+    stats.refined += c.refined;
+    stats.rejected += c.rejected;
+    shift_sum += c.shift_sum;
   }
   if (stats.refined > 0) stats.mean_shift_px = shift_sum / stats.refined;
   return stats;

@@ -5,12 +5,17 @@
 // consistent with the images, or there are too few features, the input poses are kept and the
 // summary says why: refinement never makes things worse by design of the acceptance test.
 //
+// Each view's pose comes with its uncertainty (posterior covariance from the reduced camera
+// system) and how much of its prior variance the images leave; a pose the images do not
+// determine is held at its given value and reported as not observable.
+//
 // Stages (each usable on its own):
-//   DetectFeatures / MatchAllPairs / BuildTracks   (features.h, tracks.h)
-//   RefineTrackKeypoints                           (tracks.h: affine re-location, images only)
-//   RefinePosesFromTracks                          (this file: triangulation, table, BA rounds)
-//   RefinePoses                                    (images + masks -> tracks -> the above)
-//   RefineDatasetPoses                             (a dataset folder; checks its files)
+//   DetectViewFeatures / SelectViewPairs / MatchViewPairs / BuildTracks   (features.h, tracks.h)
+//   RefineTrackKeypoints                  (tracks.h: affine re-location, images only)
+//   RefinePosesFromTracks                 (this file: triangulation, table, BA rounds, uncertainty)
+//   RefinePoses                           (images + masks -> tracks -> the above)
+//   RefineDatasetPoses                    (a dataset folder; checks its files)
+#include <functional>
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
@@ -49,6 +54,10 @@ struct PoseRefinementOptions {
   double outlier_threshold_px = 0.5;
   double outlier_sigmas = 3.0;
   int rounds = 3;  // round 1 without the table constraint, then with it
+  // The rounds before the final solve only sort inliers from outliers: they stop after this many
+  // iterations or at a relative cost change of 1e-6. With Cauchy loss and observations pixels off,
+  // Levenberg-Marquardt otherwise crawls on (100 iterations, cost changes of 1e-8 on DTU scan 24).
+  int round_max_iterations = 25;
 
   // Table plane (z = 0): candidates are tracks not on the object (masks) whose triangulated
   // point lies within table_search_m of z = 0 on a plane tilted less than max_table_tilt_deg;
@@ -71,6 +80,16 @@ struct PoseRefinementOptions {
   // Safety: a refined pose moving farther than this from its given pose rejects the result.
   double max_rotation_change_deg = 10.0;
   double max_center_change_m = 0.1;
+  // Observability: a view whose posterior leaves more than this fraction of its prior variance
+  // in some direction (its standard deviation there shrinks by less than 2x for 0.25) is not
+  // determined by the images; it is held at its given pose and reported (0 < x <= 1; 1 keeps
+  // every view refined).
+  double max_prior_share = 0.25;
+
+  // Threads of every stage (features, matching, re-location, Ceres); 0: all cores. Overrides
+  // bundle.num_threads.
+  int num_threads = 0;
+  bool progress = true;  // per-stage progress with an ETA on stderr (fvg::Progress)
 
   bool Check(std::string* why = nullptr) const;
 };
@@ -83,22 +102,55 @@ enum class PoseRefinementStatus {
 };
 std::string PoseRefinementStatusName(PoseRefinementStatus status);
 
+enum class ViewStatus {
+  kRefined,
+  kHeldTooFewObservations,  // fewer than min_observations_per_view
+  kHeldNotObservable,       // not tied to the other views by tracks, or the images leave more
+                            // than max_prior_share of its prior variance given the other poses
+};
+std::string ViewStatusName(ViewStatus status);
+
 struct ViewRefinementStats {
   int features = 0;
   int observations = 0;        // in the final problem
-  bool refined = false;        // false: held at the given pose
+  ViewStatus status = ViewStatus::kHeldTooFewObservations;
+  bool refined = false;        // status == kRefined (false: held at the given pose)
   double rotation_change_deg = 0.0;  // refined vs given
   double center_change_m = 0.0;
   double rms_before_px = 0.0;
   double rms_after_px = 0.0;
+  double median_after_px = 0.0;
+  double max_after_px = 0.0;
+  // Posterior uncertainty of the refined pose; for a view held as not observable, the one
+  // that made it so.
+  PoseUncertainty uncertainty;
+  std::string note;  // why a view is held
+};
+
+// Wall time of each stage (ms); the image stages are 0 for RefinePosesFromTracks.
+struct StageTimes {
+  double read_ms = 0.0;          // RefineDatasetPoses: images and masks
+  double features_ms = 0.0;
+  double pairs_ms = 0.0;         // pair selection
+  double matching_ms = 0.0;
+  double tracks_ms = 0.0;        // union-find and mask labels
+  double triangulation_ms = 0.0;
+  double relocation_ms = 0.0;    // ECC keypoint re-location
+  double bundle_ms = 0.0;        // every bundle-adjustment round
+  double uncertainty_ms = 0.0;   // covariance of the poses
+  double acceptance_ms = 0.0;    // the given poses' reprojection error (structure-only solves)
+  Json ToJson() const;
 };
 
 struct PoseRefinementSummary {
   PoseRefinementStatus status = PoseRefinementStatus::kKeptTooFewFeatures;
   std::string message;         // one line saying what happened and why
+  int sift_first_octave = 0;   // the one DetectViewFeatures used (images only)
+  int pairs_selected = 0;      // pairs the given poses say overlap
   int pairs_matched = 0;
   std::vector<PairMatches> pairs;  // matched pairs (counts only; `matches` emptied)
   int tracks = 0;              // built from matches
+  TrackBuildStats track_building;  // images only
   KeypointRefinementStats keypoint_refinement;  // images only
   int tracks_triangulated = 0; // usable in the bundle adjustment
   int table_points = 0;        // constrained to z = 0
@@ -118,13 +170,12 @@ struct PoseRefinementSummary {
   std::vector<double> error_quantiles_before_px;  // 50th, 90th, 99th percentile
   std::vector<double> error_quantiles_after_px;
   std::vector<ViewRefinementStats> views;
+  int views_not_observable = 0;
   std::vector<BundleSummary> rounds;  // one per bundle-adjustment round
   std::vector<double> outlier_thresholds_px;  // applied after each round
   BundleSummary final_solve;          // the last round (what summary.json's "solver" shows)
   double time_ms = 0.0;
-  double features_ms = 0.0;
-  double matching_ms = 0.0;
-  double bundle_ms = 0.0;
+  StageTimes stages;
   Json ToJson() const;
 };
 
@@ -137,11 +188,17 @@ struct PoseRefinementResult {
   bool Refined() const { return summary.status == PoseRefinementStatus::kRefined; }
 };
 
+// Re-locates the observations of the tracks it is given, in place (RefinePoses passes the ECC
+// re-location of RefineTrackKeypoints). RefinePosesFromTracks calls it once, after the first
+// round, with the tracks that survived it (their inlier observations only).
+using KeypointRelocation = std::function<KeypointRefinementStats(std::vector<Track>* tracks)>;
+
 // From tracks (pixel observations of scene points) and the given cameras. Throws fvg::Error
 // for invalid cameras (NaN, non-unit quaternion) or observations naming a missing view.
 PoseRefinementResult RefinePosesFromTracks(const std::vector<Camera>& given_cameras,
                                            const std::vector<Track>& tracks,
-                                           const PoseRefinementOptions& options);
+                                           const PoseRefinementOptions& options,
+                                           const KeypointRelocation& relocate = {});
 
 // From images (8-bit grey or BGR, one per camera) and optional masks (empty vector, or one
 // per camera with empty Mats allowed). Throws fvg::Error for an empty image, a size that does

@@ -31,12 +31,15 @@ struct Track {
 
 struct TrackBuildStats {
   int components = 0;          // connected components of the match graph with >= 2 nodes
-  int conflicting = 0;         // dropped: two keypoints of one view in the same component
+  int conflicting = 0;         // matches left out: they would join two keypoints of one view
   int too_short = 0;           // dropped: fewer than min_views views
   int kept = 0;
 };
 
-// Union-find over (view, keypoint) nodes joined by the verified matches.
+// Union-find over (view, keypoint) nodes joined by the verified matches, pairs with the most
+// matches first (the most reliable); a match that would put two keypoints of one view into one
+// track is left out (repeated texture chains wrong matches together; dropping the whole
+// component instead loses every track it swallowed).
 std::vector<Track> BuildTracks(const std::vector<ViewFeatures>& features,
                                const std::vector<PairMatches>& matches, int min_views = 2,
                                TrackBuildStats* stats = nullptr);
@@ -57,6 +60,8 @@ void LabelTracksWithMasks(const std::vector<cv::Mat>& masks, double margin_px,
 // similarity given by the two keypoints' sizes and orientations: all observations then name
 // the surface point under the reference keypoint. Needs locally planar, textured surfaces
 // (true at patch scale for the rendered scenes and most objects); failures keep the keypoint.
+// Pose refinement re-locates only the observations that survive its first round (outliers and
+// untriangulable tracks are not worth the alignment); tracks run in parallel.
 struct KeypointRefinementOptions {
   bool enabled = true;
   double size_factor = 0.75;      // template half-size = size_factor * reference keypoint size
@@ -77,10 +82,12 @@ struct KeypointRefinementStats {
 
 // `images` are the views' 8-bit grey or BGR images; `features` the keypoints the tracks refer to
 // (TrackObservation::feature; observations without a feature index are left alone).
+// Tracks are processed in parallel on up to num_threads threads (0: all cores).
 KeypointRefinementStats RefineTrackKeypoints(const std::vector<cv::Mat>& images,
                                              const std::vector<ViewFeatures>& features,
                                              const KeypointRefinementOptions& options,
-                                             std::vector<Track>* tracks);
+                                             std::vector<Track>* tracks, int num_threads = 0,
+                                             StageProgress* progress = nullptr);
 
 struct TriangulationOptions {
   double min_triangulation_angle_deg = 1.0;  // largest angle between the rays of the track
