@@ -59,6 +59,19 @@ struct Candidate {
 
 // Descriptor distances of a pair: the strongest keypoints of both views all against all (one
 // SIMD batch, shared by both passes), the others computed when asked for.
+// Keeps the smallest and second-smallest distance seen so far and the index of the smallest
+// (the two numbers Lowe's ratio test compares).
+template <typename T>
+void KeepTwoBest(T d, int index, T* best, T* second, int* arg) {
+  if (d < *best) {
+    *second = *best;
+    *best = d;
+    *arg = index;
+  } else if (d < *second) {
+    *second = d;
+  }
+}
+
 class PairDistances {
  public:
   PairDistances(const ViewFeatures& a, const ViewFeatures& b, int count_a, int count_b)
@@ -86,20 +99,8 @@ class PairDistances {
       int arg = -1;
       for (int ib = 0; ib < count_b_; ++ib) {
         const float d = row[ib];
-        if (d < best) {
-          second = best;
-          best = d;
-          arg = ib;
-        } else if (d < second) {
-          second = d;
-        }
-        if (d < best_b[ib]) {
-          second_b[ib] = best_b[ib];
-          best_b[ib] = d;
-          match_b[ib] = ia;
-        } else if (d < second_b[ib]) {
-          second_b[ib] = d;
-        }
+        KeepTwoBest(d, ib, &best, &second, &arg);
+        KeepTwoBest(d, ia, &best_b[ib], &second_b[ib], &match_b[ib]);
       }
       if (best < ratio * second) match_a[ia] = arg;
     }
@@ -218,20 +219,8 @@ std::vector<Candidate> GuidedMatches(const ViewFeatures& fa, const ViewGeometry&
     const Eigen::Vector3d line = line_from_a * Eigen::Vector3d(ga.normalized[ia].x(), ga.normalized[ia].y(), 1.0);
     grid_b.NearLine(line, threshold_px, [&](int ib) {
       const double d = distance(ia, ib);
-      if (d < best_a[ia]) {
-        second_a[ia] = best_a[ia];
-        best_a[ia] = d;
-        match_a[ia] = ib;
-      } else if (d < second_a[ia]) {
-        second_a[ia] = d;
-      }
-      if (d < best_b[ib]) {
-        second_b[ib] = best_b[ib];
-        best_b[ib] = d;
-        match_b[ib] = ia;
-      } else if (d < second_b[ib]) {
-        second_b[ib] = d;
-      }
+      KeepTwoBest(d, ib, &best_a[ia], &second_a[ia], &match_a[ia]);
+      KeepTwoBest(d, ia, &best_b[ib], &second_b[ib], &match_b[ib]);
     });
   }
   std::vector<Candidate> out;
