@@ -310,7 +310,7 @@ bool BundleOptions::Check(std::string* why) const {
   if (!std::isfinite(hand_eye_prior_rotation_deg) || !std::isfinite(hand_eye_prior_translation_m))
     return fail("hand-eye prior sigmas must be finite (<= 0: no prior)");
   if (max_iterations < 1) return fail("max_iterations must be >= 1");
-  if (num_threads < 0) return fail("num_threads must be >= 0 (0: all cores)");
+  if (num_threads < 0 || num_threads > 4096) return fail("num_threads must be in 0..4096 (0: all cores)");
   return true;
 }
 

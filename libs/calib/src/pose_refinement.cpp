@@ -244,7 +244,7 @@ bool PoseRefinementOptions::Check(std::string* why) const {
   if (!(max_rotation_change_deg > 0)) return fail("max_rotation_change_deg must be > 0");
   if (!(max_center_change_m > 0)) return fail("max_center_change_m must be > 0");
   if (!(max_prior_share > 0 && max_prior_share <= 1)) return fail("max_prior_share must be in (0, 1]");
-  if (num_threads < 0) return fail("num_threads must be >= 0 (0: all cores)");
+  if (num_threads < 0 || num_threads > 4096) return fail("num_threads must be in 0..4096 (0: all cores)");
   if (!(triangulation.max_reprojection_error_px > 0)) return fail("triangulation: max_reprojection_error_px must be > 0");
   return true;
 }

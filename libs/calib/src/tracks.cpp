@@ -121,7 +121,7 @@ bool KeypointRefinementOptions::Check(std::string* why) const {
     return fail("keypoint refinement: need 2 <= min_half_size_px <= max_half_size_px");
   if (!(max_shift_px > 0)) return fail("keypoint refinement: max_shift_px must be > 0");
   if (!(min_correlation > 0 && min_correlation < 1)) return fail("keypoint refinement: min_correlation must be in (0, 1)");
-  if (max_iterations < 1) return fail("keypoint refinement: max_iterations must be >= 1");
+  if (max_iterations < 1 || max_iterations > 10000) return fail("keypoint refinement: max_iterations must be in 1..10000");
   return true;
 }
 
