@@ -19,10 +19,11 @@ Silhouette OwnMask(Silhouette silhouette) {
 
 void BindSilhouette(py::module_& m) {
   py::enum_<ThresholdMode>(m, "ThresholdMode")
+      .value("AUTO", ThresholdMode::kAuto, "difference to the border's background colour, Otsu + hysteresis")
       .value("FIXED", ThresholdMode::kFixed, "grey > threshold is object")
       .value("OTSU", ThresholdMode::kOtsu, "Otsu's threshold on the grey image")
       .value("COLOUR_KEY", ThresholdMode::kColourKey, "pixels near key_colour are background")
-      .def(py::init(&ParseThresholdMode), py::arg("name"), "From 'fixed', 'otsu' or 'colour-key'.");
+      .def(py::init(&ParseThresholdMode), py::arg("name"), "From 'auto', 'fixed', 'otsu' or 'colour-key'.");
   py::implicitly_convertible<py::str, ThresholdMode>();
 
   auto options = OptionsClass<SilhouetteOptions>(m, "SilhouetteOptions", "Blob analysis settings (SPEC stage 2).");
@@ -34,14 +35,25 @@ void BindSilhouette(py::module_& m) {
           [](SilhouetteOptions& o, const std::array<double, 3>& bgr) { o.key_colour = cv::Scalar(bgr[0], bgr[1], bgr[2]); },
           "COLOUR_KEY: background colour (B, G, R).")
       .def_readwrite("key_tolerance", &SilhouetteOptions::key_tolerance)
+      .def_readwrite("smoothing_px", &SilhouetteOptions::smoothing_px, "AUTO: Gaussian sigma of the difference image.")
+      .def_readwrite("low_fraction", &SilhouetteOptions::low_fraction, "AUTO: hysteresis low level / high level.")
+      .def_readwrite("min_contrast", &SilhouetteOptions::min_contrast, "AUTO: below this Otsu level there is no object.")
       .def_readwrite("invert", &SilhouetteOptions::invert)
       .def_readwrite("dilate_iterations", &SilhouetteOptions::dilate_iterations)
       .def_readwrite("erode_iterations", &SilhouetteOptions::erode_iterations)
       .def_readwrite("kernel_size", &SilhouetteOptions::kernel_size)
       .def_readwrite("min_blob_area", &SilhouetteOptions::min_blob_area)
-      .def_readwrite("keep_largest_blob", &SilhouetteOptions::keep_largest_blob)
+      .def_readwrite("blob_fraction", &SilhouetteOptions::blob_fraction,
+                     "Blobs of at least this fraction of the largest are kept (1: the largest only).")
+      .def_readwrite("object_scale_px", &SilhouetteOptions::object_scale_px, "> 0: the scale of the relative cleaning.")
+      .def_readwrite("closing_fraction", &SilhouetteOptions::closing_fraction, "Closing disc radius / object scale.")
+      .def_readwrite("small_hole_fraction", &SilhouetteOptions::small_hole_fraction,
+                     "Holes below this fraction of the object's area are filled.")
+      .def_readwrite("margin_fraction", &SilhouetteOptions::margin_fraction, "Final dilation radius / object scale.")
       .def_readwrite("fill_holes", &SilhouetteOptions::fill_holes)
-      .def_static("no_cleaning", &SilhouetteOptions::NoCleaning, "No morphology, no blob filtering, no hole filling.");
+      .def_static("no_cleaning", &SilhouetteOptions::NoCleaning, "No morphology, no blob filtering, no hole filling, no margin.")
+      .def_static("classic", &SilhouetteOptions::Classic, py::arg("mode"), py::arg("threshold"), py::arg("dilate"),
+                  py::arg("erode"), "A threshold and dilate-then-erode alone, the largest blob (the dataset recipes' form).");
   AddCheck(options, "silhouette options: ");
 
   py::class_<Contour>(m, "Contour", "A contour polygon in pixel coordinates.")

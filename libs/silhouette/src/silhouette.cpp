@@ -1,6 +1,7 @@
 #include "fvg/silhouette/silhouette.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
@@ -9,14 +10,16 @@
 namespace fvg {
 
 ThresholdMode ParseThresholdMode(const std::string& text) {
+  if (text == "auto") return ThresholdMode::kAuto;
   if (text == "fixed") return ThresholdMode::kFixed;
   if (text == "otsu") return ThresholdMode::kOtsu;
   if (text == "colour-key" || text == "color-key") return ThresholdMode::kColourKey;
-  throw Error("unknown threshold mode '" + text + "' (expected fixed, otsu or colour-key)");
+  throw Error("unknown threshold mode '" + text + "' (expected auto, fixed, otsu or colour-key)");
 }
 
 std::string ToString(ThresholdMode mode) {
   switch (mode) {
+    case ThresholdMode::kAuto: return "auto";
     case ThresholdMode::kFixed: return "fixed";
     case ThresholdMode::kOtsu: return "otsu";
     case ThresholdMode::kColourKey: return "colour-key";
@@ -31,12 +34,21 @@ bool SilhouetteOptions::Check(std::string* why) const {
   };
   if (!(threshold >= 0.0 && threshold <= 255.0)) return fail("threshold must be in [0, 255]");
   if (!(key_tolerance >= 0.0)) return fail("key_tolerance must be >= 0");
+  if (!(smoothing_px >= 0.0 && smoothing_px <= 20.0)) return fail("smoothing_px must be in [0, 20]");
+  if (!(low_fraction > 0.0 && low_fraction <= 1.0)) return fail("low_fraction must be in (0, 1]");
+  if (!(min_contrast >= 0.0 && min_contrast < 255.0)) return fail("min_contrast must be in [0, 255)");
   if (dilate_iterations < 0 || erode_iterations < 0) return fail("dilate/erode iterations must be >= 0");
   // (Bounded so that one option cannot allocate a giant element or run for hours.)
   if (dilate_iterations > 10000 || erode_iterations > 10000) return fail("dilate/erode iterations must be <= 10000");
   if (kernel_size < 3 || kernel_size % 2 == 0 || kernel_size > 1023)
     return fail("kernel_size must be odd and in [3, 1023]");
   if (!(min_blob_area >= 0.0)) return fail("min_blob_area must be >= 0");
+  if (!(blob_fraction >= 0.0 && blob_fraction <= 1.0)) return fail("blob_fraction must be in [0, 1]");
+  if (!(object_scale_px >= 0.0) || !std::isfinite(object_scale_px)) return fail("object_scale_px must be >= 0");
+  if (!(closing_fraction >= 0.0 && closing_fraction <= 1.0)) return fail("closing_fraction must be in [0, 1]");
+  if (!(small_hole_fraction >= 0.0 && small_hole_fraction <= 1.0))
+    return fail("small_hole_fraction must be in [0, 1]");
+  if (!(margin_fraction >= 0.0 && margin_fraction <= 0.5)) return fail("margin_fraction must be in [0, 0.5]");
   return true;
 }
 
@@ -56,15 +68,117 @@ cv::Mat ToGrey(const cv::Mat& image) {
   return grey;
 }
 
-cv::Mat Threshold(const cv::Mat& image, const SilhouetteOptions& o) {
+cv::Mat ToBgrOrGrey(const cv::Mat& image) {
+  if (image.channels() == 1 || image.channels() == 3) return image;
+  if (image.channels() == 4) {
+    cv::Mat bgr;
+    cv::cvtColor(image, bgr, cv::COLOR_BGRA2BGR);
+    return bgr;
+  }
+  throw Error("silhouette: unsupported image with " + std::to_string(image.channels()) + " channels");
+}
+
+// The border's most common colour: colours of a 2-pixel frame binned by 16 levels per channel;
+// the mean of the pixels in the modal bin and its neighbouring bins (a uniform background whose
+// colour sits on a bin edge is not split).
+Eigen::Vector3d BorderBackground(const cv::Mat& image) {
+  const int channels = image.channels();
+  const int w = image.cols, h = image.rows;
+  const int frame = std::min({2, w, h});
+  std::vector<std::array<int, 3>> colours;
+  auto add = [&](int x, int y) {
+    const std::uint8_t* p = image.ptr<std::uint8_t>(y) + static_cast<std::ptrdiff_t>(x) * channels;
+    colours.push_back({p[0], channels > 1 ? p[1] : p[0], channels > 1 ? p[2] : p[0]});
+  };
+  for (int k = 0; k < frame; ++k) {
+    for (int x = 0; x < w; ++x) {
+      add(x, k);
+      if (h - 1 - k != k) add(x, h - 1 - k);
+    }
+    for (int y = frame; y < h - frame; ++y) {
+      add(k, y);
+      if (w - 1 - k != k) add(w - 1 - k, y);
+    }
+  }
+  std::vector<int> histogram(16 * 16 * 16, 0);
+  auto bin = [](const std::array<int, 3>& c) { return (c[0] >> 4) * 256 + (c[1] >> 4) * 16 + (c[2] >> 4); };
+  for (const auto& c : colours) ++histogram[bin(c)];
+  const int mode = static_cast<int>(std::max_element(histogram.begin(), histogram.end()) - histogram.begin());
+  const int mb = mode / 256, mg = (mode / 16) % 16, mr = mode % 16;
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  double n = 0;
+  for (const auto& c : colours) {
+    if (std::abs((c[0] >> 4) - mb) <= 1 && std::abs((c[1] >> 4) - mg) <= 1 && std::abs((c[2] >> 4) - mr) <= 1) {
+      sum += Eigen::Vector3d(c[0], c[1], c[2]);
+      n += 1;
+    }
+  }
+  return n > 0 ? Eigen::Vector3d(sum / n) : Eigen::Vector3d::Zero();
+}
+
+// kAuto (see the header): difference to the background, Otsu's high level, hysteresis.
+cv::Mat AutoThreshold(const cv::Mat& image, const SilhouetteOptions& o, Silhouette* info) {
+  const cv::Mat colour = ToBgrOrGrey(image);
+  const Eigen::Vector3d bg = BorderBackground(colour);
+  info->background_bgr = bg;
+  const int channels = colour.channels();
+  cv::Mat difference(colour.size(), CV_32F);
+  for (int y = 0; y < colour.rows; ++y) {
+    const std::uint8_t* p = colour.ptr<std::uint8_t>(y);
+    float* out = difference.ptr<float>(y);
+    for (int x = 0; x < colour.cols; ++x) {
+      double sum = 0;
+      for (int c = 0; c < channels; ++c) {
+        const double d = p[x * channels + c] - bg[c];
+        sum += d * d;
+      }
+      out[x] = static_cast<float>(std::sqrt(sum / channels));
+    }
+  }
+  if (o.smoothing_px > 0)
+    cv::GaussianBlur(difference, difference, cv::Size(0, 0), o.smoothing_px, o.smoothing_px, cv::BORDER_REPLICATE);
+  cv::Mat difference8, unused;
+  difference.convertTo(difference8, CV_8U);  // rounds and saturates
+  const double high = cv::threshold(difference8, unused, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU);
+  const double low = o.low_fraction * high;
+  info->threshold_high = high;
+  info->threshold_low = low;
+  cv::Mat mask(colour.size(), CV_8UC1, cv::Scalar(0));
+  if (high < o.min_contrast) return mask;  // nothing stands out from the background
+  const cv::Mat low_set = difference8 > low;
+  cv::Mat labels;
+  const int n = cv::connectedComponents(low_set, labels, 8, CV_32S);
+  std::vector<std::uint8_t> keep(n, 0);
+  for (int y = 0; y < labels.rows; ++y) {
+    const std::uint8_t* d = difference8.ptr<std::uint8_t>(y);
+    const int* l = labels.ptr<int>(y);
+    for (int x = 0; x < labels.cols; ++x)
+      if (d[x] > high) keep[l[x]] = 1;
+  }
+  keep[0] = 0;
+  for (int y = 0; y < labels.rows; ++y) {
+    const int* l = labels.ptr<int>(y);
+    std::uint8_t* out = mask.ptr<std::uint8_t>(y);
+    for (int x = 0; x < labels.cols; ++x) out[x] = keep[l[x]] ? 255 : 0;
+  }
+  return mask;
+}
+
+cv::Mat Threshold(const cv::Mat& image, const SilhouetteOptions& o, Silhouette* info) {
   cv::Mat mask;
   switch (o.threshold_mode) {
+    case ThresholdMode::kAuto: {
+      mask = AutoThreshold(image, o, info);
+      break;
+    }
     case ThresholdMode::kFixed: {
       cv::threshold(ToGrey(image), mask, o.threshold, 255, cv::THRESH_BINARY);
+      info->threshold_high = info->threshold_low = o.threshold;
       break;
     }
     case ThresholdMode::kOtsu: {
-      cv::threshold(ToGrey(image), mask, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU);
+      info->threshold_high = info->threshold_low =
+          cv::threshold(ToGrey(image), mask, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU);
       break;
     }
     case ThresholdMode::kColourKey: {
@@ -92,8 +206,42 @@ cv::Mat Threshold(const cv::Mat& image, const SilhouetteOptions& o) {
   return mask;
 }
 
-// Morphology, blob filtering and hole filling on a 0/255 mask; then the analysis.
-Silhouette Clean(cv::Mat mask, const SilhouetteOptions& o) {
+cv::Mat Disc(int radius) { return cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * radius + 1, 2 * radius + 1)); }
+
+// Keeps the components of at least min_blob_area and blob_fraction x the largest.
+cv::Mat SelectBlobs(const cv::Mat& mask, const SilhouetteOptions& o, int* kept) {
+  cv::Mat labels, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
+  int largest = -1, largest_area = 0;
+  for (int l = 1; l < n; ++l) {
+    const int area = stats.at<int>(l, cv::CC_STAT_AREA);
+    if (area >= o.min_blob_area && area > largest_area) {
+      largest_area = area;
+      largest = l;
+    }
+  }
+  std::vector<std::uint8_t> keep(n, 0);
+  *kept = 0;
+  for (int l = 1; l < n; ++l) {
+    const int area = stats.at<int>(l, cv::CC_STAT_AREA);
+    const bool ok = o.blob_fraction >= 1.0 ? l == largest
+                                           : area >= o.min_blob_area && area >= o.blob_fraction * largest_area;
+    if (largest > 0 && ok) {
+      keep[l] = 1;
+      ++*kept;
+    }
+  }
+  cv::Mat out(mask.size(), CV_8UC1, cv::Scalar(0));
+  for (int y = 0; y < mask.rows; ++y) {
+    const int* lab = labels.ptr<int>(y);
+    std::uint8_t* row = out.ptr<std::uint8_t>(y);
+    for (int x = 0; x < mask.cols; ++x) row[x] = keep[lab[x]] ? 255 : 0;
+  }
+  return out;
+}
+
+// Morphology, blobs, holes and margin on a 0/255 mask; then the analysis.
+Silhouette Clean(cv::Mat mask, const SilhouetteOptions& o, Silhouette s) {
   if (o.dilate_iterations > 0 || o.erode_iterations > 0) {
     const cv::Mat kernel =
         cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(o.kernel_size, o.kernel_size));
@@ -103,40 +251,54 @@ Silhouette Clean(cv::Mat mask, const SilhouetteOptions& o) {
     if (o.erode_iterations > 0)
       cv::erode(mask, mask, kernel, cv::Point(-1, -1), o.erode_iterations, cv::BORDER_REPLICATE);
   }
-  if (o.keep_largest_blob || o.min_blob_area > 0.0) {
-    cv::Mat labels, stats, centroids;
-    const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
-    std::vector<std::uint8_t> keep(n, 0);
-    int largest = -1;
-    int largest_area = 0;
-    for (int l = 1; l < n; ++l) {
-      const int area = stats.at<int>(l, cv::CC_STAT_AREA);
-      if (area < o.min_blob_area) continue;
-      keep[l] = 1;
-      if (area > largest_area) {
-        largest_area = area;
-        largest = l;
+  if (o.min_blob_area > 0.0 || o.blob_fraction > 0.0) mask = SelectBlobs(mask, o, &s.blobs_kept);
+  const double area = cv::countNonZero(mask);
+  s.object_scale_px = std::sqrt(area / M_PI);
+  const double scale = o.object_scale_px > 0 ? o.object_scale_px : s.object_scale_px;
+  if (area > 0 && o.closing_fraction > 0) {
+    const int r = static_cast<int>(std::lround(o.closing_fraction * scale));
+    if (r >= 1) {
+      // Replicated border: an object cut by the frame continues beyond it rather than ending there.
+      cv::Mat padded;
+      cv::copyMakeBorder(mask, padded, r, r, r, r, cv::BORDER_REPLICATE);
+      cv::morphologyEx(padded, padded, cv::MORPH_CLOSE, Disc(r));
+      mask = padded(cv::Rect(r, r, mask.cols, mask.rows)).clone();
+      s.closing_radius_px = r;
+    }
+  }
+  if (area > 0 && o.small_hole_fraction > 0) {
+    cv::Mat holes;
+    std::vector<int> hole_areas;
+    const int n = LabelHoles(mask, &holes, &hole_areas);
+    const double object_area = cv::countNonZero(mask);
+    std::vector<std::uint8_t> fill(n + 1, 0);
+    for (int k = 1; k <= n; ++k)
+      if (hole_areas[k - 1] < o.small_hole_fraction * object_area) {
+        fill[k] = 1;
+        ++s.holes_filled;
       }
+    if (s.holes_filled > 0)
+      for (int y = 0; y < mask.rows; ++y) {
+        const int* l = holes.ptr<int>(y);
+        std::uint8_t* row = mask.ptr<std::uint8_t>(y);
+        for (int x = 0; x < mask.cols; ++x)
+          if (fill[l[x]]) row[x] = 255;
+      }
+  }
+  if (area > 0 && o.margin_fraction > 0) {
+    const int m = static_cast<int>(std::lround(o.margin_fraction * scale));
+    if (m >= 1) {
+      cv::dilate(mask, mask, Disc(m), cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
+      s.margin_px = m;
     }
-    if (o.keep_largest_blob) {
-      std::fill(keep.begin(), keep.end(), 0);
-      if (largest > 0) keep[largest] = 1;
-    }
-    cv::Mat cleaned(mask.size(), CV_8UC1, cv::Scalar(0));
-    for (int y = 0; y < mask.rows; ++y) {
-      const int* lab = labels.ptr<int>(y);
-      std::uint8_t* out = cleaned.ptr<std::uint8_t>(y);
-      for (int x = 0; x < mask.cols; ++x) out[x] = keep[lab[x]] ? 255 : 0;
-    }
-    mask = cleaned;
   }
   if (o.fill_holes) {
-    std::vector<std::vector<cv::Point>> outer;
-    cv::findContours(mask.clone(), outer, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
-    cv::drawContours(mask, outer, -1, cv::Scalar(255), cv::FILLED);
+    cv::Mat holes;
+    std::vector<int> hole_areas;
+    s.holes_filled += LabelHoles(mask, &holes, &hole_areas);
+    mask.setTo(255, holes > 0);
   }
 
-  Silhouette s;
   s.mask = mask;
   const cv::Moments m = cv::moments(mask, true);
   s.area_px = m.m00;
@@ -161,12 +323,36 @@ Silhouette Clean(cv::Mat mask, const SilhouetteOptions& o) {
 
 }  // namespace
 
+int LabelHoles(const cv::Mat& mask, cv::Mat* labels, std::vector<int>* areas) {
+  const cv::Mat background = mask == 0;
+  cv::Mat all, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(background, all, stats, centroids, 4, CV_32S);
+  std::vector<int> renumber(n, 0);
+  areas->clear();
+  for (int l = 1; l < n; ++l) {
+    const int x = stats.at<int>(l, cv::CC_STAT_LEFT), y = stats.at<int>(l, cv::CC_STAT_TOP);
+    const int w = stats.at<int>(l, cv::CC_STAT_WIDTH), h = stats.at<int>(l, cv::CC_STAT_HEIGHT);
+    if (x == 0 || y == 0 || x + w == mask.cols || y + h == mask.rows) continue;  // open to the frame
+    areas->push_back(stats.at<int>(l, cv::CC_STAT_AREA));
+    renumber[l] = static_cast<int>(areas->size());
+  }
+  labels->create(mask.size(), CV_32S);
+  for (int y = 0; y < mask.rows; ++y) {
+    const int* in = all.ptr<int>(y);
+    int* out = labels->ptr<int>(y);
+    for (int x = 0; x < mask.cols; ++x) out[x] = renumber[in[x]];
+  }
+  return static_cast<int>(areas->size());
+}
+
 Silhouette ExtractSilhouette(const cv::Mat& image, const SilhouetteOptions& options) {
   std::string why;
   Require(options.Check(&why), "silhouette options: ", why);
   Require(!image.empty(), "silhouette: empty image");
   Require(image.depth() == CV_8U, "silhouette: image must be 8-bit");
-  return Clean(Threshold(image, options), options);
+  Silhouette info;
+  const cv::Mat mask = Threshold(image, options, &info);
+  return Clean(mask, options, std::move(info));
 }
 
 Silhouette AnalyzeMask(const cv::Mat& mask, const SilhouetteOptions& cleaning) {
@@ -176,7 +362,7 @@ Silhouette AnalyzeMask(const cv::Mat& mask, const SilhouetteOptions& cleaning) {
   cv::Mat grey = mask.channels() == 1 ? mask : ToGrey(mask);
   if (grey.depth() != CV_8U) grey.convertTo(grey, CV_8U);
   cv::Mat binary = grey > 0;
-  return Clean(binary, cleaning);
+  return Clean(binary, cleaning, Silhouette{});
 }
 
 }  // namespace fvg

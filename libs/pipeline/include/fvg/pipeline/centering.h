@@ -43,9 +43,7 @@ struct CenteringOptions {
   double probe_baseline_fraction = 0.15;
 
   static SilhouetteOptions DefaultSilhouette() {
-    SilhouetteOptions o;
-    o.threshold_mode = ThresholdMode::kFixed;
-    o.threshold = 0.19 * 255.0;
+    SilhouetteOptions o = SilhouetteOptions::Classic(ThresholdMode::kFixed, 0.19 * 255.0, 0, 0);
     o.min_blob_area = 30.0;
     return o;
   }
