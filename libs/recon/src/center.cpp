@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "fvg/core/error.h"
+#include "coarse_carve.h"
 #include "fvg/recon/sphere_grid.h"
 
 namespace fvg {
@@ -36,6 +37,40 @@ Eigen::Vector3d TriangulateCentroidRays(const std::vector<Camera>& cameras,
     *rms_ray_distance = std::sqrt(sum / rays.size());
   }
   return x;
+}
+
+double HullInsideDistance(const VisualHullTest& hull, const Eigen::Vector3d& point) {
+  return recon_detail::InsideDepth(hull, point);
+}
+
+DeepestPoint FindDeepestPoint(const VisualHullTest& hull, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi,
+                              int resolution) {
+  Require(resolution >= 4 && resolution <= 512, "deepest point: resolution must be in 4..512");
+  Require(lo.allFinite() && hi.allFinite() && (hi - lo).minCoeff() > 0, "deepest point: empty or invalid box");
+  const recon_detail::VoxelBox box = recon_detail::MakeVoxelBox(lo, hi, resolution);
+  const recon_detail::CoarseCarve carve = recon_detail::CarveCoarse(hull, box, false);
+  DeepestPoint d;
+  d.voxel_m = box.step;
+  std::size_t best = 0;
+  for (std::size_t i = 0; i < carve.depth_m.size(); ++i) {
+    if (carve.depth_m[i] > 0) ++d.inside_voxels;
+    if (carve.depth_m[i] > carve.depth_m[best]) best = i;
+  }
+  std::ostringstream os;
+  if (!(carve.depth_m[best] > 0)) {
+    os << "no voxel centre of a " << box.nx << "x" << box.ny << "x" << box.nz << " carve (" << box.step * 1000
+       << " mm) is inside the visual hull";
+    d.message = os.str();
+    return d;
+  }
+  d.point = recon_detail::ClimbInsideDepth(hull, box.Center(best), 0.5 * box.step, box.step / 64, 2.0 * box.step,
+                                           &d.depth_m);
+  d.found = d.depth_m > 0 && hull.Contains(d.point);
+  os << "deepest point of a " << box.nx << "x" << box.ny << "x" << box.nz << " carve (" << box.step * 1000
+     << " mm voxels, " << d.inside_voxels << " inside), refined: " << d.depth_m * 1000 << " mm from the outline"
+     << (d.found ? "" : " (rejected: not inside the hull)");
+  d.message = os.str();
+  return d;
 }
 
 bool BoundingSphereOptions::Check(std::string* why) const {
@@ -111,10 +146,13 @@ BoundingSphere EstimateBoundingSphere(const VisualHullTest& hull, const Eigen::V
          << " times); ";
       if (clipped_views > 0)
         os << clipped_views << " of " << hull.NumViews()
-           << " silhouettes touch the image border (the object is not fully in view, so the visual hull is "
-              "not bounded there): move the cameras away (e.g. fvg-render --distance) or crop less";
+           << " silhouettes touch the image border: the object leaves the frame, so those views do not bound "
+              "the visual hull there. Give the object's bounding sphere in dataset.json (source.unit_sphere_world "
+              "{\"center\": [x, y, z], \"radius\": r}, as fvg-import writes for DTU, or source.bounding_box "
+              "{\"min\", \"max\"}), or --outside-image outside when nothing of the object lies outside the "
+              "frames, or use views that see the whole object (renders: fvg-render --distance)";
       else
-        os << "move the camera away or check the silhouettes";
+        os << "the camera is too close to the object, or its silhouettes are wrong (check the masks)";
       throw Error(os.str());
     }
   };

@@ -1,5 +1,8 @@
 #include "fvg/recon/sphere_setup.h"
 
+#include <limits>
+#include <sstream>
+
 #include "fvg/core/error.h"
 #include "fvg/core/progress.h"
 #include "fvg/io/image_io.h"
@@ -7,8 +10,71 @@
 
 namespace fvg {
 
+CenterChoice ParseCenterChoice(const std::string& text) {
+  if (text == "deepest") return CenterChoice::kDeepest;
+  if (text == "centroid-rays" || text == "ls") return CenterChoice::kCentroidRays;
+  throw Error("unknown centre '" + text + "' (expected deepest or centroid-rays)");
+}
+
+std::string ToString(CenterChoice choice) {
+  return choice == CenterChoice::kDeepest ? "deepest" : "centroid-rays";
+}
+
+bool SphereSetupOptions::Check(std::string* why) const {
+  if (!hull.Check(why) || !sphere.Check(why)) return false;
+  auto fail = [&](const std::string& m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (!(full_fraction > 0 && full_fraction <= 1)) return fail("full_fraction must be in (0, 1]");
+  if (center_resolution < 8 || center_resolution > 256) return fail("center_resolution must be in 8..256");
+  if (known_sphere && !(known_sphere->radius > 0 && known_sphere->center.allFinite()))
+    return fail("the known sphere must have a finite centre and a positive radius");
+  return true;
+}
+
+std::optional<KnownSphere> DatasetSphere(const Dataset& dataset) {
+  if (!dataset.extra.contains("source") || !dataset.extra["source"].is_object()) return std::nullopt;
+  const Json& source = dataset.extra["source"];
+  const std::string file = (dataset.root / "dataset.json").string();
+  auto vector3 = [&](const Json& j, const std::string& key) {
+    Require(j.is_array() && j.size() == 3 && j[0].is_number() && j[1].is_number() && j[2].is_number(),
+            file + ": " + key + " must be an array of 3 numbers");
+    const Eigen::Vector3d v(j[0].get<double>(), j[1].get<double>(), j[2].get<double>());
+    Require(v.allFinite(), file + ": " + key + " is not finite");
+    return v;
+  };
+  if (source.contains("unit_sphere_world")) {
+    const Json& s = source["unit_sphere_world"];
+    Require(s.is_object() && s.contains("center") && s.contains("radius") && s["radius"].is_number(),
+            file + ": source.unit_sphere_world needs 'center' [x, y, z] and 'radius'");
+    KnownSphere k;
+    k.center = vector3(s["center"], "source.unit_sphere_world.center");
+    k.radius = s["radius"].get<double>();
+    Require(k.radius > 0 && std::isfinite(k.radius), file + ": source.unit_sphere_world.radius must be positive");
+    k.source = "source.unit_sphere_world";
+    return k;
+  }
+  if (source.contains("bounding_box")) {
+    const Json& b = source["bounding_box"];
+    Require(b.is_object() && b.contains("min") && b.contains("max"),
+            file + ": source.bounding_box needs 'min' and 'max' [x, y, z]");
+    const Eigen::Vector3d lo = vector3(b["min"], "source.bounding_box.min");
+    const Eigen::Vector3d hi = vector3(b["max"], "source.bounding_box.max");
+    Require((hi - lo).minCoeff() > 0, file + ": source.bounding_box is empty (min >= max)");
+    KnownSphere k;
+    k.center = 0.5 * (lo + hi);
+    k.radius = 0.5 * (hi - lo).norm();
+    k.source = "source.bounding_box";
+    return k;
+  }
+  return std::nullopt;
+}
+
 SphereSetup PrepareSphereSetup(std::vector<Camera> cameras, std::vector<cv::Mat> masks,
                                const std::vector<std::string>& names, const SphereSetupOptions& options) {
+  std::string why;
+  Require(options.Check(&why), "sphere setup options: ", why);
   Require(cameras.size() == masks.size() && names.size() == masks.size(), "sphere setup: inconsistent view counts");
   Require(cameras.size() >= 2, "sphere setup: at least two views are needed (got " + std::to_string(cameras.size()) + ")");
   SphereSetup s;
@@ -17,6 +83,7 @@ SphereSetup PrepareSphereSetup(std::vector<Camera> cameras, std::vector<cv::Mat>
     const Silhouette sil = AnalyzeMask(binary, SilhouetteOptions::NoCleaning());
     Require(!sil.empty(), "view '" + names[i] + "': empty silhouette (no object pixel in its mask)");
     if (sil.area_px >= options.full_fraction * binary.total()) s.full_views.push_back(names[i]);
+    if (sil.touches_border) s.clipped_views.push_back(names[i]);
     s.centroids.push_back(sil.centroid);
     std::vector<Eigen::Vector2d> outer;
     for (const Contour& c : sil.contours)
@@ -27,8 +94,83 @@ SphereSetup PrepareSphereSetup(std::vector<Camera> cameras, std::vector<cv::Mat>
   s.cameras = std::move(cameras);
   s.masks = std::move(masks);
   s.hull = std::make_shared<VisualHullTest>(s.cameras, s.masks, options.hull);
-  s.center = TriangulateCentroidRays(s.cameras, s.centroids, &s.center_rms_ray_distance);
-  s.sphere = EstimateBoundingSphere(*s.hull, s.center, s.contours, options.sphere);
+
+  // The paper's centre: the centroid rays' least-squares point (also the first guess of the
+  // sphere, whose box the deepest point is searched in).
+  std::string rays_error;
+  try {
+    s.centroid_rays_center = TriangulateCentroidRays(s.cameras, s.centroids, &s.center_rms_ray_distance);
+    s.centroid_rays_ok = true;
+  } catch (const Error& e) {
+    rays_error = e.what();
+  }
+  // A first verified sphere: from the silhouettes around the centroid-ray centre, else the
+  // dataset's own sphere.
+  auto from_known = [&](const std::string& reason) {
+    if (!options.known_sphere) throw Error(reason);
+    s.sphere = BoundingSphere{};
+    s.sphere.center = options.known_sphere->center;
+    s.sphere.radius = options.known_sphere->radius;
+    s.sphere.message = "the dataset's sphere (" + options.known_sphere->source + "), since the silhouettes bound none: " + reason;
+    s.sphere_source = options.known_sphere->source;
+  };
+  if (s.centroid_rays_ok) {
+    try {
+      s.sphere = EstimateBoundingSphere(*s.hull, s.centroid_rays_center, s.contours, options.sphere);
+      s.sphere_source = "silhouettes";
+    } catch (const Error& e) {
+      from_known(e.what());
+    }
+  } else {
+    from_known(rays_error);
+  }
+
+  if (options.center == CenterChoice::kDeepest) {
+    const Eigen::Vector3d r = Eigen::Vector3d::Constant(s.sphere.radius);
+    const DeepestPoint deepest =
+        FindDeepestPoint(*s.hull, s.sphere.center - r, s.sphere.center + r, options.center_resolution);
+    if (deepest.found) {
+      s.center = deepest.point;
+      s.center_method = "deepest point";
+      s.center_message = deepest.message;
+    } else {
+      Require(s.centroid_rays_ok, "centre: " + deepest.message + ", and the centroid rays give none: " + rays_error);
+      s.center = s.centroid_rays_center;
+      s.center_method = "centroid rays";
+      s.center_message = "centroid-ray centre, since the deepest-point search failed: " + deepest.message;
+    }
+  } else {
+    Require(s.centroid_rays_ok, rays_error);
+    s.center = s.centroid_rays_center;
+    s.center_method = "centroid rays";
+    std::ostringstream os;
+    os << "least-squares point of the " << s.cameras.size() << " centroid rays (rms distance "
+       << s.center_rms_ray_distance * 1000 << " mm)";
+    s.center_message = os.str();
+  }
+  s.center_inside_distance = HullInsideDistance(*s.hull, s.center);
+
+  // The sphere around the chosen centre: the verified one enlarged to be centred there (it holds
+  // the verified sphere, hence the hull).
+  const double shift = (s.center - s.sphere.center).norm();
+  double nearest_camera = std::numeric_limits<double>::infinity();
+  for (const Camera& c : s.cameras) nearest_camera = std::min(nearest_camera, (c.Center() - s.center).norm());
+  bool reestimated = false;
+  if (shift > 0 && s.sphere.radius + shift >= 0.95 * nearest_camera && s.sphere_source == "silhouettes") {
+    // The enlarged sphere would reach a camera: a sphere of its own around the centre.
+    try {
+      s.sphere = EstimateBoundingSphere(*s.hull, s.center, s.contours, options.sphere);
+      reestimated = true;
+    } catch (const Error&) {
+    }
+  }
+  if (shift > 0 && !reestimated) {
+    std::ostringstream os;
+    os << s.sphere.message << "; enlarged by " << shift << " m to be centred on the " << s.center_method;
+    s.sphere.center = s.center;
+    s.sphere.radius += shift;
+    s.sphere.message = os.str();
+  }
   s.time_ms = watch.ElapsedMs();
   return s;
 }
@@ -43,8 +185,10 @@ SphereSetup PrepareSphereSetup(const Dataset& dataset, const SphereSetupOptions&
     masks.push_back(ReadViewMask(dataset, i));
     names.push_back(v.name);
   }
+  SphereSetupOptions o = options;
+  if (!o.known_sphere) o.known_sphere = DatasetSphere(dataset);
   return PrepareSphereSetup(options.use_true_poses ? dataset.TrueCameras() : dataset.GivenCameras(),
-                            std::move(masks), names, options);
+                            std::move(masks), names, o);
 }
 
 }  // namespace fvg

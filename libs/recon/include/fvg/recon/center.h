@@ -16,6 +16,26 @@ Eigen::Vector3d TriangulateCentroidRays(const std::vector<Camera>& cameras,
                                         const std::vector<Eigen::Vector2d>& centroids,
                                         double* rms_ray_distance = nullptr);
 
+// The deepest point of the visual hull inside the box [lo, hi]: the maximum over the centres of
+// a coarse carve (`resolution` voxels along the box's longest side) of the inside distance (the
+// smallest over the views of the distance of the projection to the silhouette outline, in
+// metres at the point's depth; also bounded by the support plane), refined by a pattern search
+// within two voxels. Inside the hull by construction: `found` only when that distance is
+// positive and VisualHullTest::Contains agrees.
+struct DeepestPoint {
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();
+  double depth_m = 0.0;     // inside distance at `point` (radius of a ball inside every cone, to first order)
+  double voxel_m = 0.0;     // voxel edge of the coarse carve
+  int inside_voxels = 0;    // voxels of the coarse carve inside the hull
+  bool found = false;
+  std::string message;
+};
+DeepestPoint FindDeepestPoint(const VisualHullTest& hull, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi,
+                              int resolution = 48);
+
+// Inside distance (see FindDeepestPoint) of one point; negative outside the hull.
+double HullInsideDistance(const VisualHullTest& hull, const Eigen::Vector3d& point);
+
 struct BoundingSphereOptions {
   double margin = 0.15;        // safety margin epsilon, relative: rs = (1 + margin) * extent radius
   double grow_factor = 1.15;   // each verification failure multiplies rs by this

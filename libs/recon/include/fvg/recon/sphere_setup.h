@@ -1,8 +1,18 @@
 #pragma once
 // From a dataset to a ready sphere compression (SPEC stages 2-3 for datasets with masks):
-// masks and cameras, the hull test, the centre from the centroid rays and the verified
-// bounding sphere. Used by fvg-reconstruct and the end-to-end pipeline.
+// masks and cameras, the hull test, the compression centre and the verified bounding sphere.
+// Used by fvg-reconstruct, fvg-eval and the end-to-end pipeline, so that every app treats a
+// dataset alike.
+//
+// Centre (docs/reconstruction.md, "Centre and sphere"): by default the deepest point of the
+// visual hull (FindDeepestPoint: inside the hull by construction, and verified); the paper's
+// least-squares centre of the centroid rays as an option. Sphere: from the silhouettes' extents
+// around the centre, verified (EstimateBoundingSphere). When the silhouettes bound none (the
+// object leaves the frame, so the views do not bound the hull there) and the dataset knows the
+// object's sphere from its importer (DatasetSphere), that sphere is used; otherwise the error
+// says what to give.
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -13,6 +23,25 @@
 
 namespace fvg {
 
+enum class CenterChoice {
+  kDeepest,       // deepest point of the visual hull (default)
+  kCentroidRays,  // least-squares intersection of the rays through the silhouette centroids (the paper)
+};
+// "deepest" | "centroid-rays" (also "ls"); throws fvg::Error otherwise.
+CenterChoice ParseCenterChoice(const std::string& text);
+std::string ToString(CenterChoice choice);
+
+// A sphere that holds the object, known from the dataset itself.
+struct KnownSphere {
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();
+  double radius = 0.0;
+  std::string source;  // e.g. "source.unit_sphere_world"
+};
+// dataset.json's source.unit_sphere_world {center, radius} (fvg-import --format dtu-npz), else
+// source.bounding_box {min, max} (Middlebury's published box: its circumscribed sphere); nullopt
+// when it has neither. Throws fvg::Error naming the key when one is present but malformed.
+std::optional<KnownSphere> DatasetSphere(const Dataset& dataset);
+
 struct SphereSetupOptions {
   VisualHullTestOptions hull;
   BoundingSphereOptions sphere;
@@ -20,6 +49,12 @@ struct SphereSetupOptions {
   // Views with a silhouette covering >= this fraction of the image carve nothing; they are
   // kept (documented handling) and reported in `full_views`.
   double full_fraction = 0.99;
+  CenterChoice center = CenterChoice::kDeepest;
+  int center_resolution = 48;  // coarse carve of the deepest-point search (voxels along the box)
+  // The sphere used when the silhouettes bound none (PrepareSphereSetup(Dataset) fills it from
+  // DatasetSphere unless one is given).
+  std::optional<KnownSphere> known_sphere;
+  bool Check(std::string* why = nullptr) const;
 };
 
 struct SphereSetup {
@@ -28,10 +63,17 @@ struct SphereSetup {
   std::vector<Eigen::Vector2d> centroids;            // per view, pixels
   std::vector<std::vector<Eigen::Vector2d>> contours;  // outer contour points per view
   std::vector<std::string> full_views;               // names of views with (nearly) full silhouettes
+  std::vector<std::string> clipped_views;            // names of views whose silhouette touches the image border
   std::shared_ptr<VisualHullTest> hull;
-  Eigen::Vector3d center = Eigen::Vector3d::Zero();
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();  // the compression centre (== sphere.center)
+  std::string center_method;                         // "deepest point" | "centroid rays"
+  std::string center_message;                        // how it was found
+  double center_inside_distance = 0.0;               // HullInsideDistance(center), metres (< 0: outside)
+  Eigen::Vector3d centroid_rays_center = Eigen::Vector3d::Zero();
   double center_rms_ray_distance = 0.0;
+  bool centroid_rays_ok = false;                     // false: the rays gave no centre (parallel)
   BoundingSphere sphere;
+  std::string sphere_source;                         // "silhouettes" or the KnownSphere's source
   double time_ms = 0.0;  // hull test + centre + sphere (no file reading)
 };
 

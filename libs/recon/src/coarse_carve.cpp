@@ -1,0 +1,207 @@
+#include "coarse_carve.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "hull_internal.h"
+
+namespace fvg::recon_detail {
+
+VoxelBox MakeVoxelBox(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, int resolution) {
+  VoxelBox box;
+  const Eigen::Vector3d extent = (hi - lo).cwiseMax(Eigen::Vector3d::Constant(1e-9));
+  box.step = extent.maxCoeff() / std::max(1, resolution);
+  box.nx = std::max(1, static_cast<int>(std::ceil(extent.x() / box.step - 1e-9)));
+  box.ny = std::max(1, static_cast<int>(std::ceil(extent.y() / box.step - 1e-9)));
+  box.nz = std::max(1, static_cast<int>(std::ceil(extent.z() / box.step - 1e-9)));
+  // Centred on the box: voxel centres at lo + (i + 0.5) step, shifted so the grid is symmetric.
+  const Eigen::Vector3d covered = box.step * Eigen::Vector3d(box.nx, box.ny, box.nz);
+  box.origin = 0.5 * (lo + hi) - 0.5 * covered + Eigen::Vector3d::Constant(0.5 * box.step);
+  return box;
+}
+
+namespace {
+
+using Impl = HullAccess::Impl;
+
+double FocalOf(const HullView& v) { return 0.5 * (v.camera.intrinsics.fx + v.camera.intrinsics.fy); }
+
+// Inside depth at x and, with `footprint_m` > 0, the views that exclude the ball of that radius.
+struct PointEvaluation {
+  double depth = 0.0;
+  int excluded_by = 0;
+  int first_excluder = -1;
+  int seen_by = 0;
+};
+
+PointEvaluation Evaluate(const Impl& impl, const Eigen::Vector3d& x, double footprint_m) {
+  PointEvaluation e;
+  const bool ignore = impl.options.outside_image == OutsideImagePolicy::kIgnoreView;
+  const bool outside_carves = impl.options.outside_image == OutsideImagePolicy::kOutside;
+  double depth = std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < impl.views.size(); ++k) {
+    const HullView& v = impl.views[k];
+    const Eigen::Vector3d h = v.M * x + v.m;
+    double phi = 0.0;
+    const ViewTest t = impl.Classify(v, h, &phi);
+    bool excludes = false;
+    if (t == ViewTest::kBehind) {
+      if (!ignore) {
+        depth = -std::numeric_limits<double>::infinity();
+        excludes = true;
+      }
+    } else if (t == ViewTest::kOutsideImage) {
+      if (outside_carves) {
+        depth = std::min(depth, -1e-3);
+        excludes = true;
+      }
+    } else {
+      ++e.seen_by;
+      const double metres_per_px = h.z() / FocalOf(v);
+      depth = std::min(depth, -phi * metres_per_px);
+      // phi is the staircase distance; the classified outline lies within ~margin of it.
+      const double margin = impl.subpixel ? v.margin_out : 1.0;
+      if (footprint_m > 0 && phi > footprint_m / metres_per_px + margin) excludes = true;
+    }
+    if (excludes) {
+      if (e.excluded_by == 0) e.first_excluder = static_cast<int>(k);
+      ++e.excluded_by;
+    }
+  }
+  if (impl.has_plane) depth = std::min(depth, impl.plane_normal.dot(x) + impl.plane_offset);
+  if (ignore && e.seen_by == 0) depth = -std::numeric_limits<double>::infinity();
+  e.depth = depth;
+  return e;
+}
+
+}  // namespace
+
+double InsideDepth(const VisualHullTest& hull, const Eigen::Vector3d& point) {
+  return Evaluate(HullAccess::Get(hull), point, 0.0).depth;
+}
+
+CoarseCarve CarveCoarse(const VisualHullTest& hull, const VoxelBox& box, bool with_exclusions) {
+  const Impl& impl = HullAccess::Get(hull);
+  CoarseCarve carve;
+  carve.box = box;
+  const std::size_t n = box.size();
+  carve.depth_m.assign(n, 0.0f);
+  if (with_exclusions) {
+    carve.excluded_by.assign(n, 0);
+    carve.first_excluder.assign(n, 0);
+    carve.seen_by.assign(n, 0);
+  }
+  const double footprint = with_exclusions ? 0.5 * std::sqrt(3.0) * box.step : 0.0;
+  tbb::parallel_for(tbb::blocked_range<int>(0, box.nz), [&](const tbb::blocked_range<int>& zs) {
+    for (int z = zs.begin(); z < zs.end(); ++z)
+      for (int y = 0; y < box.ny; ++y)
+        for (int x = 0; x < box.nx; ++x) {
+          const std::size_t i = box.Index(x, y, z);
+          const PointEvaluation e = Evaluate(impl, box.Center(x, y, z), footprint);
+          const double d = std::clamp(e.depth, -1e30, 1e30);
+          carve.depth_m[i] = static_cast<float>(d);
+          if (with_exclusions) {
+            carve.excluded_by[i] = static_cast<std::uint8_t>(std::min(e.excluded_by, 255));
+            carve.first_excluder[i] = static_cast<std::uint16_t>(std::max(e.first_excluder, 0));
+            carve.seen_by[i] = static_cast<std::uint8_t>(std::min(e.seen_by, 255));
+          }
+        }
+  });
+  return carve;
+}
+
+Eigen::Vector3d ClimbInsideDepth(const VisualHullTest& hull, const Eigen::Vector3d& start, double initial_step,
+                                 double min_step, double max_travel, double* depth) {
+  Eigen::Vector3d best = start;
+  double best_depth = InsideDepth(hull, start);
+  std::vector<Eigen::Vector3d> directions;
+  for (int dx = -1; dx <= 1; ++dx)
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dz = -1; dz <= 1; ++dz)
+        if (dx || dy || dz) directions.push_back(Eigen::Vector3d(dx, dy, dz).normalized());
+  for (double step = initial_step; step >= min_step;) {
+    Eigen::Vector3d candidate = best;
+    double candidate_depth = best_depth;
+    for (const Eigen::Vector3d& d : directions) {
+      const Eigen::Vector3d x = best + step * d;
+      if ((x - start).norm() > max_travel) continue;
+      const double v = InsideDepth(hull, x);
+      if (v > candidate_depth) {
+        candidate_depth = v;
+        candidate = x;
+      }
+    }
+    if (candidate_depth > best_depth) {
+      best = candidate;
+      best_depth = candidate_depth;
+    } else {
+      step *= 0.5;
+    }
+  }
+  if (depth) *depth = best_depth;
+  return best;
+}
+
+double InsideRun(const VisualHullTest& hull, const Eigen::Vector3d& from, const Eigen::Vector3d& to,
+                 double probe_px, std::uint64_t* projections) {
+  constexpr double kAll = std::numeric_limits<double>::infinity();
+  const Impl& impl = HullAccess::Get(hull);
+  const Eigen::Vector3d delta = to - from;
+  const double length = delta.norm();
+  if (!(length > 0)) return hull.Contains(from, projections) ? kAll : 0.0;
+  const Eigen::Vector3d dir = delta / length;
+  constexpr double kInvSqrt2 = 0.70710678118654752;
+  std::uint64_t reads = 0;
+  double s = 0.0;
+  bool inside = hull.Contains(from, &reads);
+  // A march that never ends (probe steps shrinking to nothing far from every camera) is cut off:
+  // at most this many steps, then the rest is taken as inside (nothing disproved it).
+  for (int steps = 0; inside && s < length && steps < 100000; ++steps) {
+    const Eigen::Vector3d x = from + s * dir;
+    double safe = std::numeric_limits<double>::infinity();
+    double speed = 0.0;
+    for (const HullView& v : impl.views) {
+      const Eigen::Vector3d h0 = v.M * x + v.m;
+      const Eigen::Vector3d h1 = v.M * dir;
+      ++reads;
+      if (!(h0.z() > 1e-12)) {
+        safe = 0.0;
+        continue;
+      }
+      speed = std::max(speed, Impl::ImageSpeed(h0, h1));
+      double phi = 0.0;
+      const ViewTest t = impl.Classify(v, h0, &phi);
+      double image_distance = 0.0;
+      if (t == ViewTest::kInside) {
+        image_distance = impl.subpixel ? (-phi - v.margin_in) * kInvSqrt2 * (16.0 / 17.0) * (1.0 - 1e-9)
+                                       : -phi - 0.9143 - 1.0 / 16.0;
+      } else if (t == ViewTest::kOutsideImage && impl.options.outside_image != OutsideImagePolicy::kOutside) {
+        // Outside the image the view does not veto: safe until the projection reaches the image.
+        const double u = h0.x() / h0.z(), w = h0.y() / h0.z();
+        const double dx = std::max({-0.5 - u, u - (v.width - 0.5), 0.0});
+        const double dy = std::max({-0.5 - w, w - (v.height - 0.5), 0.0});
+        image_distance = std::max(dx, dy) - 1e-6;
+      }
+      safe = std::min(safe, Impl::SafeStepFromImageDistance(h0, h1, image_distance));
+    }
+    if (impl.has_plane) {
+      const double height = impl.plane_normal.dot(x) + impl.plane_offset;
+      const double fall = -impl.plane_normal.dot(dir);
+      if (fall > 0) safe = std::min(safe, height / fall * (1.0 - 1e-12));
+    }
+    const double probe = speed > 0 ? probe_px / speed : length;
+    if (safe >= probe) {
+      s += safe;
+      continue;
+    }
+    s = std::min(length, s + probe);
+    inside = hull.Contains(from + s * dir, &reads);
+  }
+  if (projections) *projections += reads;
+  return inside ? kAll : s;
+}
+
+}  // namespace fvg::recon_detail
