@@ -1,6 +1,6 @@
 fvg_add_test(NAME recon_test
   SOURCES sphere_grid_test.cpp visual_hull_test_test.cpp center_test.cpp sphere_compression_test.cpp
-          surface_io_test.cpp middlebury_test.cpp apps_test.cpp consistency_test.cpp
+          surface_io_test.cpp middlebury_test.cpp apps_test.cpp multi_center_test.cpp consistency_test.cpp
   DEPS fvg_recon fvg_silhouette fvg_io opencv_imgproc)
 # apps_test.cpp runs the apps (it skips when they are absent); build them with the test.
 if(TARGET fvg-reconstruct AND TARGET fvg-silhouettes)

@@ -147,4 +147,76 @@ Eigen::Vector3d GridNormal(const SurfaceTopology& topology, const std::vector<Ei
   return normal;
 }
 
+SurfaceTopology MakeCubeSphereBlocks(int n, int grid_count) {
+  Require(grid_count >= 1 && grid_count <= 64, "cube-sphere blocks: grid_count must be in 1..64");
+  const std::shared_ptr<const SurfaceTopology> one = MakeSharedCubeSphereTopology(n);
+  SurfaceTopology t;
+  t.grid_resolution = n;
+  t.grid_count = grid_count;
+  const int m = static_cast<int>(one->size());
+  t.directions.reserve(static_cast<std::size_t>(m) * grid_count);
+  t.neighbors.reserve(static_cast<std::size_t>(m) * grid_count);
+  for (int b = 0; b < grid_count; ++b)
+    for (int i = 0; i < m; ++i) {
+      t.directions.push_back(one->directions[i]);
+      std::array<int, 8> ring = one->neighbors[i];
+      for (int& j : ring)
+        if (j >= 0) j += b * m;
+      t.neighbors.push_back(ring);
+    }
+  return t;
+}
+
+SurfaceTopology StitchCubeSphereBlocks(const SurfaceTopology& blocks, const std::vector<Eigen::Vector3d>& centers,
+                                       const std::vector<Eigen::Vector3d>& positions,
+                                       const std::vector<PointState>& states, double reach) {
+  const int n = blocks.grid_resolution;
+  const int count = blocks.grid_count;
+  const std::size_t m = static_cast<std::size_t>(6) * n * n;
+  Require(n >= 2 && count >= 1 && blocks.size() == m * count, "stitching: not a cube-sphere block topology");
+  Require(centers.size() == static_cast<std::size_t>(count) && positions.size() == blocks.size() &&
+              states.size() == blocks.size(),
+          "stitching: centres, positions or states do not match the topology");
+  SurfaceTopology out = blocks;
+  if (count == 1) return out;
+  const double angular_spacing = 0.5 * M_PI / n;
+  auto fixed = [&](int i) { return i >= 0 && states[i] == PointState::kFixed; };
+  for (std::size_t a = 0; a < blocks.size(); ++a) {
+    if (!fixed(static_cast<int>(a))) continue;
+    const int block = static_cast<int>(a / m);
+    std::array<int, 8>& ring = out.neighbors[a];
+    const double radius = reach * angular_spacing * (positions[a] - centers[block]).norm();
+    for (int& entry : ring) {
+      if (entry < 0 || fixed(entry)) continue;
+      int best = -1;
+      double best_distance = radius;
+      for (int other = 0; other < count; ++other) {
+        if (other == block) continue;
+        const Eigen::Vector3d d = positions[a] - centers[other];
+        if (!(d.norm() > 0)) continue;
+        const int j = CubeSphereIndexFromDirection(d.normalized(), n);
+        const int base = other * static_cast<int>(m);
+        auto consider = [&](int candidate) {
+          if (!fixed(candidate)) return;
+          if (std::find(ring.begin(), ring.end(), candidate) != ring.end()) return;
+          const double distance = (positions[candidate] - positions[a]).norm();
+          if (distance < best_distance) {
+            best_distance = distance;
+            best = candidate;
+          }
+        };
+        consider(base + j);
+        for (int k : blocks.neighbors[base + j]) {
+          if (k < 0) continue;
+          consider(k);
+          for (int l : blocks.neighbors[k])
+            if (l >= 0) consider(l);
+        }
+      }
+      if (best >= 0) entry = best;
+    }
+  }
+  return out;
+}
+
 }  // namespace fvg

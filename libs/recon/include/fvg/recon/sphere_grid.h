@@ -37,6 +37,19 @@ Eigen::Vector3d CubeSphereDirection(const CubeSphereCell& cell, int grid_resolut
 // Index of the cell whose centre is nearest (in grid coordinates) to a direction.
 int CubeSphereIndexFromDirection(const Eigen::Vector3d& direction, int grid_resolution);
 
+// The union of `grid_count` copies of MakeCubeSphereTopology(N) (one per centre of a merged
+// surface): block b holds indices b * 6 N^2 + grid index, its rings stay inside the block.
+SurfaceTopology MakeCubeSphereBlocks(int grid_resolution, int grid_count);
+
+// Rings across the seams of a merged surface: in a copy of `blocks`, a ring entry of a fixed
+// point that is not fixed itself is replaced by the nearest fixed point of another block within
+// `reach` x the local grid spacing (|p - centre| x pi / (2 N)), when there is one and it is not in
+// the ring already. `centers[b]` is block b's centre. Deterministic: the same positions and
+// states give the same topology (surface.ply readers rebuild it).
+SurfaceTopology StitchCubeSphereBlocks(const SurfaceTopology& blocks, const std::vector<Eigen::Vector3d>& centers,
+                                       const std::vector<Eigen::Vector3d>& positions,
+                                       const std::vector<PointState>& states, double reach = 2.0);
+
 // Outward unit normal at point `index` from the positions of its ring (cross products of
 // consecutive ring vectors), using only neighbours whose `usable[j]` is true (all when empty);
 // falls back to `fallback` when fewer than two usable consecutive neighbours exist. The normal

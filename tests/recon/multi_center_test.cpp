@@ -1,0 +1,314 @@
+// Sphere compression from several centres on analytic shapes that are not star-shaped: a U, two
+// boxes joined by a thin bar, a torus with the main centre in its tube. Truth is analytic: a point
+// is in the visual hull when the ray from every camera through it meets the shape (ray-box and
+// ray-torus tests, independent of the masks and of the code under test).
+#include "fvg/recon/multi_center.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <iostream>
+
+#include "analytic_scene.h"
+#include "fvg/recon/center.h"
+#include "fvg/recon/sphere_grid.h"
+#include "fvg/recon/surface_io.h"
+#include "fvg_test.h"
+#include "scene_fixture.h"
+
+namespace fvg {
+namespace {
+
+using testing::AnalyticScene;
+using testing::MakeScene;
+using testing::RayHit;
+
+struct Box {
+  Eigen::Vector3d lo, hi;
+};
+
+// Union of axis-aligned boxes: slab test per box.
+RayHit BoxesHit(std::vector<Box> boxes) {
+  return [boxes](const Eigen::Vector3d& o, const Eigen::Vector3d& d) {
+    for (const Box& b : boxes) {
+      double t0 = 0.0, t1 = 1e9;
+      bool miss = false;
+      for (int k = 0; k < 3 && !miss; ++k) {
+        if (std::abs(d[k]) < 1e-15) {
+          if (o[k] < b.lo[k] || o[k] > b.hi[k]) miss = true;
+          continue;
+        }
+        double a = (b.lo[k] - o[k]) / d[k], c = (b.hi[k] - o[k]) / d[k];
+        if (a > c) std::swap(a, c);
+        t0 = std::max(t0, a);
+        t1 = std::min(t1, c);
+        if (t0 > t1) miss = true;
+      }
+      if (!miss) return true;
+    }
+    return false;
+  };
+}
+
+// The analytic visual hull: every camera's ray through the point meets the shape.
+bool InHull(const RayHit& hit, const std::vector<Camera>& cams, const Eigen::Vector3d& p) {
+  for (const Camera& c : cams)
+    if (!hit(c.Center(), (p - c.Center()).normalized())) return false;
+  return true;
+}
+
+// The largest over the views of the image speed of p moving along u (pixels per metre).
+double PixelsPerMetre(const std::vector<Camera>& cams, const Eigen::Vector3d& p, const Eigen::Vector3d& u) {
+  double best = 0;
+  const double s = 1e-6;
+  for (const Camera& c : cams) {
+    const auto a = c.ProjectWorld(p), b = c.ProjectWorld(p + s * u);
+    if (a && b) best = std::max(best, (*b - *a).norm() / s);
+  }
+  return best;
+}
+
+struct CoverageResult {
+  MultiCenterSummary summary;
+  std::shared_ptr<const SurfaceSnapshot> surface;
+};
+
+// Runs the compression from `center` and checks every point of the merged surface against the
+// analytic hull: within `tolerance_px` of a crossing of its own ray from its own centre.
+CoverageResult RunAndCheck(const AnalyticScene& scene, const RayHit& hit, const Eigen::Vector3d& center,
+                           double tolerance_px, int n = 12, int max_centers = 8) {
+  SphereCompressionOptions o;
+  o.grid_resolution = n;
+  o.tolerance_px = 0.25;
+  const double radius = scene.sphere.radius + (center - scene.sphere.center).norm();
+  CoverageOptions coverage;
+  coverage.max_centers = max_centers;
+  MultiCenterCompression compression(scene.hull, center, radius, o, coverage);
+  int snapshots = 0;
+  CoverageResult r;
+  r.summary = compression.Run([&](std::shared_ptr<const SurfaceSnapshot> s) {
+    ++snapshots;
+    EXPECT_EQ(s->topology->size(), s->positions.size());
+    EXPECT_EQ(static_cast<std::size_t>(s->topology->grid_count), s->centers.size());
+  });
+  r.surface = compression.Snapshot();
+  EXPECT_EQ(r.summary.termination, CompressionTermination::kAllFixedOrLost) << r.summary.message;
+  EXPECT_TRUE(r.surface->final);
+  const auto& s = *r.surface;
+  const std::size_t per_grid = static_cast<std::size_t>(6) * n * n;
+  EXPECT_EQ(s.positions.size(), per_grid * r.summary.centers.size());
+  std::size_t fixed = 0, off = 0;
+  for (std::size_t i = 0; i < s.positions.size(); ++i) {
+    if (s.states[i] != PointState::kFixed) continue;
+    ++fixed;
+    const Eigen::Vector3d& c = s.centers[i / per_grid];
+    const Eigen::Vector3d u = (s.positions[i] - c).normalized();
+    // The nearest change of the analytic hull's membership along the ray (sampled every 0.05
+    // px-equivalents), and the view whose cone changes there: the point lies within the
+    // tolerance of it in that view's image (a grazing cone moves the crossing far along the ray
+    // for a small outline error, so px-equivalents alone would not do).
+    const double px = 1.0 / PixelsPerMetre(scene.cameras, s.positions[i], u);
+    double found = 1e9;
+    Eigen::Vector3d before, after;
+    for (double k = 0; k <= 8 && found > 1e8; k += 0.05)
+      for (double sign : {-1.0, 1.0}) {
+        const Eigen::Vector3d a = s.positions[i] + sign * k * px * u, b = s.positions[i] + sign * (k + 0.05) * px * u;
+        if (found > 1e8 && InHull(hit, scene.cameras, a) != InHull(hit, scene.cameras, b)) {
+          found = k;
+          before = a;
+          after = b;
+        }
+      }
+    double image_distance = 1e9;
+    for (const Camera& cam : scene.cameras) {
+      const Eigen::Vector3d C = cam.Center();
+      if (hit(C, (before - C).normalized()) == hit(C, (after - C).normalized())) continue;
+      const auto p0 = cam.ProjectWorld(s.positions[i]), p1 = cam.ProjectWorld(after);
+      if (p0 && p1) image_distance = std::min(image_distance, (*p1 - *p0).norm());
+    }
+    if (image_distance > tolerance_px) ++off;
+  }
+  EXPECT_EQ(fixed, r.summary.points_fixed);
+  EXPECT_EQ(off, 0u) << off << " of " << fixed << " surface points not within " << tolerance_px
+                     << " px of the analytic hull's boundary";
+  std::size_t per_centre = 0;
+  for (const auto& c : r.summary.centers) per_centre += c.surface;
+  EXPECT_EQ(per_centre, r.summary.points_fixed);
+  // Rings of the final topology: fixed neighbours are near (seams are stitched, not torn).
+  const double spacing = 0.5 * M_PI / n;
+  for (std::size_t i = 0; i < s.positions.size(); ++i) {
+    if (s.states[i] != PointState::kFixed) continue;
+    const double reach = 4.0 * spacing * (s.positions[i] - s.centers[i / per_grid]).norm();
+    for (int j : s.topology->neighbors[i])
+      if (j >= 0 && s.states[j] == PointState::kFixed && j / per_grid != i / per_grid)
+        EXPECT_LT((s.positions[j] - s.positions[i]).norm(), reach) << "stitched neighbour of " << i;
+  }
+  std::cout << r.summary.message << "\n";
+  return r;
+}
+
+// Fraction of `samples` (points on the hull's boundary) that have a surface point within one
+// grid spacing of the main centre's grid at their distance from it (the resolution a single
+// centre would give, where it saw them).
+double Covered(const SurfaceSnapshot& s, const std::vector<Eigen::Vector3d>& samples) {
+  std::size_t covered = 0;
+  const double angular_spacing = 0.5 * M_PI / s.topology->grid_resolution;
+  for (const auto& q : samples) {
+    const double d = angular_spacing * (q - s.center).norm();
+    double nearest = 1e9;
+    for (std::size_t i = 0; i < s.positions.size(); ++i)
+      if (s.states[i] == PointState::kFixed) nearest = std::min(nearest, (s.positions[i] - q).norm());
+    covered += nearest < d;
+  }
+  return static_cast<double>(covered) / samples.size();
+}
+
+// Points on a rectangle {x = const} of a box's face, inset by 15 %.
+std::vector<Eigen::Vector3d> FaceSamples(const Box& b, int axis, bool high) {
+  std::vector<Eigen::Vector3d> out;
+  const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+  for (int i = 0; i < 5; ++i)
+    for (int j = 0; j < 5; ++j) {
+      Eigen::Vector3d p;
+      p[axis] = high ? b.hi[axis] : b.lo[axis];
+      p[u] = b.lo[u] + (0.15 + 0.7 * i / 4.0) * (b.hi[u] - b.lo[u]);
+      p[v] = b.lo[v] + (0.15 + 0.7 * j / 4.0) * (b.hi[v] - b.lo[v]);
+      out.push_back(p);
+    }
+  return out;
+}
+
+Eigen::Vector3d DeepestCenter(const AnalyticScene& scene) {
+  const Eigen::Vector3d r = Eigen::Vector3d::Constant(scene.sphere.radius);
+  const DeepestPoint d = FindDeepestPoint(*scene.hull, scene.sphere.center - r, scene.sphere.center + r);
+  EXPECT_TRUE(d.found) << d.message;
+  return d.point;
+}
+
+TEST(MultiCenter, UShape) {
+  const Box bar{{-0.06, -0.015, 0.0}, {0.06, 0.015, 0.03}};
+  const Box left{{-0.06, -0.015, 0.0}, {-0.03, 0.015, 0.1}}, right{{0.03, -0.015, 0.0}, {0.06, 0.015, 0.1}};
+  const RayHit hit = BoxesHit({bar, left, right});
+  const AnalyticScene scene = MakeScene(hit, Eigen::Vector3d(0, 0, 0.05), 320, 240, 400, 0.5, true);
+  const Eigen::Vector3d c = DeepestCenter(scene);
+  EXPECT_TRUE(InHull(hit, scene.cameras, c));
+  // Box silhouettes have sharp corners, which the sub-pixel outline of the masks rounds by up to
+  // a pixel: 0.25 px tolerance + 1 px.
+  const CoverageResult r = RunAndCheck(scene, hit, c, 1.25);
+  const CoverageResult single = RunAndCheck(scene, hit, c, 1.25, 12, 1);
+  EXPECT_GE(r.summary.centers.size(), 2u);
+  // Hidden from the main centre and lost without the others; covered by them.
+  EXPECT_GT(single.summary.lost_fraction, 0.015);
+  EXPECT_LE(r.summary.lost_fraction, 0.005);
+  EXPECT_EQ(r.summary.lost_never_entered, 0u);  // the centre is inside
+  // The arms' outer faces and tops are on the merged surface.
+  std::vector<Eigen::Vector3d> samples = FaceSamples(left, 0, false);
+  for (const auto& p : FaceSamples(right, 0, true)) samples.push_back(p);
+  for (const auto& p : FaceSamples(left, 2, true)) samples.push_back(p);
+  for (const auto& p : FaceSamples(right, 2, true)) samples.push_back(p);
+  EXPECT_GE(Covered(*r.surface, samples), 0.95);
+  EXPECT_LT(Covered(*single.surface, samples), 0.9);  // one centre does not see them
+}
+
+TEST(MultiCenter, TwoBoxesJoinedByAThinBar) {
+  const Box a{{-0.07, -0.02, 0.03}, {-0.03, 0.02, 0.07}}, b{{0.03, -0.02, 0.03}, {0.07, 0.02, 0.07}};
+  const Box bar{{-0.03, -0.004, 0.046}, {0.03, 0.004, 0.054}};
+  const RayHit hit = BoxesHit({a, b, bar});
+  const AnalyticScene scene = MakeScene(hit, Eigen::Vector3d(0, 0, 0.05), 320, 240, 400, 0.5, true);
+  const Eigen::Vector3d c = DeepestCenter(scene);
+  EXPECT_TRUE(InHull(hit, scene.cameras, c));
+  const CoverageResult r = RunAndCheck(scene, hit, c, 1.25);  // sharp corners, as for the U
+  const CoverageResult single = RunAndCheck(scene, hit, c, 1.25, 12, 1);
+  EXPECT_GE(r.summary.centers.size(), 2u);
+  EXPECT_GT(single.summary.lost_fraction, 0.015);
+  EXPECT_LE(r.summary.lost_fraction, 0.005);
+  // Both boxes' outer faces and tops.
+  std::vector<Eigen::Vector3d> samples = FaceSamples(a, 0, false);
+  for (const auto& p : FaceSamples(b, 0, true)) samples.push_back(p);
+  for (const auto& p : FaceSamples(a, 2, true)) samples.push_back(p);
+  for (const auto& p : FaceSamples(b, 2, true)) samples.push_back(p);
+  EXPECT_GE(Covered(*r.surface, samples), 0.95);
+  EXPECT_LT(Covered(*single.surface, samples), 0.9);  // one centre does not see them
+}
+
+TEST(MultiCenter, TorusWithTheCentreInItsTube) {
+  const testing::Torus torus{Eigen::Vector3d(0, 0, 0.05), 0.04, 0.015};
+  const RayHit hit = torus.AsHit();
+  const AnalyticScene scene = MakeScene(hit, Eigen::Vector3d(0, 0, 0.05), 320, 240, 400, 0.5, true);
+  const Eigen::Vector3d c(0.04, 0, 0.05);  // in the tube
+  EXPECT_TRUE(InHull(hit, scene.cameras, c));
+  const CoverageResult r = RunAndCheck(scene, hit, c, 0.6, 10);
+  const CoverageResult single = RunAndCheck(scene, hit, c, 0.6, 10, 1);
+  EXPECT_GE(r.summary.centers.size(), 2u);
+  EXPECT_GT(single.summary.lost_fraction, 0.03);
+  EXPECT_LE(r.summary.lost_fraction, 0.005);
+  // The outer equator all round.
+  std::vector<Eigen::Vector3d> samples;
+  for (int k = 0; k < 24; ++k) {
+    const double a = 2 * M_PI * k / 24;
+    samples.emplace_back(0.055 * std::cos(a), 0.055 * std::sin(a), 0.05);
+  }
+  EXPECT_GE(Covered(*r.surface, samples), 0.95);
+  EXPECT_LT(Covered(*single.surface, samples), 0.9);
+}
+
+TEST(MultiCenter, StarShapedHullIsThePlainCompression) {
+  const Eigen::Matrix3d rot = Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, 2, 0.5).normalized()).toRotationMatrix();
+  const testing::Ellipsoid e(Eigen::Vector3d(0, 0.005, 0.045), rot * Eigen::Vector3d(0.06, 0.04, 0.03).asDiagonal());
+  const AnalyticScene scene = MakeScene(e.AsHit(), Eigen::Vector3d(0, 0, 0.05), 320, 240, 400, 0.5, true);
+  SphereCompressionOptions o;
+  o.grid_resolution = 10;
+  SphereCompression plain(scene.hull, scene.center, scene.sphere.radius, o);
+  plain.Run();
+  MultiCenterSummary summary;
+  const auto merged = CompressSphereCovered(scene.hull, scene.center, scene.sphere.radius, o, {}, &summary);
+  ASSERT_EQ(summary.centers.size(), 1u);
+  EXPECT_EQ(summary.points_lost, 0u);
+  EXPECT_EQ(summary.points_fixed, plain.Summary().points_fixed);
+  for (std::size_t i = 0; i < merged->positions.size(); ++i) {
+    EXPECT_EQ(merged->states[i], plain.States()[i]);
+    EXPECT_EQ(merged->positions[i], plain.Positions()[i]);
+  }
+}
+
+TEST(MultiCenter, MergedSurfaceRoundTripsThroughPly) {
+  const Box a{{-0.07, -0.02, 0.03}, {-0.03, 0.02, 0.07}}, b{{0.03, -0.02, 0.03}, {0.07, 0.02, 0.07}};
+  const Box bar{{-0.03, -0.004, 0.046}, {0.03, 0.004, 0.054}};
+  const AnalyticScene scene = MakeScene(BoxesHit({a, b, bar}), Eigen::Vector3d(0, 0, 0.05), 240, 180, 300);
+  SphereCompressionOptions o;
+  o.grid_resolution = 8;
+  const Eigen::Vector3d c = DeepestCenter(scene);
+  const auto surface = CompressSphereCovered(scene.hull, c, scene.sphere.radius + (c - scene.sphere.center).norm(), o, {});
+  ASSERT_GE(surface->topology->grid_count, 2);
+  testing::TempDir tmp;
+  WriteSurfacePly(tmp.path() / "surface.ply", *surface);
+  const auto back = ReadSurfacePly(tmp.path() / "surface.ply");
+  ASSERT_EQ(back->positions.size(), surface->positions.size());
+  EXPECT_EQ(back->topology->grid_count, surface->topology->grid_count);
+  for (std::size_t i = 0; i < back->positions.size(); ++i) {
+    EXPECT_EQ(back->states[i] == PointState::kFixed, surface->states[i] == PointState::kFixed);
+    if (surface->states[i] == PointState::kFixed) EXPECT_LT((back->positions[i] - surface->positions[i]).norm(), 1e-6);
+    EXPECT_EQ(back->topology->neighbors[i], surface->topology->neighbors[i]) << i;  // the same stitched rings
+  }
+  for (std::size_t b2 = 0; b2 < surface->centers.size(); ++b2)
+    EXPECT_LT((back->centers[b2] - surface->centers[b2]).norm(), 1e-9);
+}
+
+TEST(MultiCenter, TheCentroidRayCentreInTheGapIsCoveredFromInside) {
+  // The U's centroid rays meet in its gap, outside the hull: the main grid sees nothing from
+  // there, and the further centres (placed inside the arms and bar) give the surface.
+  const Box bar{{-0.06, -0.015, 0.0}, {0.06, 0.015, 0.03}};
+  const Box left{{-0.06, -0.015, 0.0}, {-0.03, 0.015, 0.1}}, right{{0.03, -0.015, 0.0}, {0.06, 0.015, 0.1}};
+  const RayHit hit = BoxesHit({bar, left, right});
+  const AnalyticScene scene = MakeScene(hit, Eigen::Vector3d(0, 0, 0.05), 320, 240, 400, 0.5, true);
+  const Eigen::Vector3d gap(0, 0, 0.07);
+  ASSERT_FALSE(InHull(hit, scene.cameras, gap));
+  const CoverageResult r = RunAndCheck(scene, hit, gap, 1.25);
+  EXPECT_EQ(r.summary.centers[0].surface, 0u);  // nothing is seen from outside the hull
+  EXPECT_GE(r.summary.centers.size(), 2u);
+  EXPECT_GT(r.summary.points_fixed, 0u);
+}
+
+}  // namespace
+}  // namespace fvg
