@@ -12,6 +12,8 @@
 #include "fvg/core/progress.h"
 #include "fvg/io/dataset.h"
 #include "fvg/io/image_io.h"
+#include "fvg/recon/dataset_silhouettes.h"
+#include "fvg/recon/multi_center.h"
 #include "fvg/recon/sphere_compression.h"
 #include "fvg/recon/sphere_setup.h"
 #include "fvg/recon/surface_io.h"
@@ -38,7 +40,72 @@ struct Args {
   bool figures = false;
   int figure_view = 1;
   int threads = 0;  // exact-hull: faces in parallel (0 = all hardware threads)
+  std::string center = "deepest";
+  int max_centers = 8;
+  bool no_consistency = false;
+  std::string suspects = "keep";
 };
+
+fvg::SphereSetupOptions SetupOptions(const Args& a) {
+  fvg::SphereSetupOptions so;
+  so.hull.outside_image = fvg::ParseOutsideImagePolicy(a.outside_image);
+  fvg::Require(a.boundary == "subpixel" || a.boundary == "pixel",
+               "--boundary: expected subpixel or pixel, got '" + a.boundary + "'");
+  so.hull.boundary = a.boundary == "pixel" ? fvg::SilhouetteBoundary::kPixel : fvg::SilhouetteBoundary::kSubpixel;
+  so.sphere.margin = a.margin;
+  so.use_true_poses = a.true_poses;
+  so.center = fvg::ParseCenterChoice(a.center);
+  return so;
+}
+
+// Masks, centre and sphere of the dataset, with the silhouette consistency check: suspect views
+// are named on stderr and in the summary, and dropped or repaired as --suspect-views says.
+fvg::SphereSetup PrepareChecked(const Args& a, const fvg::Dataset& dataset, fvg::Json& summary) {
+  const fvg::SphereSetupOptions so = SetupOptions(a);
+  fvg::SphereSetup setup = fvg::PrepareSphereSetup(dataset, so);
+  if (a.no_consistency) {
+    summary["consistency"] = nullptr;
+    return setup;
+  }
+  std::vector<std::string> names;
+  for (const auto& v : dataset.views) names.push_back(v.name);
+  const fvg::SilhouetteConsistency consistency = fvg::CheckSilhouetteConsistency(
+      setup.cameras, setup.masks, names, setup.sphere.center, setup.sphere.radius, so.hull);
+  summary["consistency"] = consistency.ToJson();
+  const fvg::SuspectAction action = fvg::ParseSuspectAction(a.suspects);
+  for (const std::string& line : fvg::SuspectLines(consistency))
+    fvg::LogInfo("warning: " + line + " (--suspect-views " + a.suspects + ")");
+  fvg::Json acted = fvg::Json::array();
+  if (action != fvg::SuspectAction::kKeep && !consistency.suspects.empty()) {
+    std::vector<fvg::Camera> cameras = setup.cameras;
+    std::vector<cv::Mat> masks = setup.masks;
+    for (std::size_t v : fvg::ApplySuspectAction(consistency, action, &cameras, &masks, &names))
+      acted.push_back(dataset.views[v].name);
+    fvg::SphereSetupOptions again = so;
+    again.known_sphere = fvg::DatasetSphere(dataset);
+    setup = fvg::PrepareSphereSetup(std::move(cameras), std::move(masks), names, again);
+  }
+  summary[action == fvg::SuspectAction::kDrop ? "dropped_views" : "repaired_views"] = acted;
+  return setup;
+}
+
+void SetupSummary(const fvg::SphereSetup& setup, fvg::Json& summary) {
+  summary["center"] = {setup.center.x(), setup.center.y(), setup.center.z()};
+  summary["center_method"] = setup.center_method;
+  summary["center_message"] = setup.center_message;
+  summary["center_inside_distance_m"] = setup.center_inside_distance;
+  if (setup.centroid_rays_ok)
+    summary["centroid_rays_center"] = {setup.centroid_rays_center.x(), setup.centroid_rays_center.y(),
+                                       setup.centroid_rays_center.z()};
+  summary["center_rms_ray_distance"] = setup.center_rms_ray_distance;
+  summary["radius"] = setup.sphere.radius;
+  summary["radius_from_extents"] = setup.sphere.extent_radius;
+  summary["radius_grow_steps"] = setup.sphere.grow_steps;
+  summary["sphere_source"] = setup.sphere_source;
+  summary["sphere_message"] = setup.sphere.message;
+  summary["views_used"] = setup.cameras.size();
+  summary["clipped_views"] = setup.clipped_views.size();
+}
 
 // Fig. 4-like figure: the points of a snapshot projected over one view (yellow moving,
 // orange entered, green fixed; lost points are at the centre and not drawn).
@@ -71,38 +138,36 @@ fvg::SphereCompressionOptions CompressionOptions(const Args& a) {
 
 void RunSphere(const Args& a, const fvg::Dataset& dataset, fvg::Json& summary) {
   fvg::Stopwatch total;
-  fvg::SphereSetupOptions setup_options;
-  setup_options.hull.outside_image = fvg::ParseOutsideImagePolicy(a.outside_image);
-  fvg::Require(a.boundary == "subpixel" || a.boundary == "pixel",
-               "--boundary: expected subpixel or pixel, got '" + a.boundary + "'");
-  setup_options.hull.boundary = a.boundary == "pixel" ? fvg::SilhouetteBoundary::kPixel : fvg::SilhouetteBoundary::kSubpixel;
-  setup_options.sphere.margin = a.margin;
-  setup_options.use_true_poses = a.true_poses;
-  const fvg::SphereSetup setup = fvg::PrepareSphereSetup(dataset, setup_options);
+  const fvg::SphereSetup setup = PrepareChecked(a, dataset, summary);
   for (const auto& name : setup.full_views)
     fvg::LogInfo("warning: view '" + name + "' has a silhouette covering the whole image; it carves nothing");
   fvg::LogInfo("centre " + std::to_string(setup.center.x()) + " " + std::to_string(setup.center.y()) + " " +
-               std::to_string(setup.center.z()) + ", sphere radius " + std::to_string(setup.sphere.radius) + " m (" +
-               setup.sphere.message + ")");
+               std::to_string(setup.center.z()) + " (" + setup.center_message + "), sphere radius " +
+               std::to_string(setup.sphere.radius) + " m (" + setup.sphere.message + ")");
 
-  fvg::SphereCompression compression(setup.hull, setup.center, setup.sphere.radius, CompressionOptions(a));
+  fvg::CoverageOptions coverage;
+  coverage.enabled = a.max_centers > 0;
+  coverage.max_centers = std::max(1, a.max_centers);
+  fvg::MultiCenterCompression compression(setup.hull, setup.center, setup.sphere.radius, CompressionOptions(a), coverage);
   std::vector<std::shared_ptr<const fvg::SurfaceSnapshot>> snapshots;
   if (a.figures) snapshots.push_back(compression.Snapshot());
-  fvg::Progress progress("compressing", compression.Topology()->size());
+  // Progress in centres (at most max_centers; usually far fewer are needed).
+  fvg::Progress progress("compressing", static_cast<std::size_t>(coverage.max_centers));
   while (compression.Step()) {
     if (a.figures) snapshots.push_back(compression.Snapshot());
-    const auto& s = compression.Summary();
-    progress.Step(s.points_fixed + s.points_lost, "iteration " + std::to_string(s.iterations));
+    const fvg::MultiCenterSummary& now = compression.Summary();
+    progress.Step(std::min(now.centers.size(), static_cast<std::size_t>(coverage.max_centers) - 1),
+                  "centres, iteration " + std::to_string(now.iterations));
   }
   const auto final = compression.Snapshot();
   if (a.figures) snapshots.push_back(final);
-  const fvg::SphereCompressionSummary& s = compression.Summary();
+  const fvg::MultiCenterSummary& s = compression.Summary();
   progress.Done(s.message);
   const double time_ms = setup.time_ms + s.time_ms;
 
   fvg::WriteSurfacePly(fs::path(a.out) / "surface.ply", *final, a.include_lost);
   if (a.figures && !snapshots.empty()) {
-    const std::size_t view = static_cast<std::size_t>(std::clamp(a.figure_view, 0, static_cast<int>(dataset.views.size()) - 1));
+    const std::size_t view = static_cast<std::size_t>(std::clamp(a.figure_view, 0, static_cast<int>(setup.cameras.size()) - 1));
     const cv::Mat image = fvg::ReadViewImage(dataset, view);
     fvg::EnsureDirectory(fs::path(a.out) / "figures");
     const std::size_t n = snapshots.size();
@@ -117,17 +182,25 @@ void RunSphere(const Args& a, const fvg::Dataset& dataset, fvg::Json& summary) {
     summary["figures"] = files;
   }
 
+  const fvg::SphereCompressionSummary& main = compression.MainSummary();
   summary["method"] = a.method == "paper" ? "sphere-paper" : (a.method == "fast" ? "sphere" : a.method);
   summary["time_ms"] = time_ms;
   summary["compression_time_ms"] = s.time_ms;
+  summary["main_compression_time_ms"] = main.time_ms;
+  summary["coverage_time_ms"] = s.classify_ms;
   summary["setup_time_ms"] = setup.time_ms;
   summary["total_time_ms"] = total.ElapsedMs();
   summary["points_fixed"] = s.points_fixed;
   summary["points_lost"] = s.points_lost;
+  summary["lost_fraction"] = s.lost_fraction;
+  summary["points_lost_why"] = {{"never_entered_the_hull", s.lost_never_entered},
+                                {"hidden_and_seen_by_no_centre", s.lost_hidden}};
   summary["points_unfinished"] = s.points_moving;
   summary["points_total"] = s.points_total;
+  summary["main_rays"] = s.main_rays;
+  summary["centers"] = s.ToJson()["centers"];
   summary["ns_requested"] = a.ns;
-  summary["grid_resolution"] = compression.Topology()->grid_resolution;
+  summary["grid_resolution"] = compression.GridResolution();
   summary["iterations"] = s.iterations;
   summary["projections_tested"] = s.projections_tested;
   summary["termination"] = fvg::ToString(s.termination);
@@ -139,11 +212,7 @@ void RunSphere(const Args& a, const fvg::Dataset& dataset, fvg::Json& summary) {
   summary["poses"] = a.true_poses ? "true" : "given";
   summary["views"] = dataset.views.size();
   summary["full_silhouette_views"] = setup.full_views;
-  summary["center"] = {setup.center.x(), setup.center.y(), setup.center.z()};
-  summary["center_rms_ray_distance"] = setup.center_rms_ray_distance;
-  summary["radius"] = setup.sphere.radius;
-  summary["radius_from_extents"] = setup.sphere.extent_radius;
-  summary["radius_grow_steps"] = setup.sphere.grow_steps;
+  SetupSummary(setup, summary);
   summary["surface_ply"] = "surface.ply";
   summary["surface_ply_contents"] = a.include_lost ? "all points, flagged by 'state'" : "fixed points only";
   fvg::LogInfo(s.message + " in " + std::to_string(time_ms) + " ms");
@@ -179,6 +248,21 @@ int main(int argc, char** argv) {
         app.add_flag("--include-lost", a.include_lost, "Also write lost/unfinished points (flagged by 'state')");
         app.add_flag("--figures", a.figures, "Write Fig. 4-like PNGs of intermediate steps into figures/");
         app.add_option("--figure-view", a.figure_view, "View index drawn in the figures")->capture_default_str();
+        app.add_option("--center", a.center,
+                       "Compression centre: deepest (the deepest point of the visual hull) or centroid-rays (the paper's "
+                       "least-squares point of the silhouette centroids' rays)")
+            ->check(CLI::IsMember({"deepest", "centroid-rays"}))
+            ->capture_default_str();
+        app.add_option("--max-centers", a.max_centers,
+                       "Sphere methods: centres at most, for hulls that are not star-shaped around one (0 = plain "
+                       "compression from the main centre, no visibility test)")
+            ->check(CLI::Range(0, 64))
+            ->capture_default_str();
+        app.add_flag("--no-consistency", a.no_consistency, "Skip the silhouette consistency check");
+        app.add_option("--suspect-views", a.suspects,
+                       "Views whose mask carves away what every other view keeps: keep (report only), drop or repair")
+            ->check(CLI::IsMember({"keep", "drop", "repair"}))
+            ->capture_default_str();
         app.add_option("--threads", a.threads, "exact-hull: threads over the hull's faces (0 = all)")
             ->check(fvg::WithinLimit(0, fvg::limits::kThreads))
             ->capture_default_str();
@@ -210,12 +294,9 @@ int main(int argc, char** argv) {
 #ifdef FVG_HAVE_HULL
           // Same masks, cameras and verified bounding sphere as the sphere methods; the hull is
           // cut by the cube around that sphere. Empty or non-closed results fail with the reason.
-          fvg::SphereSetupOptions so;
-          so.hull.outside_image = fvg::ParseOutsideImagePolicy(a.outside_image);
-          so.sphere.margin = a.margin;
-          so.use_true_poses = a.true_poses;
+          const fvg::SphereSetupOptions so = SetupOptions(a);
           const fvg::Stopwatch watch;
-          const fvg::SphereSetup setup = fvg::PrepareSphereSetup(dataset, so);
+          const fvg::SphereSetup setup = PrepareChecked(a, dataset, summary);
           const fvg::AxisBox box = fvg::AxisBox::AroundSphere(setup.sphere.center, setup.sphere.radius);
           const double setup_ms = watch.ElapsedMs();
           fvg::TriangleMesh mesh;
@@ -253,8 +334,7 @@ int main(int argc, char** argv) {
           summary["vertices"] = mesh.vertices.size();
           summary["faces"] = mesh.faces.size();
           summary["views"] = dataset.views.size();
-          summary["radius"] = setup.sphere.radius;
-          summary["center"] = {setup.sphere.center.x(), setup.sphere.center.y(), setup.sphere.center.z()};
+          SetupSummary(setup, summary);
           summary["outside_image"] = a.outside_image;
           summary["surface_ply"] = "surface.ply";
           fvg::LogInfo(a.method + ": " + std::to_string(mesh.faces.size()) + " triangles in " +

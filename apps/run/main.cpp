@@ -14,13 +14,16 @@
 
 int main(int argc, char** argv) {
   fvg::PipelineOptions options;
-  std::string mode = "threaded", masks, compression_mode = "sphere", threshold_mode = "fixed", outside = "inside", table_plane = "auto";
+  std::string mode = "threaded", masks, compression_mode = "sphere", threshold_mode, outside, center = "deepest", suspects = "keep", table_plane = "auto";
   std::string objective = fvg::ToString(options.planner.objective);
   std::vector<double> offset;
   bool no_centring = false, no_figures = false, quiet_progress = false;
   int ns = 6000;
   double pose_error_mm = 0.0;
 
+  fvg::SilhouetteOptions sil;
+  bool fill_holes = false;
+  CLI::Option *threshold_flag = nullptr, *threshold_value_flag = nullptr, *dilate_flag = nullptr, *erode_flag = nullptr;
   auto configure = [&](CLI::App& app) {
     auto* input = app.add_option_group("input", "what to run on");
     input->add_option("--object", options.object,
@@ -73,14 +76,24 @@ int main(int argc, char** argv) {
     app.add_option("--masks", masks, "Silhouettes: extract (blob analysis), given (dataset masks) or auto "
                                      "(default: extract for --object, auto for --dataset)")
         ->check(CLI::IsMember({"auto", "extract", "given"}));
-    app.add_option("--threshold-mode", threshold_mode, "Blob analysis threshold: fixed, otsu, colour-key")
-        ->capture_default_str();
-    app.add_option("--threshold", options.silhouette.threshold, "Fixed threshold (grey level)")->capture_default_str();
-    app.add_option("--dilate", options.silhouette.dilate_iterations, "Dilation iterations")->capture_default_str();
-    app.add_option("--erode", options.silhouette.erode_iterations, "Erosion iterations")->capture_default_str();
-    app.add_flag("--fill-holes", options.silhouette.fill_holes, "Fill holes of the silhouettes");
-    app.add_option("--outside-image", outside, "A pixel outside the image counts as: inside, outside, ignore")
-        ->capture_default_str();
+    threshold_flag = app.add_option("--threshold-mode", threshold_mode,
+                                    "Blob analysis threshold: auto, fixed, otsu, colour-key (default: fixed for "
+                                    "--object, auto for --dataset, as fvg-silhouettes)");
+    threshold_value_flag = app.add_option("--threshold", sil.threshold, "Fixed threshold (grey level)")->capture_default_str();
+    dilate_flag = app.add_option("--dilate", sil.dilate_iterations, "Dilation iterations (the classic recipe form)");
+    erode_flag = app.add_option("--erode", sil.erode_iterations, "Erosion iterations");
+    app.add_flag("--fill-holes", fill_holes, "Fill holes of the silhouettes");
+    app.add_option("--suspect-views", suspects,
+                   "--dataset: views whose mask carves away what every other view keeps: keep, drop or repair")
+        ->check(CLI::IsMember({"keep", "drop", "repair"}))->capture_default_str();
+    app.add_option("--outside-image", outside,
+                   "A pixel outside the image counts as: inside, outside, ignore (default: inside for --object, "
+                   "ignore for --dataset, as fvg-reconstruct)");
+    app.add_option("--center", center, "Compression centre: deepest or centroid-rays")
+        ->check(CLI::IsMember({"deepest", "centroid-rays"}))->capture_default_str();
+    app.add_option("--max-centers", options.coverage.max_centers,
+                   "Centres at most, for hulls that are not star-shaped around one")
+        ->check(CLI::Range(1, 64))->capture_default_str();
     app.add_option("--table-plane", table_plane,
                    "Bound the visual hull by the table z = 0: auto (on for --object, off for --dataset), on, off")
         ->check(CLI::IsMember({"auto", "on", "off"}))->capture_default_str();
@@ -104,8 +117,22 @@ int main(int argc, char** argv) {
     options.centering_enabled = !no_centring;
     options.figures = !no_figures;
     options.progress = !quiet_progress;
-    options.silhouette.threshold_mode = fvg::ParseThresholdMode(threshold_mode);
-    options.hull.outside_image = fvg::ParseOutsideImagePolicy(outside);
+    // Silhouette flags apply to the input's own defaults (simulation: the fixed threshold of the
+    // rendered scene; datasets: fvg-silhouettes' photo defaults).
+    fvg::SilhouetteOptions& target = options.object.empty() ? options.dataset_silhouette : options.silhouette;
+    if (threshold_flag->count() > 0) target.threshold_mode = fvg::ParseThresholdMode(threshold_mode);
+    if (threshold_value_flag->count() > 0) target.threshold = sil.threshold;
+    if (dilate_flag->count() > 0 || erode_flag->count() > 0) {
+      target.dilate_iterations = sil.dilate_iterations;
+      target.erode_iterations = sil.erode_iterations;
+      target.closing_fraction = target.margin_fraction = target.small_hole_fraction = 0.0;
+      target.blob_fraction = 1.0;
+    }
+    if (fill_holes) target.fill_holes = true;
+    options.suspect_views = fvg::ParseSuspectAction(suspects);
+    options.center = fvg::ParseCenterChoice(center);
+    options.hull.outside_image =
+        fvg::ParseOutsideImagePolicy(!outside.empty() ? outside : (options.object.empty() ? "ignore" : "inside"));
     if (!masks.empty()) {
       options.mask_source = fvg::ParseMaskSource(masks);
     } else {

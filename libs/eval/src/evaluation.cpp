@@ -17,6 +17,7 @@
 #include "fvg/io/image_io.h"
 #include "fvg/recon/center.h"
 #include "fvg/recon/sphere_setup.h"
+#include "fvg/recon/multi_center.h"
 #include "fvg/recon/sphere_compression.h"
 
 namespace fvg {
@@ -72,37 +73,18 @@ EvalInputs LoadEvalInputs(const std::filesystem::path& dir, const EvalOptions& o
   in.dataset = ReadDataset(dir);
   in.name = std::filesystem::absolute(in.dataset.root).lexically_normal().filename().string();
   if (in.name.empty()) in.name = std::filesystem::absolute(in.dataset.root).lexically_normal().parent_path().filename().string();
-  // The same preparation as fvg-reconstruct: masks, cameras, centre and verified sphere.
+  // The same preparation as fvg-reconstruct (fvg/recon/sphere_setup.h): masks, cameras, the
+  // centre inside the hull and the verified sphere, or the dataset's own sphere when the
+  // silhouettes bound none (DTU: the house leaves the frame in every view).
   SphereSetupOptions so;
   so.hull.outside_image = options.outside_image;
   so.use_true_poses = options.use_true_poses;
-  try {
-    const SphereSetup setup = PrepareSphereSetup(in.dataset, so);
-    in.cameras = setup.cameras;
-    in.masks = setup.masks;
-    in.center = setup.sphere.center;
-    in.radius = setup.sphere.radius;
-    in.sphere_note = setup.sphere.message;
-  } catch (const Error& e) {
-    // Silhouettes that leave the frame in every view (DTU) leave the hull unbounded under the
-    // ignore/inside policies, so no sphere can be verified from them. An importer that knows
-    // the object's sphere (fvg-import --format dtu-npz: source.unit_sphere_world) gives it.
-    const Json& source = in.dataset.extra.contains("source") ? in.dataset.extra["source"] : Json();
-    if (!source.is_object() || !source.contains("unit_sphere_world")) throw;
-    const Json& sphere = source["unit_sphere_world"];
-    const auto c = sphere.at("center").get<std::vector<double>>();
-    Require(c.size() == 3, "source.unit_sphere_world.center must have 3 numbers");
-    in.center = Eigen::Vector3d(c[0], c[1], c[2]);
-    in.radius = sphere.at("radius").get<double>();
-    Require(in.radius > 0.0, "source.unit_sphere_world.radius must be positive");
-    in.cameras = options.use_true_poses ? in.dataset.TrueCameras() : in.dataset.GivenCameras();
-    for (std::size_t i = 0; i < in.dataset.views.size(); ++i) {
-      cv::Mat m = ReadViewMask(in.dataset, i);
-      in.masks.push_back(m > 0);
-    }
-    in.sphere_note = std::string("sphere from the dataset (source.unit_sphere_world), since the silhouettes gave none: ") +
-                     e.what();
-  }
+  const SphereSetup setup = PrepareSphereSetup(in.dataset, so);
+  in.cameras = setup.cameras;
+  in.masks = setup.masks;
+  in.center = setup.sphere.center;
+  in.radius = setup.sphere.radius;
+  in.sphere_note = setup.sphere.message + "; centre: " + setup.center_message;
   const auto gt = in.dataset.GroundTruthMeshPath();
   if (!gt.empty() && std::filesystem::exists(gt)) {
     in.truth = ReadMesh(gt);
@@ -136,8 +118,8 @@ Reconstruction RunMethod(const std::string& method, const EvalInputs& in, const 
     SphereCompressionOptions so;
     so.mode = ParseCompressionMode(method);
     so.ns = options.ns;
-    SphereCompressionSummary summary;
-    const auto snap = CompressSphere(hull, in.center, in.radius, so, &summary);
+    MultiCenterSummary summary;
+    const auto snap = CompressSphereCovered(hull, in.center, in.radius, so, CoverageOptions{}, &summary);
     r.time_ms = watch.ElapsedMs();
     r.snapshot = snap;
     for (std::size_t i = 0; i < snap->positions.size(); ++i) {
@@ -150,6 +132,7 @@ Reconstruction RunMethod(const std::string& method, const EvalInputs& in, const 
                  {"compression_ms", summary.time_ms},
                  {"points_fixed", summary.points_fixed},
                  {"points_lost", summary.points_lost},
+                 {"centers", summary.centers.size()},
                  {"iterations", summary.iterations},
                  {"projections", summary.projections_tested}};
     r.message = summary.message;

@@ -8,6 +8,7 @@
 
 #include "fvg/core/error.h"
 #include "fvg/core/progress.h"
+#include "fvg/recon/multi_center.h"
 #include "fvg/recon/sphere_compression.h"
 
 namespace fvg {
@@ -15,6 +16,12 @@ namespace fvg {
 bool SphereCompressionProducer::Done() const { return compression_->Done(); }
 void SphereCompressionProducer::Step() { compression_->Step(); }
 std::shared_ptr<const SurfaceSnapshot> SphereCompressionProducer::Snapshot() const {
+  return compression_->Snapshot();
+}
+
+bool MultiCenterCompressionProducer::Done() const { return compression_->Done(); }
+void MultiCenterCompressionProducer::Step() { compression_->Step(); }
+std::shared_ptr<const SurfaceSnapshot> MultiCenterCompressionProducer::Snapshot() const {
   return compression_->Snapshot();
 }
 

@@ -1,5 +1,6 @@
 #include "fvg/pipeline/pipeline.h"
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <sstream>
@@ -55,6 +56,8 @@ bool PipelineOptions::Check(std::string* why) const {
     if (!(noise_sigma >= 0)) return fail("image noise must be >= 0");
   }
   if (!silhouette.Check(&s)) return fail("silhouette options: " + s);
+  if (!dataset_silhouette.Check(&s)) return fail("silhouette options: " + s);
+  if (!coverage.Check(&s)) return fail("coverage: " + s);
   if (refine_poses && !refinement.Check(&s)) return fail("pose refinement: " + s);
   if (!hull.Check(&s)) return fail("visual hull: " + s);
   if (!bounding.Check(&s)) return fail("bounding sphere: " + s);
@@ -82,6 +85,7 @@ Json PlanningRun::ToJson(const HandModel& hand) const {
   j["contact_grid_indices"] = g.indices();
   j["planner_moves"] = planner.moves;
   j["planner_targets"] = planner.targets.size();
+  j["coverage"] = coverage.ToJson();
   j["compression"] = {{"mode", fvg::ToString(compression.mode)},
                       {"iterations", compression.iterations},
                       {"points_total", compression.points_total},
@@ -154,28 +158,34 @@ std::string Ms(double ms) {
 PlanningRun RunPlanning(ExecutionMode mode, const std::shared_ptr<const VisualHullTest>& hull,
                         const BoundingSphere& sphere, const PipelineOptions& options,
                         const HandModel& hand, bool keep_snapshots, bool table_plane) {
-  SphereCompression compression(hull, sphere.center, sphere.radius, options.compression);
+  MultiCenterCompression compression(hull, sphere.center, sphere.radius, options.compression, options.coverage);
   LocalPlannerOptions planner_options = options.planner;
   // Fingertips cannot reach the part of the object that rests on the table.
   if (table_plane) planner_options.min_contact_height = std::max(planner_options.min_contact_height, options.table_clearance);
   LocalGraspPlanner planner(hand, planner_options);
-  SphereCompressionProducer producer(&compression);
+  MultiCenterCompressionProducer producer(&compression);
   PlannerConsumer consumer(&planner);
   ConcurrentOptions concurrent;
   concurrent.mode = mode;
   concurrent.keep_snapshots = keep_snapshots;
-  auto progress = std::make_shared<Progress>(std::string("reconstruct, ") + ToString(mode),
-                                             compression.Topology()->size(), options.progress);
-  concurrent.on_published = [progress](const SurfaceSnapshot& s) {
-    std::size_t done = 0;
-    for (const auto state : s.states) done += state == PointState::kFixed || state == PointState::kLost;
-    progress->Step(done, "points fixed or lost after iteration " + std::to_string(s.iteration));
+  // Progress in centres (at most max_centers; usually far fewer are needed).
+  const std::size_t max_centers = static_cast<std::size_t>(std::max(1, options.coverage.max_centers));
+  auto progress = std::make_shared<Progress>(std::string("reconstruct, ") + ToString(mode), max_centers, options.progress);
+  concurrent.on_published = [progress, max_centers](const SurfaceSnapshot& s) {
+    std::size_t fixed = 0;
+    for (const auto state : s.states) fixed += state == PointState::kFixed;
+    progress->Step(std::min(std::max<std::size_t>(1, s.centers.size()), max_centers) - 1,
+                   "centres; " + std::to_string(fixed) + " points fixed after iteration " + std::to_string(s.iteration));
   };
   PlanningRun run;
   run.mode = mode;
   run.stats = RunReconstructionAndPlanning(producer, consumer, concurrent);
   run.planner = planner.Result();
-  run.compression = compression.Summary();
+  run.coverage = compression.Summary();
+  run.compression = compression.MainSummary();
+  run.compression.points_fixed = run.coverage.points_fixed;
+  run.compression.points_lost = run.coverage.points_lost;
+  run.compression.points_total = run.coverage.main_rays;
   run.trajectories = PlanFingerTrajectories(run.planner, hand, options.trajectories);
   for (const auto& t : run.trajectories) run.finger_paths.push_back(t.Path());
   return run;
@@ -276,26 +286,60 @@ PipelineResult RunPipeline(const PipelineOptions& options) {
     const Dataset& ds = result.dataset;
     MaskSource source = options.mask_source;
     if (source == MaskSource::kAuto) source = ds.AllViewsHaveMasks() ? MaskSource::kGiven : MaskSource::kExtract;
-    Progress progress("silhouettes", ds.views.size(), options.progress);
-    for (std::size_t i = 0; i < ds.views.size(); ++i) {
-      const auto& view = ds.views[i];
-      Silhouette s;
-      if (source == MaskSource::kGiven) {
-        Require(ds.HasMask(i), "view " + view.name + " has no mask (use --masks extract)");
-        s = AnalyzeMask(ReadViewMask(ds, i), SilhouetteOptions::NoCleaning());
-      } else {
-        s = ExtractSilhouette(ReadViewImage(ds, i), options.silhouette);
+    if (!options.dataset.empty()) {
+      // Real data: as fvg-silhouettes does it (automatic threshold, holes across views,
+      // consistency of every view with the others).
+      if (source == MaskSource::kGiven)
+        for (std::size_t i = 0; i < ds.views.size(); ++i)
+          Require(ds.HasMask(i), "view " + ds.views[i].name + " has no mask (use --masks extract)");
+      DatasetSilhouetteOptions so;
+      so.image = options.dataset_silhouette;
+      so.from_images = source == MaskSource::kExtract;
+      so.suspects = options.suspect_views;
+      so.setup.hull = options.hull;
+      so.progress = options.progress;
+      DatasetSilhouettes computed = ComputeDatasetSilhouettes(ds, so);
+      for (const std::string& note : computed.notes) log("note: " + note);
+      if (computed.consistency) {
+        for (const std::string& line : SuspectLines(*computed.consistency)) log("warning: " + line);
+        result.consistency = computed.consistency;
       }
-      const std::string file = source == MaskSource::kGiven ? ds.MaskPath(i).string() : ds.ImagePath(i).string();
-      Require(!s.empty(), file + ": empty silhouette (no object found in view " + view.name + ")");
-      Require(s.area_px < 0.98 * view.camera.width * view.camera.height,
-              file + ": the silhouette fills the whole image (view " + view.name + ")");
-      masks.push_back(s.mask);
-      result.silhouettes.push_back(std::move(s));
-      progress.Step(i + 1, view.name);
+      Dataset kept = ds;
+      kept.views.clear();
+      for (std::size_t i = 0; i < ds.views.size(); ++i) {
+        if (std::find(computed.dropped.begin(), computed.dropped.end(), i) != computed.dropped.end()) continue;
+        kept.views.push_back(ds.views[i]);
+        result.silhouettes.push_back(std::move(computed.silhouettes[i]));
+      }
+      result.dataset = std::move(kept);
+    } else {
+      Progress progress("silhouettes", ds.views.size(), options.progress);
+      for (std::size_t i = 0; i < ds.views.size(); ++i) {
+        const auto& view = ds.views[i];
+        Silhouette s;
+        if (source == MaskSource::kGiven) {
+          Require(ds.HasMask(i), "view " + view.name + " has no mask (use --masks extract)");
+          s = AnalyzeMask(ReadViewMask(ds, i), SilhouetteOptions::NoCleaning());
+        } else {
+          s = ExtractSilhouette(ReadViewImage(ds, i), options.silhouette);
+        }
+        const std::string file = source == MaskSource::kGiven ? ds.MaskPath(i).string() : ds.ImagePath(i).string();
+        Require(!s.empty(), file + ": empty silhouette (no object found in view " + view.name + ")");
+        result.silhouettes.push_back(std::move(s));
+        progress.Step(i + 1, view.name);
+      }
     }
-    result.cameras = ds.GivenCameras();
-    if (write) WriteSilhouetteDataset(ds, result.silhouettes, work.path() / "silhouettes");
+    const Dataset& used = result.dataset;
+    for (std::size_t i = 0; i < used.views.size(); ++i) {
+      const auto& view = used.views[i];
+      const Silhouette& s = result.silhouettes[i];
+      Require(s.area_px < 0.98 * view.camera.width * view.camera.height,
+              (used.HasMask(i) ? used.MaskPath(i) : used.ImagePath(i)).string() +
+                  ": the silhouette fills the whole image (view " + view.name + ")");
+      masks.push_back(s.mask);
+    }
+    result.cameras = used.GivenCameras();
+    if (write) WriteSilhouetteDataset(used, result.silhouettes, work.path() / "silhouettes");
   });
 
   // ---- Pose refinement ----
@@ -318,33 +362,31 @@ PipelineResult RunPipeline(const PipelineOptions& options) {
   // ---- Centre and bounding sphere ----
   std::shared_ptr<const VisualHullTest> hull;
   stage("center", [&] {
-    std::vector<Eigen::Vector2d> centroids;
-    std::vector<std::vector<Eigen::Vector2d>> contours;
-    for (const auto& s : result.silhouettes) {
-      centroids.push_back(s.centroid);
-      std::vector<Eigen::Vector2d> outer;
-      for (const auto& c : s.contours)
-        if (!c.is_hole) outer.insert(outer.end(), c.points.begin(), c.points.end());
-      contours.push_back(std::move(outer));
-    }
-    result.center = TriangulateCentroidRays(result.cameras, centroids, &result.center_rms_ray_distance);
-    // The bounding sphere is verified on the views alone; without the table plane the
-    // compression uses the same hull test (its distance fields are built once).
-    auto real_views = std::make_shared<const VisualHullTest>(result.cameras, masks, options.hull);
-    result.sphere = EstimateBoundingSphere(*real_views, result.center, contours, options.bounding);
     const bool table = options.table_plane.value_or(!options.object.empty());
     result.table_plane = table;
+    // The same set-up as fvg-reconstruct: centre inside the hull (deepest point by default),
+    // verified sphere, the dataset's own sphere when the silhouettes bound none.
+    SphereSetupOptions so;
+    so.hull = options.hull;
     if (table) {
-      VisualHullTestOptions hull_options = options.hull;
-      hull_options.support_plane = Eigen::Vector4d(0.0, 0.0, 1.0, 0.0);
+      so.hull.support_plane = Eigen::Vector4d(0.0, 0.0, 1.0, 0.0);
       log("table plane z = 0 bounds the visual hull (nothing below the table is object)");
-      hull = std::make_shared<const VisualHullTest>(result.cameras, masks, hull_options);
-    } else {
-      hull = std::move(real_views);
     }
+    so.sphere = options.bounding;
+    so.center = options.center;
+    if (!options.dataset.empty()) so.known_sphere = DatasetSphere(result.dataset);
+    std::vector<std::string> names;
+    for (const auto& v : result.dataset.views) names.push_back(v.name);
+    const SphereSetup setup = PrepareSphereSetup(result.cameras, masks, names, so);
+    result.center = setup.center;
+    result.center_rms_ray_distance = setup.center_rms_ray_distance;
+    result.center_method = setup.center_method;
+    result.center_message = setup.center_message;
+    result.sphere = setup.sphere;
+    hull = setup.hull;
     std::ostringstream msg;
-    msg << "centre (" << result.center.transpose() << "), rays rms " << result.center_rms_ray_distance * 1000
-        << " mm; bounding sphere radius " << result.sphere.radius << " m (" << result.sphere.grow_steps << " grow steps)";
+    msg << "centre (" << result.center.transpose() << "): " << setup.center_message << "; bounding sphere radius "
+        << result.sphere.radius << " m (" << result.sphere.message << ")";
     log(msg.str());
   });
 
@@ -386,6 +428,9 @@ PipelineResult RunPipeline(const PipelineOptions& options) {
   }
   result.total_ms = total.ElapsedMs();
   result.summary = RunSummaryJson(result, options);
+  result.summary["center_method"] = result.center_method;
+  result.summary["center_message"] = result.center_message;
+  result.summary["consistency"] = result.consistency ? result.consistency->ToJson() : Json(nullptr);
   if (write) {
     WriteRunReport(result, options, work.path());
     WriteJsonFile(work.path() / "summary.json", result.summary);

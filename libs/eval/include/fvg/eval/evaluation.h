@@ -61,9 +61,9 @@ struct EvalInputs {
   TriangleMesh truth;
 };
 // Reads the dataset, its masks (every view must have one: run fvg-silhouettes first), the
-// ground-truth mesh when present, and the bounding sphere (recon's centre and radius; when the
-// silhouettes give none, e.g. every view cut by the frame, the dataset's
-// source.unit_sphere_world written by fvg-import for DTU).
+// ground-truth mesh when present, and the centre and bounding sphere as fvg-reconstruct prepares
+// them (PrepareSphereSetup: the deepest point of the hull, the verified sphere or the dataset's
+// own, e.g. source.unit_sphere_world written by fvg-import for DTU).
 EvalInputs LoadEvalInputs(const std::filesystem::path& dataset_dir, const EvalOptions& options);
 
 // One reconstruction: a mesh (exact-hull, voxel) or oriented points (sphere methods).

@@ -24,6 +24,7 @@
 namespace fvg {
 
 class SphereCompression;
+class MultiCenterCompression;
 
 // The reconstruction side: one iteration per Step(), a snapshot of the current state.
 class SurfaceProducer {
@@ -54,6 +55,18 @@ class SphereCompressionProducer : public SurfaceProducer {
 
  private:
   SphereCompression* compression_;
+};
+
+// Adapts fvg::MultiCenterCompression (fvg/recon/multi_center.h) to SurfaceProducer.
+class MultiCenterCompressionProducer : public SurfaceProducer {
+ public:
+  explicit MultiCenterCompressionProducer(MultiCenterCompression* compression) : compression_(compression) {}
+  bool Done() const override;
+  void Step() override;
+  std::shared_ptr<const SurfaceSnapshot> Snapshot() const override;
+
+ private:
+  MultiCenterCompression* compression_;
 };
 
 enum class ExecutionMode { kThreaded, kLockStep };

@@ -27,7 +27,10 @@
 #include "fvg/pipeline/centering.h"
 #include "fvg/pipeline/concurrent.h"
 #include "fvg/recon/center.h"
+#include "fvg/recon/dataset_silhouettes.h"
+#include "fvg/recon/multi_center.h"
 #include "fvg/recon/sphere_compression.h"
+#include "fvg/recon/sphere_setup.h"
 #include "fvg/recon/visual_hull_test.h"
 #include "fvg/silhouette/silhouette.h"
 #include "fvg/sim/noise.h"
@@ -69,7 +72,11 @@ struct PipelineOptions {
 
   // ---- Silhouettes ----
   MaskSource mask_source = MaskSource::kExtract;  // --object default: the method's blob analysis
-  SilhouetteOptions silhouette;                   // default: fixed threshold 0.19 * 255
+  SilhouetteOptions silhouette;                   // --object: fixed threshold 0.19 * 255 (the rendered scene)
+  // --dataset: the photo defaults of fvg-silhouettes (automatic threshold, relative cleaning,
+  // holes across views, consistency check), so that fvg-run and fvg-silhouettes agree.
+  SilhouetteOptions dataset_silhouette;
+  SuspectAction suspect_views = SuspectAction::kKeep;  // --dataset: suspect views kept, dropped or repaired
 
   // ---- Pose refinement (Ceres) ----
   bool refine_poses = false;
@@ -84,7 +91,9 @@ struct PipelineOptions {
   std::optional<bool> table_plane;
   VisualHullTestOptions hull;
   BoundingSphereOptions bounding;
+  CenterChoice center = CenterChoice::kDeepest;  // compression centre (fvg/recon/sphere_setup.h)
   SphereCompressionOptions compression;  // ns, mode (fast / paper)
+  CoverageOptions coverage;              // further centres for hulls that are not star-shaped
 
   // ---- Planner ----
   std::filesystem::path hand_file;       // empty: the default three-finger hand
@@ -123,7 +132,10 @@ struct PlanningRun {
   ExecutionMode mode = ExecutionMode::kThreaded;
   ConcurrentStats stats;
   PlannerResult planner;
+  // The main centre's compression; points_fixed / points_lost / points_total are the merged
+  // surface's (points_total: the main grid's rays), as `coverage` says in full.
   SphereCompressionSummary compression;
+  MultiCenterSummary coverage;
   std::vector<FingerTrajectory> trajectories;               // per finger (fvg/grasp/trajectory.h)
   std::vector<std::vector<Eigen::Vector3d>> finger_paths;   // each trajectory's Path(), for figures
   Json ToJson(const HandModel& hand) const;  // mode, timing, status, indices
@@ -139,7 +151,10 @@ struct PipelineResult {
   std::optional<TriangleMesh> ground_truth;  // simulation, or the dataset's mesh when given
   Eigen::Vector3d center = Eigen::Vector3d::Zero();
   double center_rms_ray_distance = 0.0;
+  std::string center_method;                 // "deepest point" | "centroid rays"
+  std::string center_message;
   BoundingSphere sphere;
+  std::optional<SilhouetteConsistency> consistency;  // --dataset
   bool table_plane = false;                  // the table z = 0 bounded the visual hull
   HandModel hand;
   PlanningRun run;                           // the selected mode
