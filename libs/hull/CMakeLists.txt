@@ -1,8 +1,8 @@
-# Exact polyhedral visual hull and voxel carving (SPEC stage 6). Heavy CGAL headers live in
-# exactly two translation units: exact_hull_faces.cpp (2D arrangement, EPECK) and
-# exact_hull_corefinement.cpp (PMP corefinement, the slow reference).
+# Exact polyhedral visual hull and voxel carving. Heavy CGAL headers: exact_hull_faces*.cpp (2D
+# arrangement, EPECK), exact_hull_corefinement.cpp (PMP corefinement) and polygons.cpp (EPICK
+# constrained triangulation).
 fvg_add_library(NAME fvg_hull
-  SOURCES src/polygons.cpp src/exact_hull.cpp src/exact_hull_faces.cpp src/exact_hull_corefinement.cpp
+  SOURCES src/polygons.cpp src/exact_hull.cpp src/exact_hull_faces.cpp src/exact_hull_faces_points.cpp src/exact_hull_faces_problem.cpp src/exact_hull_corefinement.cpp
           src/voxel_carving.cpp
   DEPS fvg_core fvg_io fvg_recon Eigen3::Eigen opencv_core opencv_imgproc
   PRIVATE_DEPS CGAL::CGAL TBB::tbb)
