@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <opencv2/imgproc.hpp>
 #include <random>
@@ -91,6 +92,27 @@ void SampleSurface(const TriangleMesh& mesh, std::size_t count, unsigned seed, s
     points->push_back(a + s * (b - a) + t * (c - a));
     if (normals) normals->push_back((b - a).cross(c - a).normalized());
   }
+}
+
+double OnHullFraction(const TriangleMesh& mesh, const VisualHullTest& hull, int samples) {
+  if (mesh.empty() || samples <= 0) return 0.0;
+  std::vector<Eigen::Vector3d> points, normals;
+  SampleSurface(mesh, static_cast<std::size_t>(samples), 12345, &points, &normals);
+  int on = 0;
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    const Eigen::Vector3d& X = points[k];
+    // One pixel: the footprint of the finest view whose image holds the point.
+    double px = std::numeric_limits<double>::infinity();
+    for (std::size_t j = 0; j < hull.NumViews(); ++j) {
+      const Camera& cam = hull.camera(j);
+      const auto q = cam.ProjectWorld(X);
+      if (!q || !cam.intrinsics.InImage(*q)) continue;
+      px = std::min(px, cam.Depth(X) / std::max(cam.intrinsics.fx, cam.intrinsics.fy));
+    }
+    if (!std::isfinite(px) || !normals[k].allFinite()) continue;
+    on += hull.Contains(X - px * normals[k]) && !hull.Contains(X + px * normals[k]);
+  }
+  return static_cast<double>(on) / samples;
 }
 
 struct MeshDistance::Impl {

@@ -17,6 +17,7 @@
 
 #include "fvg/core/camera.h"
 #include "fvg/io/mesh_io.h"
+#include "fvg/recon/visual_hull_test.h"
 
 namespace fvg {
 
@@ -30,6 +31,13 @@ DistanceStats ComputeDistanceStats(std::vector<double> distances);
 // Throws fvg::Error for an empty mesh.
 void SampleSurface(const TriangleMesh& mesh, std::size_t count, unsigned seed, std::vector<Eigen::Vector3d>* points,
                    std::vector<Eigen::Vector3d>* normals = nullptr);
+
+// How well a mesh follows the visual hull's boundary: `samples` area samples of the mesh
+// (SampleSurface, fixed seed), each counted "on the hull" when the point one pixel inward along
+// its face's normal is inside the hull and the point one pixel outward is outside (the pixel:
+// the footprint at that point of the finest view whose image holds it, depth / f). Returns the
+// fraction (0 for an empty mesh).
+double OnHullFraction(const TriangleMesh& mesh, const VisualHullTest& hull, int samples = 20000);
 
 // Distance queries and inside tests on one mesh (CGAL AABB tree; pimpl).
 class MeshDistance {

@@ -1,11 +1,13 @@
 #pragma once
-// Voxel carving baseline (SPEC stage 6): a dense grid over the bounding box, each grid point
-// tested with the same point-in-visual-hull test as the sphere methods (fvg::VisualHullTest,
-// same outside-image policy and sub-pixel silhouette boundary), and the boundary between
-// occupied and empty grid points extracted by marching tetrahedra (each grid cube split into the
-// six tetrahedra of its Kuhn triangulation, so the surface is a closed 2-manifold without the
-// ambiguous cases of marching cubes). Surface vertices sit on grid edges: at the edge midpoint,
-// or refined by bisection of the inside test (`refine_steps`).
+// Voxel carving baseline: a dense grid over the bounding box, each grid point tested with the
+// same point-in-visual-hull test as the sphere methods (fvg::VisualHullTest, same outside-image
+// policy and sub-pixel silhouette boundary), and the boundary between occupied and empty grid
+// points extracted by marching tetrahedra (each grid cube split into the six tetrahedra of its
+// Kuhn triangulation, so the surface is a closed 2-manifold without the ambiguous cases of
+// marching cubes). Each surface vertex is placed on the hull along its grid edge by bisection
+// of the same inside test (`refine_steps` halvings of the edge; 0 = the edge midpoint).
+// Cost: resolution^3 grid tests plus (surface vertices ~ resolution^2) x refine_steps tests,
+// in parallel over grid slices and vertices (docs/exact-hull.md has the measured scaling).
 #include <Eigen/Core>
 #include <cstdint>
 #include <functional>
@@ -20,7 +22,11 @@ namespace fvg {
 
 struct VoxelCarvingOptions {
   int resolution = 128;   // grid points along the box's longest side
-  int refine_steps = 0;   // bisection steps per surface vertex along its grid edge (0: midpoint)
+  // Bisection steps per surface vertex along its grid edge (0: the midpoint). 10 steps put a
+  // vertex within voxel / 2048 of the hull's boundary on that edge (0.6 um for a 15 cm box at
+  // 128^3), far below a pixel.
+  int refine_steps = 10;
+  int num_threads = 0;    // grid slices and surface vertices in parallel (0 = all hardware threads)
   bool Check(std::string* why = nullptr) const;
 };
 
@@ -44,10 +50,12 @@ TriangleMesh CarveVoxels(const VisualHullTest& hull, const AxisBox& box, const V
 
 // Marching tetrahedra on an occupancy grid (x fastest): grid point (i, j, k) is at
 // origin + spacing * (i, j, k). `refine(a, b)` (optional) returns the surface point on the segment
-// from inside point a to outside point b; default the midpoint. The grid's outer layer should be
-// empty for a closed surface.
+// from inside point a to outside point b; default the midpoint. It is called once per surface
+// vertex, from up to `num_threads` threads at once (0 = all) when num_threads != 1. The grid's
+// outer layer should be empty for a closed surface.
 TriangleMesh MarchingTetrahedra(const std::vector<std::uint8_t>& occupancy, int nx, int ny, int nz,
                                 const Eigen::Vector3d& origin, double spacing,
-                                const std::function<Eigen::Vector3d(const Eigen::Vector3d&, const Eigen::Vector3d&)>& refine = {});
+                                const std::function<Eigen::Vector3d(const Eigen::Vector3d&, const Eigen::Vector3d&)>& refine = {},
+                                int num_threads = 1);
 
 }  // namespace fvg
