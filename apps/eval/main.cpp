@@ -12,7 +12,7 @@ namespace fs = std::filesystem;
 
 int main(int argc, char** argv) {
   std::vector<std::string> datasets;
-  std::string out, methods = "sphere,sphere-paper,exact-hull,voxel", outside = "ignore";
+  std::string out, methods = "sphere,sphere-paper,exact-hull,voxel", outside = "ignore", hull_algorithm = "viewing-edges";
   fvg::EvalOptions options;
   std::ostringstream command;
   for (int i = 0; i < argc; ++i) command << (i ? " " : "") << argv[i];
@@ -31,8 +31,10 @@ int main(int argc, char** argv) {
             ->capture_default_str();
         app.add_option("--folds", options.folds, "k of the k-fold held-out silhouette IoU (0 = off)")->capture_default_str();
         app.add_flag("--kfold-exact-hull", options.kfold_exact_hull, "Also run the k-fold silhouette IoU for exact-hull (k more hulls)");
+        app.add_option("--exact-hull-algorithm", hull_algorithm, "exact-hull: viewing-edges | faces | corefinement")
+            ->capture_default_str();
         app.add_flag("--exact-hull-fallback", options.exact_hull_fallback,
-                     "exact-hull: fall back to the (slow) corefinement when the per-face mesh is not closed");
+                     "exact-hull with faces: the (slow) corefinement when the per-face mesh is not closed");
         app.add_option("--samples", options.compare.samples, "Surface samples per side")
             ->check(fvg::WithinLimit(10, fvg::limits::kSamples))->capture_default_str();
         app.add_option("--iou-samples", options.compare.iou_samples, "Monte-Carlo points for volume IoU")
@@ -50,6 +52,7 @@ int main(int argc, char** argv) {
       [&] {
         fvg::ParseOptionValues([&] {
           options.methods = fvg::ParseMethodList(methods);
+          options.exact_hull_algorithm = fvg::ParseExactHullAlgorithm(hull_algorithm);
           options.outside_image = fvg::ParseOutsideImagePolicy(outside);
           std::string why;
           fvg::Require(options.Check(&why), "options: ", why);

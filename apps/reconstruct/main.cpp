@@ -17,7 +17,7 @@
 #include "fvg/recon/sphere_compression.h"
 #include "fvg/recon/sphere_setup.h"
 #include "fvg/recon/surface_io.h"
-#ifdef FVG_HAVE_HULL  // hull engineer: headers of the exact-hull / voxel dispatch below
+#ifdef FVG_HAVE_HULL  // the exact-hull / voxel methods (fvg_hull)
 #include "fvg/hull/exact_hull.h"
 #include "fvg/hull/voxel_carving.h"
 #endif
@@ -39,11 +39,12 @@ struct Args {
   bool include_lost = false;
   bool figures = false;
   int figure_view = 1;
-  int threads = 0;  // exact-hull: faces in parallel (0 = all hardware threads)
   std::string center = "deepest";
   int max_centers = 8;
   bool no_consistency = false;
   std::string suspects = "keep";
+  int threads = 0;  // exact-hull threads (0 = all hardware threads)
+  std::string hull_algorithm = "viewing-edges";
 };
 
 fvg::SphereSetupOptions SetupOptions(const Args& a) {
@@ -263,8 +264,11 @@ int main(int argc, char** argv) {
                        "Views whose mask carves away what every other view keeps: keep (report only), drop or repair")
             ->check(CLI::IsMember({"keep", "drop", "repair"}))
             ->capture_default_str();
-        app.add_option("--threads", a.threads, "exact-hull: threads over the hull's faces (0 = all)")
+        app.add_option("--threads", a.threads, "exact-hull: threads (0 = all)")
             ->check(fvg::WithinLimit(0, fvg::limits::kThreads))
+            ->capture_default_str();
+        app.add_option("--exact-hull-algorithm", a.hull_algorithm,
+                       "exact-hull: viewing-edges (default) | faces | corefinement (slower references)")
             ->capture_default_str();
       },
       [&] {
@@ -273,6 +277,7 @@ int main(int argc, char** argv) {
           fvg::Require(sphere || a.method == "exact-hull" || a.method == "voxel",
                        "--method: unknown method '" + a.method + "' (expected sphere, sphere-paper, exact-hull or voxel)");
           fvg::ParseOutsideImagePolicy(a.outside_image);
+          fvg::ParseExactHullAlgorithm(a.hull_algorithm);
           fvg::Require(a.boundary == "subpixel" || a.boundary == "pixel",
                        "--boundary: expected subpixel or pixel, got '" + a.boundary + "'");
           if (sphere) {
@@ -287,9 +292,8 @@ int main(int argc, char** argv) {
         if (a.method == "sphere" || a.method == "sphere-paper" || a.method == "fast" || a.method == "paper") {
           RunSphere(a, dataset, summary);
         }
-        // ===== DISPATCH: exact-hull and voxel (owned by the "hull" engineer; edit only here) =====
-        // Call fvg_hull, write fs::path(a.out) / "surface.ply", and fill `summary` with at least
-        // "method" and "time_ms". fvg_hull is linked and FVG_HAVE_HULL defined when it exists.
+        // exact-hull and voxel: fvg_hull writes fs::path(a.out) / "surface.ply" and fills `summary`
+        // (at least "method" and "time_ms"); FVG_HAVE_HULL is defined when fvg_hull is linked.
         else if (a.method == "exact-hull" || a.method == "voxel") {
 #ifdef FVG_HAVE_HULL
           // Same masks, cameras and verified bounding sphere as the sphere methods; the hull is
@@ -309,8 +313,11 @@ int main(int argc, char** argv) {
             fvg::ExactHullSummary hs;
             fvg::ExactHullOptions ho;
             ho.num_threads = a.threads;
+            ho.algorithm = fvg::ParseExactHullAlgorithm(a.hull_algorithm);
             mesh = fvg::ComputeExactVisualHull(views, box, ho, &hs);
             summary["threads"] = a.threads;
+            summary["algorithm"] = fvg::ToString(hs.algorithm);
+            summary["status"] = fvg::ToString(hs.status);
             fvg::Require(hs.Ok(), "exact hull of " + a.dataset + ": " + fvg::ToString(hs.status) + ": " + hs.message);
             summary["volume"] = hs.volume;
             summary["area"] = hs.area;
@@ -343,7 +350,6 @@ int main(int argc, char** argv) {
           throw fvg::Error("--method " + a.method + ": not available in this build (fvg_hull)");
 #endif
         }
-        // ===== END DISPATCH =====
         else {
           throw fvg::Error("--method: unknown method '" + a.method + "' (expected sphere, sphere-paper, exact-hull or voxel)");
         }

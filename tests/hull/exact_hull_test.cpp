@@ -8,6 +8,7 @@
 #include "fvg/hull/exact_hull.h"
 #include "fvg/hull/voxel_carving.h"
 #include "fvg_test.h"
+#include "mesh_match.h"
 #include "synthetic_views.h"
 
 namespace fvg {
@@ -20,17 +21,18 @@ using testing::Stations;
 constexpr double kRadius = 0.05;
 const Eigen::Vector3d kCenter(0.01, -0.02, 0.06);
 
-// kOutside by default: the corefinement reference (and fallback) of `inside` views subtracts
-// large background frusta and is too slow for unit tests.
+// kOutside by default: the corefinement reference of `inside` views subtracts large background
+// frusta and is too slow for unit tests.
 std::vector<ViewPolygons> SphereViews(int n1, int n2, OutsideImagePolicy policy = OutsideImagePolicy::kOutside,
-                                      std::vector<Camera>* cams_out = nullptr) {
+                                      std::vector<Camera>* cams_out = nullptr, double perturb_px = 1e-5) {
   // The paper's stations plus one camera from below (so that the hull is bounded near the sphere).
-  // Small images keep the tests fast (the corefinement fallback dominates).
+  // Small images keep the tests fast (the corefinement reference dominates).
   auto cams = Stations(kCenter, 0.4, n1, n2, 100, 75, 125.0);
   cams.push_back(testing::MakeCamera(kCenter - Eigen::Vector3d(0, 0, 0.4), kCenter, 100, 75, 125.0, Eigen::Vector3d::UnitY()));
   std::vector<ViewPolygons> views;
   SilhouettePolygonOptions opt;
   opt.outside_image = policy;
+  opt.perturb_px = perturb_px;
   for (const Camera& c : cams) views.push_back(PolygonsFromMask(c, SphereMask(c, kCenter, kRadius), opt));
   if (cams_out) *cams_out = cams;
   return views;
@@ -75,8 +77,7 @@ TEST(ExactHull, SphereFromStationsContainsTheSphereAndIsClosed) {
   }
 }
 
-// Was a segfault: the per-face mesh was not closed, and the EPICK corefinement fallback crashed
-// on the rounded intermediate mesh (now EPECK; the per-face mesh is closed).
+// A box three radii wide: the hull of few views is long, more views cut it down towards the sphere.
 TEST(ExactHull, SphereVolumeDecreasesTowardTheSphereWithMoreViews) {
   const AxisBox box = AxisBox::AroundSphere(kCenter, 3.0 * kRadius);
   const double sphere_volume = 4.0 / 3.0 * M_PI * std::pow(kRadius, 3);
@@ -117,9 +118,64 @@ TEST(ExactHull, CubeFromThreeFarOrthogonalViewsIsTheCube) {
   EXPECT_EQ(mesh.CountNonManifoldOrBoundaryEdges(), 0u);
 }
 
+// The viewing-edge hull against the per-face reference on the same polygons and box: both
+// closed, the same vertices (to 1e-9 of the scale) and volume.
+TEST(ExactHull, ViewingEdgesAgreeWithFaces) {
+  for (const OutsideImagePolicy policy : {OutsideImagePolicy::kOutside, OutsideImagePolicy::kInside}) {
+    for (auto [n1, n2] : std::vector<std::pair<int, int>>{{1, 2}, {2, 3}}) {
+      const auto views = SphereViews(n1, n2, policy);
+      const AxisBox box = AxisBox::AroundSphere(kCenter, 1.5 * kRadius);
+      ExactHullSummary fast, ref;
+      ExactHullOptions o;
+      const TriangleMesh a = ComputeExactVisualHullViewingEdges(views, box, o, &fast);
+      const TriangleMesh b = ComputeExactVisualHullFaces(views, box, o, &ref);
+      ASSERT_TRUE(fast.Ok()) << fast.message;
+      ASSERT_TRUE(ref.Ok()) << ref.message;
+      EXPECT_EQ(a.CountNonManifoldOrBoundaryEdges(), 0u);
+      EXPECT_NEAR(fast.volume, ref.volume, 1e-9 * ref.volume) << ToString(policy) << " " << n1 << " " << n2;
+      EXPECT_NEAR(fast.area, ref.area, 1e-9 * ref.area);
+      EXPECT_EQ(testing::UnmatchedVertices(a, b, 1e-9 * 0.2), 0u);
+    }
+  }
+}
+
+// Exactly degenerate input: polygon vertices on the half-pixel lattice (no perturbation), so
+// that edges of one view are collinear, and point-symmetric stations whose rays meet exactly
+// (more than three planes through one point, rays of two views crossing). The per-face
+// algorithm leaves open edges on such input (6 on SphereViews(1, 2)); the viewing-edge hull is
+// closed by construction (perturbed predicates) and has the corefinement's volume and area
+// (the perturbation shrinks the planes, so zero-thickness parts vanish as in the regularised
+// corefinement, and pinched faces are triangulated without folds).
+TEST(ExactHull, ViewingEdgesClosedOnExactlyDegenerateInput) {
+  for (auto [n1, n2] : std::vector<std::pair<int, int>>{{1, 2}, {2, 4}}) {
+    const auto views = SphereViews(n1, n2, OutsideImagePolicy::kOutside, nullptr, 0.0);
+    const AxisBox box = AxisBox::AroundSphere(kCenter, 1.5 * kRadius);
+    ExactHullSummary fast, slow;
+    const TriangleMesh a = ComputeExactVisualHullViewingEdges(views, box, {}, &fast);
+    ComputeExactVisualHullCorefinement(views, box, true, &slow);
+    ASSERT_TRUE(fast.Ok()) << fast.message;
+    ASSERT_TRUE(slow.Ok()) << slow.message;
+    EXPECT_EQ(a.CountNonManifoldOrBoundaryEdges(), 0u);
+    EXPECT_GT(fast.perturbed_predicates, 0u) << "the input is meant to be degenerate";
+    EXPECT_NEAR(fast.volume, slow.volume, 1e-9 * slow.volume) << n1 << " " << n2;
+    EXPECT_NEAR(fast.area, slow.area, 1e-9 * slow.area) << n1 << " " << n2;
+  }
+  // The `inside` policy (frustum planes, complements of background polygons), closed.
+  for (auto [n1, n2] : std::vector<std::pair<int, int>>{{1, 3}, {2, 3}}) {
+    const auto views = SphereViews(n1, n2, OutsideImagePolicy::kInside, nullptr, 0.0);
+    ExactHullSummary fast;
+    const TriangleMesh a = ComputeExactVisualHullViewingEdges(views, AxisBox::AroundSphere(kCenter, 1.5 * kRadius), {}, &fast);
+    ASSERT_TRUE(fast.Ok()) << fast.message;
+    EXPECT_EQ(a.CountNonManifoldOrBoundaryEdges(), 0u);
+    const double sphere_volume = 4.0 / 3.0 * M_PI * std::pow(kRadius, 3);
+    EXPECT_GT(fast.volume, 0.97 * sphere_volume);
+    EXPECT_LT(fast.volume, 1.6 * sphere_volume);
+  }
+}
+
 // The per-face algorithm against the corefinement reference on the same polygons and box: both
 // closed, volumes and areas equal up to rounding of the output coordinates.
-TEST(ExactHull, FastAgreesWithCorefinement) {
+TEST(ExactHull, FacesAgreeWithCorefinement) {
   for (auto policy : {OutsideImagePolicy::kOutside}) {
     const auto views = SphereViews(1, 2, policy);
     const AxisBox box = AxisBox::AroundSphere(kCenter, 1.5 * kRadius);
@@ -133,12 +189,13 @@ TEST(ExactHull, FastAgreesWithCorefinement) {
     EXPECT_NEAR(fast.area, slow.area, 1e-9 * slow.area) << ToString(policy);
     EXPECT_LT((a.BoundingMin() - b.BoundingMin()).norm(), 1e-6);
     EXPECT_LT((a.BoundingMax() - b.BoundingMax()).norm(), 1e-6);
-    // The public entry point gives the same closed mesh.
+    // The public entry point (the viewing-edge algorithm) gives the same closed mesh.
     ExactHullSummary def;
     ComputeExactVisualHull(views, box, {}, &def);
     EXPECT_TRUE(def.Ok()) << def.message;
-    EXPECT_EQ(def.algorithm, ExactHullAlgorithm::kFaces) << def.message;
+    EXPECT_EQ(def.algorithm, ExactHullAlgorithm::kViewingEdges) << def.message;
     EXPECT_NEAR(def.volume, slow.volume, 1e-9 * slow.volume);
+    EXPECT_NEAR(def.area, slow.area, 1e-9 * slow.area);
   }
 }
 
@@ -277,7 +334,6 @@ TEST(ExactHull, InvalidInputThrows) {
   EXPECT_THROW(PolygonsFromMask(views[0].camera, cv::Mat(10, 10, CV_8UC1, cv::Scalar(0))), Error);
 }
 
-// Was a segfault: in the EPICK corefinement fallback of the exact hull used for comparison.
 TEST(VoxelCarving, SphereVolumeAndClosedSurface) {
   std::vector<Camera> cams;
   SphereViews(2, 3, OutsideImagePolicy::kInside, &cams);

@@ -157,25 +157,24 @@ Reconstruction RunMethod(const std::string& method, const EvalInputs& in, const 
       return r;
     }
     ExactHullOptions ho;
+    ho.algorithm = options.exact_hull_algorithm;
     ho.num_threads = options.hull_threads;
+    ho.fallback_to_corefinement = options.exact_hull_fallback;
     ExactHullSummary s;
     r.is_mesh = true;
-    if (options.exact_hull_fallback) {
-      r.mesh = ComputeExactVisualHull(views, box, ho, &s);
-    } else {
-      for (const ViewPolygons& v : views) s.polygon_edges += v.NumEdges();
-      r.mesh = ComputeExactVisualHullFaces(views, box, ho, &s);
-    }
+    r.mesh = ComputeExactVisualHull(views, box, ho, &s);
     r.time_ms = watch.ElapsedMs();
     r.status = ToString(s.status);
     r.message = s.message;
-    r.details = {{"polygons_ms", polygons_ms},   {"hull_ms", s.time_ms},         {"polygon_edges", s.polygon_edges},
-                 {"candidate_faces", s.cone_faces}, {"faces_on_hull", s.faces_on_hull}, {"segments", s.segments},
-                 {"open_edges", s.open_edges}};
+    r.details = {{"algorithm", ToString(s.algorithm)}, {"polygons_ms", polygons_ms}, {"hull_ms", s.time_ms},
+                 {"polygon_edges", s.polygon_edges},   {"candidate_faces", s.cone_faces}, {"faces_on_hull", s.faces_on_hull},
+                 {"segments", s.segments},             {"viewing_edges", s.viewing_edges}, {"traced_edges", s.traced_edges},
+                 {"perturbed_predicates", s.perturbed_predicates}, {"open_edges", s.open_edges}};
   } else if (method == "voxel") {
     const VisualHullTest hull(cams, masks, vo);
     VoxelCarvingOptions vco;
     vco.resolution = options.voxel_resolution;
+    vco.num_threads = options.hull_threads;
     VoxelCarvingSummary s;
     r.is_mesh = true;
     r.mesh = CarveVoxels(hull, box, vco, &s);

@@ -27,18 +27,25 @@ AxisBox AxisBox::AroundSphere(const Eigen::Vector3d& center, double radius, doub
 }
 
 ExactHullAlgorithm ParseExactHullAlgorithm(const std::string& text) {
-  if (text == "faces" || text == "fast") return ExactHullAlgorithm::kFaces;
-  if (text == "corefinement" || text == "slow") return ExactHullAlgorithm::kCorefinement;
-  throw Error("unknown exact hull algorithm '" + text + "' (expected faces or corefinement)");
+  if (text == "viewing-edges") return ExactHullAlgorithm::kViewingEdges;
+  if (text == "faces") return ExactHullAlgorithm::kFaces;
+  if (text == "corefinement") return ExactHullAlgorithm::kCorefinement;
+  throw Error("unknown exact hull algorithm '" + text + "' (expected viewing-edges, faces or corefinement)");
 }
 
 std::string ToString(ExactHullAlgorithm algorithm) {
-  return algorithm == ExactHullAlgorithm::kFaces ? "faces" : "corefinement";
+  switch (algorithm) {
+    case ExactHullAlgorithm::kViewingEdges: return "viewing-edges";
+    case ExactHullAlgorithm::kFaces: return "faces";
+    case ExactHullAlgorithm::kCorefinement: return "corefinement";
+  }
+  return "unknown";
 }
 
 std::string ToString(ExactHullStatus status) {
   switch (status) {
     case ExactHullStatus::kOk: return "ok";
+    case ExactHullStatus::kOkAfterFallback: return "ok-fallback";
     case ExactHullStatus::kEmpty: return "empty";
     case ExactHullStatus::kNotClosed: return "not-closed";
     case ExactHullStatus::kFailed: return "failed";
@@ -155,10 +162,11 @@ TriangleMesh ComputeExactVisualHull(const std::vector<ViewPolygons>& views, cons
   }
   if (options.algorithm == ExactHullAlgorithm::kCorefinement)
     return ComputeExactVisualHullCorefinement(views, box, options.order_by_area, s);
+  if (options.algorithm == ExactHullAlgorithm::kViewingEdges)
+    return ComputeExactVisualHullViewingEdges(views, box, options, s);
   TriangleMesh mesh = ComputeExactVisualHullFaces(views, box, options, s);
-  if (s->status != ExactHullStatus::kNotClosed) return mesh;
-  // Known limitation of the per-face algorithm (docs/exact-hull.md): in some degenerate
-  // configurations a few edges stay open. Fall back to the corefinement reference then.
+  if (s->status != ExactHullStatus::kNotClosed || !options.fallback_to_corefinement) return mesh;
+  // The per-face algorithm can leave open edges on degenerate input (docs/exact-hull.md).
   const std::string why_fallback = s->message;
   const double faces_ms = s->time_ms;
   const std::size_t open = s->open_edges;
@@ -167,8 +175,9 @@ TriangleMesh ComputeExactVisualHull(const std::vector<ViewPolygons>& views, cons
   slow.algorithm = ExactHullAlgorithm::kCorefinement;
   mesh = ComputeExactVisualHullCorefinement(views, box, options.order_by_area, &slow);
   slow.time_ms += faces_ms;
-  slow.message = "per-face result had " + std::to_string(open) + " open edges (" + why_fallback +
-                 "); result from the corefinement fallback: " + slow.message;
+  if (slow.status == ExactHullStatus::kOk) slow.status = ExactHullStatus::kOkAfterFallback;
+  slow.message = "the per-face mesh had " + std::to_string(open) + " open edges (" + why_fallback +
+                 "); this mesh is the corefinement's: " + slow.message;
   *s = slow;
   return mesh;
 }

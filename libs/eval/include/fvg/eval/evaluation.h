@@ -28,12 +28,14 @@ struct EvalOptions {
   int voxel_resolution = 128;     // grid points along the longest box side
   int folds = 3;                  // k-fold silhouette IoU over the views (0 = off)
   bool kfold_exact_hull = false;  // also for exact-hull (k more hulls: slow)
-  // exact-hull: fall back to the corefinement reference when the per-face mesh is not closed
-  // (slow); off: report the per-face mesh as it is (status "not-closed", open_edges).
+  // exact-hull: the algorithm (viewing edges by default; faces and corefinement are the slower
+  // references) and, for faces, the corefinement when its mesh is not closed (slow; status
+  // "ok-fallback"); off: the per-face mesh as it is (status "not-closed", open_edges).
+  ExactHullAlgorithm exact_hull_algorithm = ExactHullAlgorithm::kViewingEdges;
   bool exact_hull_fallback = false;
   OutsideImagePolicy outside_image = OutsideImagePolicy::kIgnoreView;  // as fvg-reconstruct
   double simplify_px = 0.5;       // exact hull polygon tolerance
-  int hull_threads = 0;           // exact hull: faces in parallel (0 = all hardware threads)
+  int hull_threads = 0;           // exact hull threads (0 = all hardware threads)
   // exact-hull is skipped (status "skipped", with the reason) when the views' polygons have more
   // edges than this in total (0 = no limit): its time grows with edges x crossings.
   std::size_t exact_hull_max_edges = 0;
