@@ -58,17 +58,22 @@ void BindHull(py::module_& m) {
                   py::arg("relative_margin") = 0.0, "The cube circumscribing a sphere (enlarged by a margin).");
 
   py::enum_<ExactHullAlgorithm>(m, "ExactHullAlgorithm")
-      .value("FACES", ExactHullAlgorithm::kFaces, "per-face 2D arrangements (fast, default)")
-      .value("COREFINEMENT", ExactHullAlgorithm::kCorefinement, "chained PMP corefinement (slow reference)")
-      .def(py::init(&ParseExactHullAlgorithm), py::arg("name"), "From 'faces' or 'corefinement'.");
+      .value("VIEWING_EDGES", ExactHullAlgorithm::kViewingEdges,
+             "viewing edges, triple points and face cycles (output-sensitive, default)")
+      .value("FACES", ExactHullAlgorithm::kFaces, "per-face 2D arrangements (slower reference)")
+      .value("COREFINEMENT", ExactHullAlgorithm::kCorefinement, "chained PMP corefinement (slowest reference)")
+      .def(py::init(&ParseExactHullAlgorithm), py::arg("name"), "From 'viewing-edges', 'faces' or 'corefinement'.");
   py::implicitly_convertible<py::str, ExactHullAlgorithm>();
   auto hull_options = OptionsClass<ExactHullOptions>(m, "ExactHullOptions");
   hull_options.def_readwrite("algorithm", &ExactHullOptions::algorithm)
-      .def_readwrite("num_threads", &ExactHullOptions::num_threads, "FACES: 0 = all hardware threads.")
-      .def_readwrite("order_by_area", &ExactHullOptions::order_by_area);
+      .def_readwrite("num_threads", &ExactHullOptions::num_threads, "0 = all hardware threads.")
+      .def_readwrite("order_by_area", &ExactHullOptions::order_by_area)
+      .def_readwrite("fallback_to_corefinement", &ExactHullOptions::fallback_to_corefinement,
+                     "FACES: the corefinement when the per-face mesh is not closed (status OK_AFTER_FALLBACK).");
   AddCheck(hull_options, "exact hull options: ");
   py::enum_<ExactHullStatus>(m, "ExactHullStatus")
       .value("OK", ExactHullStatus::kOk)
+      .value("OK_AFTER_FALLBACK", ExactHullStatus::kOkAfterFallback)
       .value("EMPTY", ExactHullStatus::kEmpty)
       .value("NOT_CLOSED", ExactHullStatus::kNotClosed)
       .value("FAILED", ExactHullStatus::kFailed);
@@ -83,6 +88,10 @@ void BindHull(py::module_& m) {
       .def_readonly("num_faces", &ExactHullSummary::num_faces)
       .def_readonly("open_edges", &ExactHullSummary::open_edges)
       .def_readonly("polygon_edges", &ExactHullSummary::polygon_edges)
+      .def_readonly("viewing_edges", &ExactHullSummary::viewing_edges)
+      .def_readonly("traced_edges", &ExactHullSummary::traced_edges)
+      .def_readonly("exact_predicates", &ExactHullSummary::exact_predicates)
+      .def_readonly("perturbed_predicates", &ExactHullSummary::perturbed_predicates)
       .def("ok", &ExactHullSummary::Ok);
   m.def(
       "exact_visual_hull",
@@ -101,7 +110,9 @@ void BindHull(py::module_& m) {
 
   auto voxel_options = OptionsClass<VoxelCarvingOptions>(m, "VoxelCarvingOptions");
   voxel_options.def_readwrite("resolution", &VoxelCarvingOptions::resolution, "Grid points along the box's longest side.")
-      .def_readwrite("refine_steps", &VoxelCarvingOptions::refine_steps);
+      .def_readwrite("refine_steps", &VoxelCarvingOptions::refine_steps,
+                     "Bisection steps placing each surface vertex on the hull along its grid edge (0 = midpoint).")
+      .def_readwrite("num_threads", &VoxelCarvingOptions::num_threads, "0 = all hardware threads.");
   AddCheck(voxel_options, "voxel carving options: ");
   py::class_<VoxelCarvingSummary>(m, "VoxelCarvingSummary")
       .def_property_readonly("grid", [](const VoxelCarvingSummary& s) { return py::make_tuple(s.nx, s.ny, s.nz); })
