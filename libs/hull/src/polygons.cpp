@@ -202,9 +202,9 @@ ViewPolygons PolygonsFromMask(const Camera& camera, const cv::Mat& mask,
   if (inverted) {
     // Background replicated one pixel beyond the border, then a 0 ring: background touching the
     // border ends 1/8 px beyond it (MapPadded), and where the object touches the border the
-    // region simply goes on outside the image. (A constant background ring made a zero-width
-    // background strip there: two contours along the same row, two coplanar cone faces of
-    // opposite orientation, and the per-face hull was not closed -- Middlebury dino.)
+    // region simply goes on outside the image. (A constant background ring would make a
+    // zero-width background strip there: two contours along the same row, two coplanar cone
+    // faces of opposite orientation.)
     pad = 2;
     cv::copyMakeBorder(region, region, 1, 1, 1, 1, cv::BORDER_REPLICATE);
   }

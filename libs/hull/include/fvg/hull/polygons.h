@@ -66,8 +66,8 @@ struct SilhouettePolygonOptions {
   double min_area_px = 0.0;  // contours of smaller |area| (px^2, before simplification) are dropped
   // Deterministic offsets of every vertex by at most this (pixels, each coordinate), kept only
   // if the polygons stay simple and disjoint: puts lattice-exact polygons in general position
-  // (the per-face exact hull left open edges on exactly collinear / concurrent configurations
-  // of lattice polygons: YCB mug 30, banana 9). 0 = exact lattice vertices.
+  // (the per-face exact hull leaves open edges on exactly collinear / concurrent configurations
+  // of lattice polygons: YCB mug 30, banana 9; viewing edges need none). 0 = exact lattice.
   double perturb_px = 1e-5;
   bool Check(std::string* why = nullptr) const;
 };
