@@ -2,7 +2,8 @@
 //   --method sphere        sphere compression, fast mode (default)
 //   --method sphere-paper  sphere compression as in the paper (reference)
 //   --method exact-hull | voxel   the exact polyhedral hull / voxel carving (fvg_hull)
-// Writes surface.ply and summary.json into --out (optionally figures/ like the paper's Fig. 4).
+// Writes surface.ply (sphere methods: points with normals; surface_mesh.ply beside it, the same
+// points meshed on the grid) and summary.json into --out (optionally figures/ like Fig. 4).
 #include <filesystem>
 #include <opencv2/imgproc.hpp>
 
@@ -167,6 +168,7 @@ void RunSphere(const Args& a, const fvg::Dataset& dataset, fvg::Json& summary) {
   const double time_ms = setup.time_ms + s.time_ms;
 
   fvg::WriteSurfacePly(fs::path(a.out) / "surface.ply", *final, a.include_lost);
+  const fvg::SurfaceMeshSummary mesh = fvg::WriteSurfaceMeshPly(fs::path(a.out) / "surface_mesh.ply", *final);
   if (a.figures && !snapshots.empty()) {
     const std::size_t view = static_cast<std::size_t>(std::clamp(a.figure_view, 0, static_cast<int>(setup.cameras.size()) - 1));
     const cv::Mat image = fvg::ReadViewImage(dataset, view);
@@ -216,6 +218,11 @@ void RunSphere(const Args& a, const fvg::Dataset& dataset, fvg::Json& summary) {
   SetupSummary(setup, summary);
   summary["surface_ply"] = "surface.ply";
   summary["surface_ply_contents"] = a.include_lost ? "all points, flagged by 'state'" : "fixed points only";
+  summary["surface_mesh_ply"] = "surface_mesh.ply";
+  summary["surface_mesh"] = mesh.ToJson();
+  if (!mesh.closed)
+    fvg::LogInfo("surface mesh: " + std::to_string(mesh.holes) + " holes where " + std::to_string(mesh.points_not_fixed) +
+                 " points are not fixed");
   fvg::LogInfo(s.message + " in " + std::to_string(time_ms) + " ms");
 }
 

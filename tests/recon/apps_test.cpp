@@ -3,6 +3,7 @@
 // analytic sphere. Skips when the app binaries are not built.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 
@@ -75,6 +76,16 @@ TEST(Apps, SilhouettesThenReconstructOnAnAnalyticSphere) {
     EXPECT_LT(r, R * 1.25);
     EXPECT_GT(surface->normals[i].dot((surface->positions[i] - S).normalized()), 0.7);
   }
+  // The same points as a closed mesh beside it, holding the sphere (volume within the hull's
+  // bulge: between the sphere's and 1.25^3 times it).
+  const TriangleMesh mesh = ReadMesh(out / "surface_mesh.ply");
+  EXPECT_TRUE(mesh.IsClosed());
+  EXPECT_EQ(mesh.vertices.size(), 600u);
+  EXPECT_TRUE(summary["surface_mesh"]["closed"].get<bool>());
+  EXPECT_EQ(summary["surface_mesh"]["holes"], 0);
+  const double sphere_volume = 4.0 / 3.0 * M_PI * R * R * R;
+  EXPECT_GT(mesh.SignedVolume(), 0.9 * sphere_volume);
+  EXPECT_LT(mesh.SignedVolume(), 1.25 * 1.25 * 1.25 * sphere_volume);
   // Bad input: a dataset without masks is a clear error, non-zero exit.
   EXPECT_NE(RunCommand(rec_app.string() + " -q --dataset " + d.root.string() + " --out " + (tmp.path() / "x").string()),
             0);

@@ -8,7 +8,9 @@
 // over the union of the grids.
 #include <filesystem>
 #include <memory>
+#include <vector>
 
+#include "fvg/core/json.h"
 #include "fvg/core/surface.h"
 #include "fvg/io/mesh_io.h"
 
@@ -25,5 +27,30 @@ void WriteSurfacePly(const std::filesystem::path& path, const SurfaceSnapshot& s
 // missing or out of range.
 std::shared_ptr<SurfaceSnapshot> ReadSurfacePly(const std::filesystem::path& path,
                                                 const Eigen::Vector3d* center = nullptr);
+
+// The sphere methods' surface as a triangle mesh (surface_mesh.ply beside surface.ply): the
+// cube-sphere grid is the connectivity, the fixed points are the vertices. Each quad of four
+// neighbouring grid points is split along its shorter diagonal; at each of the cube's 8 corners
+// three points form one triangle. A quad with one point that is not fixed keeps the triangle of
+// the other three; faces touching more such points are left out, so lost points leave holes,
+// which the summary counts. With every point fixed the mesh is closed (genus 0) and embedded:
+// every vertex lies on its grid ray from the centre, so each triangle lies in the cone of its
+// spherical cell and no two triangles cross.
+struct SurfaceMeshSummary {
+  std::size_t vertices = 0;
+  std::size_t faces = 0;
+  std::size_t points_not_fixed = 0;  // grid points without a vertex (lost or unfinished)
+  std::size_t boundary_edges = 0;    // edges with one face
+  std::size_t holes = 0;             // connected loops of boundary edges
+  bool closed = false;
+  Json ToJson() const;
+};
+// `vertex_grid_index` (optional) receives the grid index of every vertex. Throws fvg::Error when
+// the snapshot has no cube-sphere topology.
+TriangleMesh SnapshotToMesh(const SurfaceSnapshot& snapshot, SurfaceMeshSummary* summary = nullptr,
+                            std::vector<int>* vertex_grid_index = nullptr);
+// SnapshotToMesh written as binary PLY (WriteMesh), atomically, also when it has no face (every
+// point lost); returns its summary.
+SurfaceMeshSummary WriteSurfaceMeshPly(const std::filesystem::path& path, const SurfaceSnapshot& snapshot);
 
 }  // namespace fvg
