@@ -6,7 +6,7 @@ packages=(
   build-essential cmake pkg-config ccache
   libcgal-dev libpcl-dev libopencv-dev libceres-dev libeigen3-dev libboost-dev
   nlohmann-json3-dev libcli11-dev libtbb-dev libgtest-dev libgmock-dev libbenchmark-dev
-  libqhull-dev libzip-dev
+  libqhull-dev libzip-dev libjs-three chromium
   pybind11-dev python3-dev python3-numpy python3-pytest snakemake
 )
 # scripts/fuzz.sh: libFuzzer comes with clang.

@@ -8,6 +8,7 @@
 #include "fvg/core/fs.h"
 #include "fvg/figures/html_report.h"
 #include "fvg/figures/plot.h"
+#include "fvg/figures/scene3d.h"
 #include "fvg/figures/scene_figure.h"
 #include "fvg_test.h"
 
@@ -178,6 +179,113 @@ TEST(Plot, ScatterAndBarPlotsRender) {
   bad.SetCategories({"a", "b"});
   bad.AddSeries("s", {1.0});
   EXPECT_THROW(bad.Render(300, 200), Error);
+}
+
+std::string ReadText(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+TEST(Plot, HistogramAndCdfDataAreTheHandCountedFractions) {
+  Plot plot("errors", "error (mm)", "fraction");
+  // 5 values: 0.1, 0.2, 0.25 in [0, 0.5), 0.7 in [0.5, 1], 3.0 outside (counted in the total).
+  plot.AddHistogram("h", {0.1, 0.2, 0.25, 0.7, 3.0}, {0.0, 0.5, 1.0});
+  plot.AddCdf("cdf", {3.0, 1.0, 2.0});
+  EXPECT_EQ(plot.Csv(),
+            "series,x,x_end,y,label\n"
+            "h,0,0.5,0.6,\n"
+            "h,0.5,1,0.2,\n"
+            "cdf,1,,0.333333333,\n"
+            "cdf,2,,0.666666667,\n"
+            "cdf,3,,1,\n");
+}
+
+TEST(Plot, SaveAllWritesPngSvgAndCsvOfTheSameFigure) {
+  testing::TempDir dir;
+  Plot plot("a \"quoted\" <title>", "x", "y");
+  plot.AddScatter("pts, with comma", {0, 1, 2}, {0, 1, 4}, {"a", "b", "c"});
+  const SavedFigure saved = plot.SaveAll(dir.path() / "scatter.png", {400, 300});
+  EXPECT_EQ(saved.svg, dir.path() / "scatter.svg");
+  EXPECT_EQ(saved.csv, dir.path() / "scatter.csv");
+  const cv::Mat png = cv::imread(saved.png.string());
+  EXPECT_EQ(png.size(), cv::Size(400, 300));
+  const std::string svg = ReadText(saved.svg);
+  EXPECT_NE(svg.find("<svg"), std::string::npos);
+  EXPECT_NE(svg.find("width=\"400\""), std::string::npos);
+  EXPECT_NE(svg.find("height=\"300\""), std::string::npos);
+  EXPECT_NE(svg.find("&lt;title&gt;"), std::string::npos);  // text escaped
+  EXPECT_EQ(svg.find("<title>"), std::string::npos);
+  EXPECT_NE(svg.rfind("</svg>"), std::string::npos);
+  // Point labels are drawn as text.
+  for (const char* label : {">a<", ">b<", ">c<"}) EXPECT_NE(svg.find(label), std::string::npos) << label;
+  EXPECT_EQ(ReadText(saved.csv),
+            "series,x,x_end,y,label\n\"pts, with comma\",0,,0,a\n\"pts, with comma\",1,,1,b\n"
+            "\"pts, with comma\",2,,4,c\n");
+}
+
+TEST(Plot, LegendCoversNoData) {
+  // A rising line leaves the upper-left corner free: the legend goes inside the axes.
+  Plot corner("", "x", "y");
+  corner.AddLine("rising", {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10});
+  corner.AddLine("rising too", {0, 1.1, 2.1, 3.1, 4.1, 5.1, 6.1, 7.1, 8.1, 9.1, 10.1});
+  cv::Rect area, legend;
+  corner.LayoutFor({600, 400}, &area, &legend);
+  ASSERT_GT(legend.area(), 0);
+  EXPECT_EQ(legend & area, legend);
+  // Markers on a dense grid over the whole range leave no free place: the legend goes outside.
+  Plot full("", "x", "y");
+  std::vector<double> xs, ys;
+  for (int i = 0; i <= 40; ++i)
+    for (int j = 0; j <= 40; ++j) {
+      xs.push_back(i);
+      ys.push_back(j);
+    }
+  full.AddScatter("grid", xs, ys);
+  full.AddScatter("other", {0}, {0});
+  full.LayoutFor({600, 400}, &area, &legend);
+  ASSERT_GT(legend.area(), 0);
+  EXPECT_EQ((legend & area).area(), 0);
+}
+
+TEST(Plot, LogTicksAreDecades) {
+  EXPECT_EQ(LogTicks(1.0, 1000.0), (std::vector<double>{1, 10, 100, 1000}));
+  const auto edges = UniformBinEdges(0.0, 1.0, 4);
+  EXPECT_EQ(edges, (std::vector<double>{0, 0.25, 0.5, 0.75, 1.0}));
+}
+
+TEST(Scene3D, LayersKeepTheirGeometryAndBigMeshesAreDecimated) {
+  TriangleMesh quad;
+  quad.vertices = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};
+  quad.faces = {{0, 1, 2}, {0, 2, 3}};
+  Scene3D scene("s");
+  scene.AddMesh("quad", quad);
+  scene.AddMarkers("m", {{0.5, 0.5, 1}}, 0.1, {}, {"label"});
+  const Json j = scene.ToJson();
+  ASSERT_EQ(j["layers"].size(), 2u);
+  EXPECT_EQ(j["layers"][0]["kind"], "mesh");
+  EXPECT_EQ(j["layers"][0]["faces"], 2);
+  EXPECT_EQ(j["layers"][0]["n"], 4);
+  // Quantisation origin and step: the bounding box over 65535 steps.
+  EXPECT_DOUBLE_EQ(j["layers"][0]["q"][3].get<double>(), 1.0 / 65535.0);
+  EXPECT_EQ(j["layers"][1]["labels"][0], "label");
+
+  // A 100 x 100 grid of squares (20000 faces) fits a budget of 2000 after decimation, and keeps
+  // its extent (the clusters' means stay inside the unit square and span most of it).
+  TriangleMesh grid;
+  const int n = 100;
+  for (int y = 0; y <= n; ++y)
+    for (int x = 0; x <= n; ++x) grid.vertices.emplace_back(x / double(n), y / double(n), 0);
+  for (int y = 0; y < n; ++y)
+    for (int x = 0; x < n; ++x) {
+      const int a = y * (n + 1) + x;
+      grid.faces.push_back({a, a + 1, a + n + 2});
+      grid.faces.push_back({a, a + n + 2, a + n + 1});
+    }
+  const TriangleMesh small = DecimateForDisplay(grid, 2000);
+  EXPECT_LE(small.faces.size(), 2000u);
+  EXPECT_GT(small.faces.size(), 500u);
+  EXPECT_NEAR(small.SurfaceArea(), 1.0, 0.15);
+  EXPECT_EQ(DecimateForDisplay(quad, 2000).faces.size(), 2u);
 }
 
 TEST(TileImages, LaysOutGrid) {

@@ -6,14 +6,13 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "canvas.h"
 #include "draw_util.h"
 #include "fvg/core/error.h"
 #include "fvg/io/image_io.h"
 
 namespace fvg {
 
-using figures_detail::Fixed;
-using figures_detail::kShift;
 
 namespace colors {
 cv::Scalar Palette(std::size_t i) {
@@ -257,43 +256,65 @@ void SceneFigure::AddGroundGrid(const Eigen::Vector3d& center, double half_size,
   }
 }
 
-cv::Mat SceneFigure::Render() const {
-  cv::Mat image(view_.intrinsics.height, view_.intrinsics.width, CV_8UC3, background_);
+void SceneFigure::AddShadedMesh(const TriangleMesh& mesh, const cv::Scalar& color, const std::string& legend) {
+  const Eigen::Vector3d eye = view_.Center();
+  for (const auto& f : mesh.faces) {
+    const Eigen::Vector3d& a = mesh.vertices[f[0]];
+    const Eigen::Vector3d& b = mesh.vertices[f[1]];
+    const Eigen::Vector3d& c = mesh.vertices[f[2]];
+    const Eigen::Vector3d pa = view_.cam_from_world * a, pb = view_.cam_from_world * b, pc = view_.cam_from_world * c;
+    if (!(pa.z() > near_ && pb.z() > near_ && pc.z() > near_) || !pa.allFinite() || !pb.allFinite() || !pc.allFinite())
+      continue;
+    Eigen::Vector3d n = (b - a).cross(c - a);
+    if (!(n.norm() > 0)) continue;
+    n.normalize();
+    const Eigen::Vector3d centroid = (a + b + c) / 3.0;
+    const double light = std::abs(n.dot((eye - centroid).normalized()));
+    const double k = 0.3 + 0.7 * light;
+    Primitive prim{Kind::kTriangle,
+                   (pa.z() + pb.z() + pc.z()) / 3.0,
+                   view_.intrinsics.Project(pa),
+                   view_.intrinsics.Project(pb),
+                   cv::Scalar(color[0] * k, color[1] * k, color[2] * k),
+                   0,
+                   {},
+                   false,
+                   view_.intrinsics.Project(pc)};
+    primitives_.push_back(std::move(prim));
+  }
+  AddLegend(legend, color, false);
+}
+
+void SceneFigure::Draw(figures_detail::Canvas& canvas) const {
+  namespace fd = figures_detail;
+  canvas.Fill(background_);
+  const cv::Size size = canvas.size();
   std::vector<std::size_t> order(primitives_.size());
   std::iota(order.begin(), order.end(), 0);
   // Far to near; text last (depth -1 is sorted out below).
   std::stable_sort(order.begin(), order.end(), [&](std::size_t i, std::size_t j) {
     return primitives_[i].depth > primitives_[j].depth;
   });
+  auto pt = [](const Eigen::Vector2d& v) { return cv::Point2d(v.x(), v.y()); };
   for (const std::size_t index : order) {
     const Primitive& p = primitives_[index];
     switch (p.kind) {
       case Kind::kPoint:
         if (p.size <= 0) {
-          const int x = static_cast<int>(std::lround(p.a.x())), y = static_cast<int>(std::lround(p.a.y()));
-          if (x >= 0 && y >= 0 && x < image.cols && y < image.rows)
-            image.at<cv::Vec3b>(y, x) = cv::Vec3b(cv::saturate_cast<uchar>(p.color[0]),
-                                                  cv::saturate_cast<uchar>(p.color[1]),
-                                                  cv::saturate_cast<uchar>(p.color[2]));
+          canvas.Dot(pt(p.a), p.color);
         } else {
-          cv::circle(image, Fixed(p.a.x(), p.a.y()), p.size << kShift, p.color, cv::FILLED,
-                     cv::LINE_AA, kShift);
+          canvas.Disc(pt(p.a), p.size, p.color);
         }
         break;
       case Kind::kSegment:
-        if (p.dashed) {
-          figures_detail::DrawDashedLine(image, {p.a.x(), p.a.y()}, {p.b.x(), p.b.y()}, p.color,
-                                         p.size);
-        } else {
-          cv::line(image, Fixed(p.a.x(), p.a.y()), Fixed(p.b.x(), p.b.y()), p.color, p.size,
-                   cv::LINE_AA, kShift);
-        }
+        canvas.Line(pt(p.a), pt(p.b), p.color, p.size, p.dashed);
         break;
       case Kind::kMarker:
-        cv::circle(image, Fixed(p.a.x(), p.a.y()), p.size << kShift, p.color, cv::FILLED,
-                   cv::LINE_AA, kShift);
-        cv::circle(image, Fixed(p.a.x(), p.a.y()), p.size << kShift, colors::kBlack, 1,
-                   cv::LINE_AA, kShift);
+        canvas.Disc(pt(p.a), p.size, p.color);
+        canvas.Ring(pt(p.a), p.size, colors::kBlack, 1);
+        break;
+      case Kind::kTriangle:
+        canvas.FillPolygon({pt(p.a), pt(p.b), pt(p.c)}, p.color);
         break;
       case Kind::kText:
         break;
@@ -301,29 +322,21 @@ cv::Mat SceneFigure::Render() const {
   }
   for (const Primitive& p : primitives_) {
     if (p.kind != Kind::kText) continue;
-    figures_detail::DrawText(image, p.text,
-                             {static_cast<int>(std::lround(p.a.x())), static_cast<int>(std::lround(p.a.y()))},
-                             0.45, p.color, 1, /*halo=*/true);
+    canvas.Text(p.text, {std::round(p.a.x()), std::round(p.a.y())}, 0.45, p.color, fd::Anchor::kStart, true);
   }
-  const double title_scale = std::clamp(image.cols / 1100.0, 0.45, 0.8);
+  const double title_scale = std::clamp(size.width / 1100.0, 0.45, 0.8);
   if (!title_.empty()) {
-    const cv::Size size = figures_detail::TextSize(title_, title_scale, 1);
-    figures_detail::DrawText(image, title_, {std::max(4, (image.cols - size.width) / 2), size.height + 10},
-                             title_scale, colors::kBlack, 1, true);
+    const cv::Size text = fd::TextSize(title_, title_scale, 1);
+    canvas.Text(title_, {size.width / 2.0, text.height + 10.0}, title_scale, colors::kBlack, fd::Anchor::kMiddle, true);
   }
   if (show_legend_ && !legend_.empty()) {
-    std::vector<figures_detail::LegendItem> items;
+    std::vector<fd::LegendItem> items;
     for (const auto& e : legend_) items.push_back({e.label, e.color, e.line});
-    figures_detail::DrawLegend(image, items, {image.cols - 8, title_.empty() ? 8 : 34});
+    const cv::Size box = fd::LegendSize(items);
+    fd::DrawLegend(canvas, items, {size.width - 8.0 - box.width, title_.empty() ? 8.0 : 34.0});
   }
-  if (!footnote_.empty()) {
-    figures_detail::DrawText(image, footnote_, {8, image.rows - 8}, 0.4, cv::Scalar(60, 60, 60), 1,
-                             true);
-  }
-  return image;
+  if (!footnote_.empty()) canvas.Text(footnote_, {8.0, size.height - 8.0}, 0.4, cv::Scalar(60, 60, 60), fd::Anchor::kStart, true);
 }
-
-void SceneFigure::Save(const std::filesystem::path& path) const { WriteImageAtomic(path, Render()); }
 
 cv::Mat TileImages(const std::vector<cv::Mat>& images, const std::vector<std::string>& captions,
                    int columns, const std::string& title) {
@@ -336,9 +349,11 @@ cv::Mat TileImages(const std::vector<cv::Mat>& images, const std::vector<std::st
   const int rows = (n + cols - 1) / cols;
   cv::Mat canvas((cell.height + caption_h + pad) * rows + title_h + pad,
                  (cell.width + pad) * cols + pad, CV_8UC3, cv::Scalar::all(255));
-  if (!title.empty()) {
-    figures_detail::DrawTextCentered(canvas, title, canvas.cols / 2, 24, 0.65, colors::kBlack, 1);
-  }
+  auto centred = [&](const std::string& text, int x, int y, double scale) {
+    const cv::Size size = figures_detail::TextSize(text, scale, 1);
+    cv::putText(canvas, text, {x - size.width / 2, y}, figures_detail::kFont, scale, colors::kBlack, 1, cv::LINE_AA);
+  };
+  if (!title.empty()) centred(title, canvas.cols / 2, 24, 0.65);
   for (int i = 0; i < n; ++i) {
     cv::Mat tile = images[i];
     if (tile.channels() == 1) cv::cvtColor(tile, tile, cv::COLOR_GRAY2BGR);
@@ -350,8 +365,7 @@ cv::Mat TileImages(const std::vector<cv::Mat>& images, const std::vector<std::st
     cv::rectangle(canvas, cv::Rect(x - 1, y - 1, cell.width + 2, cell.height + 2),
                   cv::Scalar(180, 180, 180), 1);
     if (i < static_cast<int>(captions.size())) {
-      figures_detail::DrawTextCentered(canvas, captions[i], x + cell.width / 2,
-                                       y + cell.height + 18, 0.5, colors::kBlack, 1);
+      centred(captions[i], x + cell.width / 2, y + cell.height + 18, 0.5);
     }
   }
   return canvas;

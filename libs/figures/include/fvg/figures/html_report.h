@@ -1,11 +1,14 @@
 #pragma once
-// A small self-contained HTML report: headings, paragraphs, tables built from JSON and images
-// embedded by relative path (the PNGs stay beside the report). Written atomically.
+// A self-contained HTML report: headings (with a table of contents), paragraphs, tables built
+// from JSON, figures by relative path (the PNG shown, its SVG and CSV linked; the files stay
+// beside the report) and interactive 3D views (Scene3D; three.js and the geometry are inlined, so
+// the one file works from file:// without a network). Written atomically.
 #include <filesystem>
 #include <string>
 #include <vector>
 
 #include "fvg/core/json.h"
+#include "fvg/figures/scene3d.h"
 
 namespace fvg {
 
@@ -13,7 +16,7 @@ class HtmlReport {
  public:
   explicit HtmlReport(std::string title);
 
-  void AddSection(const std::string& heading);     // <h2>
+  void AddSection(const std::string& heading);     // <h2>, listed in the table of contents
   void AddSubsection(const std::string& heading);  // <h3>
   void AddParagraph(const std::string& text);      // escaped
   void AddPreformatted(const std::string& text);   // <pre>, escaped
@@ -32,6 +35,14 @@ class HtmlReport {
   // A row of images side by side.
   void AddImageRow(const std::vector<std::string>& relative_paths,
                    const std::vector<std::string>& captions, int width_px = 0);
+  // A figure: the image, its caption and links to the other files of the same figure (its SVG and
+  // CSV, relative paths; e.g. from Figure::SaveAll).
+  void AddFigure(const std::string& relative_png, const std::string& caption,
+                 const std::vector<std::string>& relative_links = {}, int width_px = 0);
+  // An interactive 3D view of one scene, or of several with a selector (one WebGL canvas for all
+  // of them). The first view added also inlines three.js (~0.8 MB) and the viewer script.
+  void AddViewer3D(const std::vector<Scene3D>& scenes, const std::string& caption = "", int height_px = 560);
+  bool has_viewer() const { return viewers_ > 0; }
   // Raw HTML (caller escapes).
   void AddRawHtml(const std::string& html);
 
@@ -41,7 +52,12 @@ class HtmlReport {
  private:
   std::string title_;
   std::string body_;
+  std::vector<std::pair<std::string, std::string>> sections_;  // id, heading
+  int viewers_ = 0;
 };
+
+// The version of the three.js build inlined into reports.
+std::string ThreeJsVersion();
 
 // Escapes &, <, >, " and '.
 std::string HtmlEscape(const std::string& text);

@@ -1,10 +1,11 @@
 #pragma once
-// Software rendering of 3D points, markers, polylines and camera frusta through a fvg::Camera
-// into an OpenCV image: enough for the paper's figures (stations around the object, steps of the
-// reconstruction, the final surface with the grasp and the finger trajectories).
+// Software rendering of 3D points, shaded triangles, markers, polylines and camera frusta through a
+// fvg::Camera into a PNG and an SVG (fvg::Figure): enough for the paper's figures (stations around
+// the object, steps of the reconstruction, the final surface with the grasp and the finger
+// trajectories) and pictures of reconstructed meshes.
 //
-// Primitives are collected first and drawn at Render() from far to near (painter's algorithm on
-// each primitive's mean depth), so nearer points cover farther ones. Segments are clipped at the
+// Primitives are collected first and drawn from far to near (painter's algorithm on each
+// primitive's mean depth), so nearer points cover farther ones. Segments are clipped at the
 // camera's near plane. A title, a legend of the named primitives and, optionally, world axes are
 // overlaid in image space.
 #include <Eigen/Core>
@@ -16,6 +17,8 @@
 #include <opencv2/core.hpp>
 
 #include "fvg/core/camera.h"
+#include "fvg/figures/figure.h"
+#include "fvg/io/mesh_io.h"
 
 namespace fvg {
 
@@ -46,7 +49,7 @@ cv::Scalar Ramp(double t);
 Camera OrbitCamera(const Eigen::Vector3d& target, double radius, double azimuth_deg,
                    double elevation_deg, int width, int height, double vertical_fov_deg = 35.0);
 
-class SceneFigure {
+class SceneFigure : public Figure {
  public:
   explicit SceneFigure(const Camera& view, const cv::Scalar& background = colors::kWhite);
 
@@ -68,6 +71,9 @@ class SceneFigure {
   void AddShadedPoints(const std::vector<Eigen::Vector3d>& points,
                        const std::vector<Eigen::Vector3d>& normals, const cv::Scalar& color,
                        int radius_px = 1, const std::string& legend = "");
+  // The triangles of a mesh, each filled with `color` shaded by |face normal · view direction|
+  // (triangles reaching behind the camera are left out).
+  void AddShadedMesh(const TriangleMesh& mesh, const cv::Scalar& color, const std::string& legend = "");
   void AddPolyline(const std::vector<Eigen::Vector3d>& points, const cv::Scalar& color,
                    int thickness_px = 1, const std::string& legend = "", bool closed = false);
   void AddSegment(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const cv::Scalar& color,
@@ -96,15 +102,18 @@ class SceneFigure {
   void SetFootnote(const std::string& footnote) { footnote_ = footnote; }
   void SetShowLegend(bool show) { show_legend_ = show; }
 
+  void Draw(figures_detail::Canvas& canvas) const override;
+  cv::Size DefaultSize() const override { return {view_.intrinsics.width, view_.intrinsics.height}; }
+
   // Draws everything into a new BGR image of the view camera's size.
-  cv::Mat Render() const;
-  // Render() written as PNG (atomically).
-  void Save(const std::filesystem::path& path) const;
+  cv::Mat Render() const { return RenderImage(); }
+  // PNG at `path` and SVG beside it (SaveAll), atomically.
+  void Save(const std::filesystem::path& path) const { SaveAll(path); }
 
   std::size_t primitive_count() const { return primitives_.size(); }
 
  private:
-  enum class Kind { kPoint, kSegment, kMarker, kText };
+  enum class Kind { kPoint, kSegment, kMarker, kText, kTriangle };
   struct Primitive {
     Kind kind;
     double depth;
@@ -113,6 +122,7 @@ class SceneFigure {
     int size;  // radius or thickness
     std::string text;
     bool dashed = false;
+    Eigen::Vector2d c = Eigen::Vector2d::Zero();  // third corner (triangles)
   };
   struct LegendEntry {
     std::string label;
@@ -134,7 +144,8 @@ class SceneFigure {
 };
 
 // Lays out equally sized images in a grid (`columns` per row) with a caption under each and an
-// optional title above; images of another size are resized to the first one's.
+// optional title above; images of another size are resized to the first one's. (Raster only: for
+// PNG + SVG use a FigureGrid of ImageFigures or SceneFigures.)
 cv::Mat TileImages(const std::vector<cv::Mat>& images, const std::vector<std::string>& captions,
                    int columns, const std::string& title = "");
 
