@@ -11,6 +11,7 @@
 #include "fvg/core/fs.h"
 #include "fvg/core/provenance.h"
 #include "fvg/figures/html_report.h"
+#include "fvg/figures/scene3d.h"
 #include "fvg/figures/scene_figure.h"
 #include "fvg/grasp/grasp_json.h"
 #include "fvg/io/image_io.h"
@@ -57,6 +58,7 @@ void WriteRunOutputs(const PipelineResult& result, const PipelineOptions& option
   const auto& run = result.run;
   Require(run.stats.final_snapshot != nullptr, "no final surface to write");
   WriteSurfacePly(dir / "surface.ply", *run.stats.final_snapshot);
+  WriteSurfaceMeshPly(dir / "surface_mesh.ply", *run.stats.final_snapshot);
   Json grasp = PlannerResultToJson(run.planner, result.hand, options.planner);
   if (result.grasp_truth) grasp["ground_truth"] = GroundTruthToJson(*result.grasp_truth);
   WriteJsonFile(dir / "grasp.json", grasp);
@@ -231,6 +233,49 @@ Json RunSummaryJson(const PipelineResult& result, const PipelineOptions& options
   return j;
 }
 
+namespace {
+
+// The report's interactive view: the final surface meshed on the grid (its fixed points as a
+// hidden layer), the contacts with their normals and the finger trajectories.
+Scene3D RunScene(const PipelineResult& result) {
+  const auto& run = result.run;
+  const SurfaceSnapshot& surface = *run.stats.final_snapshot;
+  const SceneExtent extent = ExtentOf(surface);
+  Scene3D scene("final surface and grasp");
+  SurfaceMeshSummary mesh_summary;
+  const TriangleMesh mesh = SnapshotToMesh(surface, &mesh_summary);
+  LayerStyle surface_style;
+  surface_style.color = colors::kLightGrey;
+  scene.AddMesh("surface (" + std::to_string(mesh_summary.faces) + " faces, " + std::to_string(mesh_summary.holes) +
+                    " holes)",
+                mesh, surface_style);
+  std::vector<Eigen::Vector3d> fixed;
+  for (std::size_t i = 0; i < surface.positions.size(); ++i)
+    if (surface.states[i] == PointState::kFixed) fixed.push_back(surface.positions[i]);
+  LayerStyle points_style;
+  points_style.color = colors::kBlue;
+  points_style.visible = false;
+  scene.AddPoints("fixed points", fixed, extent.radius * 0.012, points_style);
+  const auto& contacts = run.planner.grasp.contacts;
+  std::vector<Eigen::Vector3d> positions, normals;
+  std::vector<std::string> labels;
+  for (std::size_t k = 0; k < contacts.size(); ++k) {
+    positions.push_back(contacts[k].position);
+    normals.push_back(contacts[k].normal);
+    labels.push_back("finger " + std::to_string(k + 1));
+  }
+  LayerStyle contact_style;
+  contact_style.color = colors::kRed;
+  scene.AddMarkers("contacts", positions, extent.radius * 0.04, contact_style, labels);
+  scene.AddArrows("contact normals", positions, normals, extent.radius * 0.3, contact_style);
+  LayerStyle path_style;
+  path_style.color = colors::kGreen;
+  scene.AddPolylines("finger trajectories", run.finger_paths, path_style);
+  return scene;
+}
+
+}  // namespace
+
 void WriteRunReport(const PipelineResult& result, const PipelineOptions& options, const fs::path& dir) {
   HtmlReport report("fvg-run: " + result.input);
   const auto& run = result.run;
@@ -287,6 +332,9 @@ void WriteRunReport(const PipelineResult& result, const PipelineOptions& options
     if (std::find(result.figures.begin(), result.figures.end(), rel) != result.figures.end())
       report.AddImage(rel, caption);
   };
+  if (run.stats.final_snapshot != nullptr)
+    report.AddViewer3D({RunScene(result)}, "Final surface (meshed on the sphere grid; surface_mesh.ply), contacts "
+                                           "with their normals and finger trajectories. Layers can be turned off.");
   figure("grasp.png", "Final surface (fixed points, shaded by normal), final contacts with normals and outer "
                       "triangle, sequence of grasp points (blue) and finger trajectories (green) (paper Figs. 7/8).");
   figure("grasp_top.png", "The same, from the top.");
@@ -340,7 +388,7 @@ void WriteRunReport(const PipelineResult& result, const PipelineOptions& options
 
   report.AddSection("Files");
   report.AddRawHtml(
-      "<ul><li><a href=\"surface.ply\">surface.ply</a></li><li><a href=\"grasp.json\">grasp.json</a></li>"
+      "<ul><li><a href=\"surface.ply\">surface.ply</a></li><li><a href=\"surface_mesh.ply\">surface_mesh.ply</a></li><li><a href=\"grasp.json\">grasp.json</a></li>"
       "<li><a href=\"trajectories.json\">trajectories.json</a></li><li><a href=\"summary.json\">summary.json</a></li>" +
       std::string(options.object.empty() ? "" : "<li><a href=\"dataset/dataset.json\">dataset/</a></li>") +
       "<li><a href=\"silhouettes/dataset.json\">silhouettes/</a></li></ul>");
