@@ -11,7 +11,8 @@
 namespace fs = std::filesystem;
 
 int main(int argc, char** argv) {
-  std::vector<std::string> datasets;
+  std::vector<std::string> datasets, external_results;
+  std::vector<double> fscore_tau_mm{1.0, 2.0, 5.0};
   std::string out, methods = "sphere,sphere-paper,exact-hull,voxel", outside = "ignore", hull_algorithm = "viewing-edges";
   fvg::EvalOptions options;
   std::ostringstream command;
@@ -45,18 +46,35 @@ int main(int argc, char** argv) {
         app.add_flag("--true-poses", options.use_true_poses, "Reconstruct with cam_from_world_true where present");
         app.add_flag("!--no-grasp", options.grasp,
                      "Do not plan a grasp on the sphere methods' surfaces (and score it on the ground truth)");
+        app.add_option("--result", external_results,
+                       "NAME=PATH: also score a mesh or point cloud made by another tool (PLY/OBJ/OFF/STL; "
+                       "repeatable; needs a single --dataset)");
+        app.add_option("--fscore-tau", fscore_tau_mm, "F-score distances (mm)")->capture_default_str()->delimiter(',');
         app.add_option("--exact-hull-max-edges", options.exact_hull_max_edges,
                        "Skip exact-hull (row status 'skipped') above this many polygon edges in all views (0 = no limit)")
             ->capture_default_str();
       },
       [&] {
+        std::vector<std::pair<std::string, std::string>> externals;
         fvg::ParseOptionValues([&] {
           options.methods = fvg::ParseMethodList(methods);
           options.exact_hull_algorithm = fvg::ParseExactHullAlgorithm(hull_algorithm);
           options.outside_image = fvg::ParseOutsideImagePolicy(outside);
+          options.fscore_tau_m.clear();
+          for (const double tau : fscore_tau_mm) options.fscore_tau_m.push_back(tau / 1000.0);
+          for (const std::string& spec : external_results) {
+            const auto eq = spec.find('=');
+            fvg::Require(eq != std::string::npos && eq > 0 && eq + 1 < spec.size(),
+                         "--result " + spec + ": expected NAME=PATH");
+            externals.emplace_back(spec.substr(0, eq), spec.substr(eq + 1));
+          }
+          fvg::Require(externals.empty() || datasets.size() == 1, "--result needs exactly one --dataset");
           std::string why;
           fvg::Require(options.Check(&why), "options: ", why);
         });
+        // Read first: a result that cannot be read is an error of the command, not a row.
+        std::vector<fvg::Reconstruction> external;
+        for (const auto& [name, path] : externals) external.push_back(fvg::LoadExternalResult(name, path));
         const fs::path dir = fvg::OpenOutputFolder(out);  // --out changes only on success
         std::vector<std::unique_ptr<fvg::EvalInputs>> inputs;
         std::vector<fvg::EvalInputs*> input_ptrs;
@@ -69,6 +87,15 @@ int main(int argc, char** argv) {
           try {
             auto loaded = std::make_unique<fvg::EvalInputs>(fvg::LoadEvalInputs(d, options));
             rows = fvg::EvaluateDataset(*loaded, options);
+            for (const auto& result : external) {
+              try {
+                rows.push_back(fvg::EvaluateResult(*loaded, result, options));
+              } catch (const std::exception& e) {
+                fvg::EvalOptions one = options;
+                one.methods = {result.method};
+                rows.push_back(fvg::ErrorRows(loaded->name, one, e.what()).front());
+              }
+            }
             inputs.push_back(std::move(loaded));
             input_ptrs.push_back(inputs.back().get());
           } catch (const std::exception& e) {
@@ -95,6 +122,7 @@ int main(int argc, char** argv) {
         fvg::Json summary;
         summary["datasets"] = datasets;
         summary["methods"] = options.methods;
+        summary["external_results"] = external_results;
         summary["rows"] = results.size();
         summary["error_rows"] = errors;
         summary["metrics_csv"] = "metrics.csv";

@@ -10,6 +10,8 @@
 #include "fvg/eval/metrics.h"
 #include "fvg/hull/exact_hull.h"
 #include "fvg_test.h"
+#include "headless_browser.h"
+#include "fvg/io/mesh_io.h"
 
 namespace fvg {
 namespace {
@@ -257,6 +259,159 @@ TEST(GraspTruth, EvalScoresTheSphereMethodsGraspOnTheObject) {
   EXPECT_TRUE(m.at("grasp_gt_force_closure").get<bool>());
   EXPECT_LT(m.at("grasp_gt_max_gap_mm").get<double>(), 3.0);
   EXPECT_EQ(m.at("grasp_gt_on_air").get<int>(), 0);
+}
+
+TEST(Metrics, FScoreIsTheHandCountedHarmonicMean) {
+  double precision = 0, recall = 0;
+  // Result distances 0.5, 2, 4 mm; truth distances 1, 3 mm; tau 2.5 mm: P = 2/3, R = 1/2.
+  EXPECT_NEAR(FScore({0.0005, 0.002, 0.004}, {0.001, 0.003}, 0.0025, &precision, &recall), 4.0 / 7.0, 1e-12);
+  EXPECT_NEAR(precision, 2.0 / 3.0, 1e-12);
+  EXPECT_NEAR(recall, 0.5, 1e-12);
+  EXPECT_EQ(FScore({0.01}, {0.01}, 0.001), 0.0);
+  EXPECT_THROW(FScore({}, {0.01}, 0.001), Error);
+  EXPECT_THROW(FScore({0.01}, {0.01}, 0.0), Error);
+  EXPECT_EQ(FScoreKey(0.002), "fscore_2mm");
+  EXPECT_EQ(FScoreKey(0.0005), "fscore_0.5mm");
+}
+
+// A result from another tool: an icosphere 1 mm larger than the truth, as a mesh file and as a
+// point cloud file. Every result->truth distance is 1 mm and every truth->result one at most
+// 1 mm + the points' spacing (~2 mm), so F = 1 at tau = 5 mm and 0 at 0.5 mm; seen from the 13
+// views its silhouettes are discs (R / (R + 1 mm))^-2 larger than the masks': IoU ~ 0.96.
+TEST(Eval, ExternalResultsAreScoredLikeMethods) {
+  const Eigen::Vector3d c(0.0, 0.0, 0.05);
+  const double radius = 0.05, offset = 0.001;
+  EvalInputs in;
+  in.name = "sphere";
+  in.cameras = testing::Stations(c, 0.4, 6, 6, 320, 240, 400.0);
+  for (const auto& cam : in.cameras) in.masks.push_back(testing::SphereMask(cam, c, radius));
+  in.center = c;
+  in.radius = 0.08;
+  in.has_truth = true;
+  in.truth = Icosphere(radius, 4, c);
+  testing::TempDir tmp;
+  const TriangleMesh bigger = Icosphere(radius + offset, 4, c);
+  WriteMesh(tmp.path() / "other.ply", bigger);
+  PointCloud cloud;
+  cloud.points = bigger.vertices;
+  WritePointCloudPly(tmp.path() / "other_points.ply", cloud);
+  EvalOptions o;
+  o.fscore_tau_m = {0.0005, 0.005};
+  for (const char* file : {"other.ply", "other_points.ply"}) {
+    const Reconstruction r = LoadExternalResult("other", tmp.path() / file);
+    EXPECT_EQ(r.is_mesh, std::string(file) == "other.ply") << file;
+    const MethodEvaluation ev = EvaluateResult(in, r, o);
+    const Json& m = ev.metrics;
+    EXPECT_EQ(m.at("method"), "other");
+    EXPECT_EQ(m.at("source"), "external");
+    EXPECT_NEAR(m.at("acc_mean").get<double>(), offset, 5e-5) << file;
+    EXPECT_EQ(m.at("fscore_5mm").get<double>(), 1.0) << file;
+    EXPECT_EQ(m.at("fscore_0.5mm").get<double>(), 0.0) << file;
+    const double expected_iou = std::pow(radius / (radius + offset), 2);
+    // Discs of about 50 px radius: one pixel of rasterisation at the rim is 0.04 of the IoU.
+    // Points are drawn as discs of 0.75 x their spacing, which leaves gaps: only a lower bound.
+    if (r.is_mesh) {
+      EXPECT_NEAR(m.at("sil_iou_views_mean").get<double>(), expected_iou, 0.04);
+      EXPECT_NEAR(m.at("volume_iou").get<double>(), std::pow(radius / (radius + offset), 3), 0.02);
+    } else {
+      EXPECT_GT(m.at("sil_iou_views_mean").get<double>(), 0.7);
+    }
+  }
+  EXPECT_THROW(LoadExternalResult("missing", tmp.path() / "missing.ply"), Error);
+}
+
+// The sphere method's points meshed on their grid give it a volume IoU against the truth: on an
+// analytic sphere (13 stations, exact masks) the mesh is closed and holds the sphere (every point
+// lies on the visual hull, outside the sphere, and its chords dip in by far less than the hull
+// bulges), so the IoU is the truth's volume over the mesh's.
+TEST(Eval, SphereMethodMeshGivesVolumeIoU) {
+  const Eigen::Vector3d c(0.0, 0.0, 0.05);
+  EvalInputs in;
+  in.name = "sphere_13";
+  in.cameras = testing::Stations(c, 0.4, 6, 6, 320, 240, 400.0);
+  for (const auto& cam : in.cameras) in.masks.push_back(testing::SphereMask(cam, c, 0.05));
+  in.center = c;
+  in.radius = 0.08;
+  in.has_truth = true;
+  in.truth = Icosphere(0.05, 4, c);
+  EvalOptions o;
+  o.methods = {"sphere"};
+  o.folds = 0;
+  o.ns = 1500;
+  const auto rows = EvaluateDataset(in, o);
+  ASSERT_EQ(rows.size(), 1u);
+  const Json& m = rows[0].metrics;
+  ASSERT_EQ(m.at("status"), "ok") << rows[0].result.message;
+  ASSERT_TRUE(m.at("closed").get<bool>());
+  EXPECT_TRUE(rows[0].result.mesh.IsClosed());
+  EXPECT_EQ(m.at("faces").get<std::size_t>(), rows[0].result.mesh.faces.size());
+  const double mesh_volume = m.at("volume").get<double>();
+  EXPECT_GT(mesh_volume, in.truth.SignedVolume());
+  EXPECT_NEAR(m.at("volume_iou").get<double>(), in.truth.SignedVolume() / mesh_volume, 0.02);
+  EXPECT_GT(m.at("volume_iou").get<double>(), 0.6);
+}
+
+// fvg-eval's report on two datasets (an analytic sphere and a box, 13 stations, exact masks,
+// sphere method and voxel carving): every result kept as PLY, the per-vertex error PLY holding
+// each point's distance to the truth (for the sphere: | |p - c| - R | up to the icosphere's
+// 0.2 mm approximation), each figure as PNG + SVG + CSV, and the page in headless chromium
+// with no console message or error, a dataset selector with both datasets and a drawn 3D view.
+TEST(EvalReport, TwoDatasetsWithKeptResultsErrorsFiguresAndA3DView) {
+  const Eigen::Vector3d c(0.0, 0.0, 0.05);
+  const double radius = 0.05;
+  EvalInputs sphere, box;
+  sphere.name = "sphere";
+  sphere.cameras = testing::Stations(c, 0.4, 6, 6, 320, 240, 400.0);
+  for (const auto& cam : sphere.cameras) sphere.masks.push_back(testing::SphereMask(cam, c, radius));
+  sphere.center = c;
+  sphere.radius = 0.08;
+  sphere.has_truth = true;
+  sphere.truth = Icosphere(radius, 4, c);
+  const Eigen::Vector3d lo(-0.03, -0.02, 0.0), hi(0.03, 0.02, 0.06);
+  box.name = "box";
+  box.cameras = sphere.cameras;
+  for (const auto& cam : box.cameras) box.masks.push_back(testing::BoxMask(cam, lo, hi));
+  box.center = (lo + hi) / 2;
+  box.radius = 0.06;
+  box.has_truth = true;
+  box.truth = Cube(lo, hi);
+  EvalOptions o;
+  o.methods = {"sphere", "voxel"};
+  o.folds = 0;
+  o.ns = 1500;
+  o.voxel_resolution = 48;
+  std::vector<MethodEvaluation> rows = EvaluateDataset(sphere, o);
+  for (auto& r : EvaluateDataset(box, o)) rows.push_back(std::move(r));
+  ASSERT_EQ(rows.size(), 4u);
+  for (const auto& r : rows) ASSERT_EQ(r.metrics.at("status"), "ok") << r.dataset << " " << r.method;
+  testing::TempDir tmp;
+  const std::filesystem::path out = tmp.path() / "eval";
+  WriteEvaluationReport(out, {&sphere, &box}, rows, "fvg-eval (test)");
+
+  for (const char* name : {"sphere_sphere.ply", "sphere_sphere_mesh.ply", "sphere_voxel.ply", "box_voxel.ply"})
+    EXPECT_TRUE(std::filesystem::exists(out / "results" / name)) << name;
+  EXPECT_TRUE(ReadMesh(out / "results/sphere_sphere_mesh.ply").IsClosed());
+  const PointCloud errors = ReadPointCloudPly(out / "results/sphere_sphere_error.ply");
+  ASSERT_TRUE(errors.double_properties.count("error"));
+  ASSERT_EQ(errors.double_properties.at("error").size(), errors.size());
+  ASSERT_GT(errors.size(), 1000u);
+  for (std::size_t i = 0; i < errors.size(); ++i)
+    EXPECT_NEAR(errors.double_properties.at("error")[i], std::abs((errors.points[i] - c).norm() - radius), 2e-4);
+  for (const char* stem : {"cdf_sphere", "hist_sphere", "cdf_box", "chamfer_vs_time"})
+    for (const char* ext : {".png", ".svg", ".csv"})
+      EXPECT_TRUE(std::filesystem::exists(out / "figures" / (std::string(stem) + ext))) << stem << ext;
+
+  const std::filesystem::path chromium = testing::ChromiumPath();
+  if (chromium.empty()) GTEST_SKIP() << "chromium not found (Debian package chromium, or set FVG_CHROMIUM)";
+  const testing::BrowserPage page = testing::OpenInHeadlessChromium(chromium, out / "report.html", tmp.path() / "browser",
+                                                                    1200, 900);
+  const auto view = testing::CheckReportPage(page, "fvg-viewer-0");
+  ASSERT_FALSE(view.empty());
+  // The first scene opens with the truth and the sphere method's mesh: at least both their faces.
+  EXPECT_GE(std::stoul(view.at("data-triangles")),
+            sphere.truth.faces.size() + rows[0].result.mesh.faces.size());
+  EXPECT_NE(page.dom.find(">sphere</option>"), std::string::npos);
+  EXPECT_NE(page.dom.find(">box</option>"), std::string::npos);
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include <sys/resource.h>
 
 #include <cmath>
+#include <fstream>
 #include <limits>
 #include <memory>
 #include <opencv2/imgproc.hpp>
@@ -15,10 +16,12 @@
 #include "fvg/hull/polygons.h"
 #include "fvg/hull/voxel_carving.h"
 #include "fvg/io/image_io.h"
+#include "fvg/io/mesh_io.h"
 #include "fvg/recon/center.h"
 #include "fvg/recon/sphere_setup.h"
 #include "fvg/recon/multi_center.h"
 #include "fvg/recon/sphere_compression.h"
+#include "fvg/recon/surface_io.h"
 
 namespace fvg {
 
@@ -65,6 +68,8 @@ bool EvalOptions::Check(std::string* why) const {
   std::string sub;
   if (grasp && !grasp_plan.Check(&sub)) return fail("grasp: " + sub);
   if (grasp && !grasp_truth.Check(&sub)) return fail(sub);
+  for (const double tau : fscore_tau_m)
+    if (!(tau > 0)) return fail("F-score distances must be > 0");
   return compare.Check(why);
 }
 
@@ -128,7 +133,12 @@ Reconstruction RunMethod(const std::string& method, const EvalInputs& in, const 
       if (snap->normals.size() == snap->positions.size()) r.normals.push_back(snap->normals[i]);
     }
     if (r.normals.size() != r.points.size()) r.normals.clear();
-    r.details = {{"setup_ms", setup_ms},
+    // The points meshed on their grid (surface_mesh.ply of fvg-reconstruct): a closed mesh when
+    // no point is lost, which gives the method a volume IoU.
+    SurfaceMeshSummary mesh_summary;
+    r.mesh = SnapshotToMesh(*snap, &mesh_summary);
+    r.details = {{"surface_mesh", mesh_summary.ToJson()},
+                 {"setup_ms", setup_ms},
                  {"compression_ms", summary.time_ms},
                  {"points_fixed", summary.points_fixed},
                  {"points_lost", summary.points_lost},
@@ -213,8 +223,9 @@ namespace {
 const char* const kMetricKeys[] = {"acc_mean", "acc_median", "acc_p95", "acc_max", "comp_mean", "comp_median",
                                    "comp_p95", "hausdorff", "chamfer", "normal_err_mean_deg", "normal_err_median_deg",
                                    "volume_iou", "sil_iou_kfold", "sil_iou_min", "dist_to_hull_mean",
-                                   "dist_to_hull_p95", "dist_to_hull_max", "grasp_cei_deg", "grasp_eegi_deg",
-                                   "grasp_epsilon", "grasp_gt_epsilon", "grasp_gt_max_gap_mm"};
+                                   "dist_to_hull_p95", "dist_to_hull_max", "sil_iou_views_mean", "sil_iou_views_min",
+                                   "grasp_cei_deg", "grasp_eegi_deg", "grasp_epsilon", "grasp_gt_epsilon",
+                                   "grasp_gt_max_gap_mm"};
 
 // A grasp planned on a sphere method's surface and, with a ground truth, scored on the object.
 void EvaluateGrasp(const EvalInputs& in, const Reconstruction& r, const EvalOptions& options, Json* m) {
@@ -257,18 +268,17 @@ std::vector<MethodEvaluation> ErrorRows(const std::string& dataset, const EvalOp
     m["time_ms"] = kNaN;
     m["volume"] = kNaN;
     for (const char* key : kMetricKeys) m[key] = kNaN;
+    for (const double tau : options.fscore_tau_m) m[FScoreKey(tau)] = kNaN;
     rows.push_back(std::move(ev));
   }
   return rows;
 }
 
 namespace {
-MethodEvaluation EvaluateMethod(const EvalInputs& in, const std::string& method, const EvalOptions& options) {
+// Every measure of one result except the k-fold silhouette IoU (which re-runs the method).
+void Measure(const EvalInputs& in, const EvalOptions& options, MethodEvaluation& ev) {
   {
-    MethodEvaluation ev;
-    ev.dataset = in.name;
-    ev.method = method;
-    ev.result = RunMethod(method, in, {}, options);
+    const std::string& method = ev.method;
     const Reconstruction& r = ev.result;
     Json& m = ev.metrics;
     m["dataset"] = in.name;
@@ -280,11 +290,13 @@ MethodEvaluation EvaluateMethod(const EvalInputs& in, const std::string& method,
     m["time_ms"] = r.time_ms;
     m["peak_rss_mb"] = PeakRssMb();
     m["points"] = r.is_mesh ? r.mesh.vertices.size() : r.points.size();
-    m["faces"] = r.is_mesh ? r.mesh.faces.size() : 0;
-    const bool closed = r.is_mesh && r.mesh.IsClosed();
+    m["faces"] = r.mesh.faces.size();
+    // Sphere methods carry their grid mesh beside the points (Reconstruction::mesh).
+    const bool closed = !r.mesh.faces.empty() && r.mesh.IsClosed();
     m["closed"] = closed;
     m["volume"] = closed ? r.mesh.SignedVolume() : kNaN;
     for (const char* key : kMetricKeys) m[key] = kNaN;
+    for (const double tau : options.fscore_tau_m) m[FScoreKey(tau)] = kNaN;
     if (in.has_truth && !r.empty()) {
       const SurfaceComparison c = r.is_mesh ? CompareMeshes(r.mesh, in.truth, options.compare)
                                             : ComparePoints(r.points, r.normals, in.truth, options.compare);
@@ -303,8 +315,41 @@ MethodEvaluation EvaluateMethod(const EvalInputs& in, const std::string& method,
         m["normal_err_median_deg"] = c.normal_error_median_deg;
       }
       if (c.has_volume_iou) m["volume_iou"] = c.volume_iou;
+      // Each result vertex's distance to the truth (the per-vertex error PLY and the 3D view).
+      const MeshDistance to_truth(in.truth);
+      const auto& vertices = r.is_mesh ? r.mesh.vertices : r.points;
+      ev.vertex_errors.reserve(vertices.size());
+      for (const auto& v : vertices) ev.vertex_errors.push_back(to_truth.Distance(v));
+      if (!r.is_mesh && closed && in.truth.IsClosed())
+        m["volume_iou"] = VolumeIoU(r.mesh, in.truth, options.compare.iou_samples, options.compare.seed + 2);
+      for (const double tau : options.fscore_tau_m)
+        m[FScoreKey(tau)] = FScore(c.result_to_truth_distances, c.truth_to_result_distances, tau);
       ev.distances = c.result_to_truth_distances;
     }
+    // Silhouette IoU in every view the result was made from (re-projection; about 1 for a hull).
+    if (!r.empty() && !in.cameras.empty()) {
+      double sum = 0.0, worst = 1.0;
+      for (std::size_t i = 0; i < in.cameras.size(); ++i) {
+        const double iou = MaskIoU(RenderResultMask(r, in.cameras[i]), in.masks[i]);
+        sum += iou;
+        worst = std::min(worst, iou);
+      }
+      m["sil_iou_views_mean"] = sum / in.cameras.size();
+      m["sil_iou_views_min"] = worst;
+    }
+    m["details"] = r.details;
+  }
+}
+
+MethodEvaluation EvaluateMethod(const EvalInputs& in, const std::string& method, const EvalOptions& options) {
+  {
+    MethodEvaluation ev;
+    ev.dataset = in.name;
+    ev.method = method;
+    ev.result = RunMethod(method, in, {}, options);
+    Measure(in, options, ev);
+    const Reconstruction& r = ev.result;
+    Json& m = ev.metrics;
     if (options.folds >= 2 && in.cameras.size() >= 3 && !r.empty() && (method != "exact-hull" || options.kfold_exact_hull)) {
       const int k = std::min<int>(options.folds, static_cast<int>(in.cameras.size()));
       double sum = 0.0, worst = 1.0;
@@ -334,11 +379,57 @@ MethodEvaluation EvaluateMethod(const EvalInputs& in, const std::string& method,
         m["grasp_status"] = std::string("error: ") + e.what();
       }
     }
-    m["details"] = r.details;
     return ev;
   }
 }
 }  // namespace
+
+std::string FScoreKey(double tau_m) {
+  std::ostringstream key;
+  key << "fscore_" << 1000.0 * tau_m << "mm";
+  return key.str();
+}
+
+Reconstruction LoadExternalResult(const std::string& name, const std::filesystem::path& path) {
+  Require(!name.empty(), "--result: empty name for " + path.string());
+  Reconstruction r;
+  r.method = name;
+  r.details = {{"file", path.string()}};
+  const Stopwatch watch;
+  const std::string ext = path.extension().string();
+  bool has_faces = true;
+  if (ext == ".ply" || ext == ".PLY") {
+    // A PLY without faces is a point cloud (e.g. another tool's points, or a surface.ply).
+    std::ifstream in(path, std::ios::binary);
+    Require(static_cast<bool>(in), path.string() + ": cannot open the result");
+    std::string line;
+    has_faces = false;
+    while (std::getline(in, line) && line.rfind("end_header", 0) != 0)
+      if (line.rfind("element face ", 0) == 0 && std::stoll(line.substr(13)) > 0) has_faces = true;
+  }
+  if (has_faces) {
+    r.is_mesh = true;
+    r.mesh = ReadMesh(path);
+  } else {
+    const PointCloud cloud = ReadPointCloudPly(path);
+    r.points = cloud.points;
+    if (cloud.HasNormals()) r.normals = cloud.normals;
+    Require(!r.points.empty(), path.string() + ": the result has no points");
+  }
+  r.message = "read in " + std::to_string(watch.ElapsedMs()) + " ms";
+  r.time_ms = kNaN;  // made by another tool: its time is not known here
+  return r;
+}
+
+MethodEvaluation EvaluateResult(const EvalInputs& in, Reconstruction result, const EvalOptions& options) {
+  MethodEvaluation ev;
+  ev.dataset = in.name;
+  ev.method = result.method;
+  ev.result = std::move(result);
+  Measure(in, options, ev);
+  ev.metrics["source"] = "external";
+  return ev;
+}
 
 std::vector<MethodEvaluation> EvaluateDataset(const EvalInputs& in, const EvalOptions& options) {
   std::string why;

@@ -229,6 +229,7 @@ void CompleteWithTruthSamples(const TriangleMesh& truth, const ResultDistance& t
   for (const auto& p : pts) back.push_back(to_result.Distance(p));
   c->result_to_truth = ComputeDistanceStats(c->result_to_truth_distances);
   c->truth_to_result = ComputeDistanceStats(back);
+  c->truth_to_result_distances = std::move(back);
   c->hausdorff = std::max(c->result_to_truth.max, c->truth_to_result.max);
   c->chamfer = 0.5 * (c->result_to_truth.mean + c->truth_to_result.mean);
 }
@@ -270,6 +271,20 @@ SurfaceComparison ComparePoints(const std::vector<Eigen::Vector3d>& points, cons
   CompleteWithTruthSamples(truth, to_result, options, &c);
   c.message = "point result: no volume IoU";
   return c;
+}
+
+double FScore(const std::vector<double>& result_to_truth, const std::vector<double>& truth_to_result, double tau,
+              double* precision, double* recall) {
+  Require(!result_to_truth.empty() && !truth_to_result.empty(), "FScore: no distances");
+  Require(tau > 0, "FScore: tau must be > 0");
+  auto within = [tau](const std::vector<double>& d) {
+    return static_cast<double>(std::count_if(d.begin(), d.end(), [tau](double v) { return v <= tau; })) /
+           static_cast<double>(d.size());
+  };
+  const double p = within(result_to_truth), r = within(truth_to_result);
+  if (precision) *precision = p;
+  if (recall) *recall = r;
+  return p + r > 0 ? 2 * p * r / (p + r) : 0.0;
 }
 
 double VolumeIoU(const TriangleMesh& a, const TriangleMesh& b, std::size_t samples, unsigned seed,

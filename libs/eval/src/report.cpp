@@ -1,4 +1,5 @@
-// metrics.csv / metrics.json / report.html with figures drawn by OpenCV.
+// metrics.csv / metrics.json / report.html of fvg-eval: tables, plots (fvg::Plot: PNG + SVG +
+// CSV), an interactive 3D view per dataset (fvg::Scene3D) and each result kept as PLY.
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -9,7 +10,12 @@
 #include "fvg/core/error.h"
 #include "fvg/core/fs.h"
 #include "fvg/eval/evaluation.h"
+#include "fvg/figures/html_report.h"
+#include "fvg/figures/plot.h"
+#include "fvg/figures/scene3d.h"
+#include "fvg/figures/scene_figure.h"
 #include "fvg/io/image_io.h"
+#include "fvg/io/mesh_io.h"
 
 namespace fvg {
 namespace {
@@ -18,9 +24,9 @@ const std::vector<std::string> kColumns{
     "dataset", "method", "status", "views", "time_ms", "peak_rss_mb", "points", "faces", "closed", "volume",
     "acc_mean", "acc_median", "acc_p95", "acc_max", "comp_mean", "comp_median", "comp_p95", "hausdorff", "chamfer",
     "normal_err_mean_deg", "normal_err_median_deg", "volume_iou", "sil_iou_kfold", "sil_iou_min",
-    "dist_to_hull_mean", "dist_to_hull_p95", "dist_to_hull_max", "grasp_status", "grasp_cei_deg", "grasp_eegi_deg",
-    "grasp_epsilon", "grasp_force_closure", "grasp_gt_epsilon", "grasp_gt_force_closure", "grasp_gt_max_gap_mm",
-    "grasp_gt_on_air", "message"};
+    "dist_to_hull_mean", "dist_to_hull_p95", "dist_to_hull_max", "sil_iou_views_mean", "sil_iou_views_min",
+    "grasp_status", "grasp_cei_deg", "grasp_eegi_deg", "grasp_epsilon", "grasp_force_closure", "grasp_gt_epsilon",
+    "grasp_gt_force_closure", "grasp_gt_max_gap_mm", "grasp_gt_on_air", "message"};
 
 std::string Cell(const Json& v) {
   if (v.is_null()) return "";
@@ -44,10 +50,6 @@ cv::Scalar MethodColour(const std::string& m) {
   return {120, 120, 120};
 }
 
-void Text(cv::Mat& img, const std::string& s, cv::Point p, double scale = 0.45, cv::Scalar c = {0, 0, 0}) {
-  cv::putText(img, s, p, cv::FONT_HERSHEY_SIMPLEX, scale, c, 1, cv::LINE_AA);
-}
-
 std::string Fmt(double v, int prec = 3) {
   std::ostringstream os;
   os.precision(prec);
@@ -55,82 +57,74 @@ std::string Fmt(double v, int prec = 3) {
   return os.str();
 }
 
-// Cumulative distribution of result->truth distances (mm) per method.
-cv::Mat DistancePlot(const std::string& title, const std::vector<const MethodEvaluation*>& evs) {
-  cv::Mat img(360, 560, CV_8UC3, cv::Scalar(255, 255, 255));
-  const int x0 = 60, y0 = 310, w = 460, h = 260;
-  double xmax = 0.0;
+// The 99th percentile of every method's distances (mm): the plots' range, so one outlier does not
+// squeeze the rest.
+double DistanceRangeMm(const std::vector<const MethodEvaluation*>& evs) {
+  double range = 0.0;
   for (const auto* e : evs) {
     if (e->distances.empty()) continue;
     std::vector<double> d = e->distances;
-    std::sort(d.begin(), d.end());
-    xmax = std::max(xmax, 1000.0 * d[static_cast<std::size_t>(0.99 * (d.size() - 1))]);
+    const std::size_t k = static_cast<std::size_t>(0.99 * (d.size() - 1));
+    std::nth_element(d.begin(), d.begin() + k, d.end());
+    range = std::max(range, 1000.0 * d[k]);
   }
-  if (xmax <= 0) xmax = 1.0;
-  cv::rectangle(img, {x0, y0 - h}, {x0 + w, y0}, {0, 0, 0});
-  Text(img, title, {x0, 25}, 0.5);
-  Text(img, "distance result -> truth (mm), cumulative fraction", {x0, 350});
-  for (int t = 0; t <= 4; ++t) {
-    Text(img, Fmt(xmax * t / 4, 2), {x0 + w * t / 4 - 10, y0 + 18}, 0.4);
-    Text(img, Fmt(t / 4.0, 2), {15, y0 - h * t / 4 + 5}, 0.4);
-  }
-  int legend = 0;
-  for (const auto* e : evs) {
-    if (e->distances.empty()) continue;
-    std::vector<double> d = e->distances;
-    std::sort(d.begin(), d.end());
-    std::vector<cv::Point> pts;
-    for (int s = 0; s <= 200; ++s) {
-      const double x = xmax * s / 200.0 / 1000.0;
-      const double frac = (std::upper_bound(d.begin(), d.end(), x) - d.begin()) / static_cast<double>(d.size());
-      pts.emplace_back(x0 + static_cast<int>(w * s / 200.0), y0 - static_cast<int>(h * frac));
-    }
-    cv::polylines(img, pts, false, MethodColour(e->method), 2, cv::LINE_AA);
-    Text(img, e->method, {x0 + w - 120, y0 - h + 20 + 18 * legend++}, 0.45, MethodColour(e->method));
-  }
-  return img;
+  return range > 0 ? range : 1.0;
 }
 
-// Scatter of a measure against time (log scale).
-cv::Mat ScatterPlot(const std::string& title, const std::string& ylabel, const std::vector<MethodEvaluation>& all,
-                    const std::string& key, double yscale) {
-  cv::Mat img(360, 560, CV_8UC3, cv::Scalar(255, 255, 255));
-  const int x0 = 70, y0 = 310, w = 450, h = 260;
-  std::vector<std::tuple<double, double, const MethodEvaluation*>> pts;
+std::vector<double> Millimetres(const std::vector<double>& metres) {
+  std::vector<double> mm(metres.size());
+  std::transform(metres.begin(), metres.end(), mm.begin(), [](double d) { return 1000.0 * d; });
+  return mm;
+}
+
+// The distribution of result->truth distances (mm), one series per method: cumulative
+// (fraction within) or a histogram (fraction of samples per bin), over [0, 99th percentile].
+Plot DistancePlot(const std::string& title, const std::vector<const MethodEvaluation*>& evs, bool cumulative) {
+  PlotOptions o;
+  o.title = title;
+  o.x_label = "distance result -> truth (mm)";
+  o.y_label = cumulative ? "fraction of the result's surface within" : "fraction of samples";
+  o.x_min = 0.0;
+  o.x_max = DistanceRangeMm(evs);
+  o.y_min = 0.0;
+  if (cumulative) o.y_max = 1.0;
+  Plot plot(o);
+  const std::vector<double> edges = UniformBinEdges(0.0, *o.x_max, 30);
+  for (const auto* e : evs) {
+    if (e->distances.empty()) continue;
+    const std::vector<double> mm = Millimetres(e->distances);
+    PlotSeries& series = cumulative ? plot.AddCdf(e->method, mm) : plot.AddHistogram(e->method, mm, edges);
+    series.color = MethodColour(e->method);
+  }
+  return plot;
+}
+
+// A measure against time (log axis), one series per method, each point labelled by its dataset.
+Plot ScatterPlot(const std::string& title, const std::string& ylabel, const std::vector<MethodEvaluation>& all,
+                 const std::string& key, double yscale) {
+  PlotOptions o;
+  o.title = title;
+  o.x_label = "time (ms)";
+  o.y_label = ylabel;
+  o.x_log = true;
+  Plot plot(o);
+  std::map<std::string, std::tuple<std::vector<double>, std::vector<double>, std::vector<std::string>>> by_method;
+  std::vector<std::string> order;
   for (const auto& e : all) {
     const Json& t = e.metrics["time_ms"];
     const Json& y = e.metrics[key];
-    if (!t.is_number() || !y.is_number() || !std::isfinite(y.get<double>())) continue;
-    pts.emplace_back(std::log10(std::max(1e-3, t.get<double>())), y.get<double>() * yscale, &e);
+    if (!t.is_number() || !y.is_number() || !std::isfinite(y.get<double>()) || !(t.get<double>() > 0)) continue;
+    if (!by_method.count(e.method)) order.push_back(e.method);
+    auto& [xs, ys, labels] = by_method[e.method];
+    xs.push_back(t.get<double>());
+    ys.push_back(y.get<double>() * yscale);
+    labels.push_back(e.dataset);
   }
-  cv::rectangle(img, {x0, y0 - h}, {x0 + w, y0}, {0, 0, 0});
-  Text(img, title, {x0, 25}, 0.5);
-  Text(img, "time (ms, log scale)", {x0 + 150, 350});
-  Text(img, ylabel, {5, 45}, 0.4);
-  if (pts.empty()) return img;
-  double tx0 = 1e9, tx1 = -1e9, ymax = 0.0;
-  for (auto& [x, y, e] : pts) {
-    tx0 = std::min(tx0, x);
-    tx1 = std::max(tx1, x);
-    ymax = std::max(ymax, y);
+  for (const auto& m : order) {
+    const auto& [xs, ys, labels] = by_method[m];
+    plot.AddScatter(m, xs, ys, labels).color = MethodColour(m);
   }
-  tx0 = std::floor(tx0);
-  tx1 = std::max(tx0 + 1, std::ceil(tx1));
-  if (ymax <= 0) ymax = 1;
-  for (double t = tx0; t <= tx1 + 1e-9; t += 1.0)
-    Text(img, Fmt(std::pow(10.0, t), 3), {x0 + static_cast<int>(w * (t - tx0) / (tx1 - tx0)) - 10, y0 + 18}, 0.4);
-  for (int t = 0; t <= 4; ++t) Text(img, Fmt(ymax * t / 4, 3), {10, y0 - h * t / 4 + 5}, 0.4);
-  std::map<std::string, int> legend;
-  for (auto& [x, y, e] : pts) {
-    const cv::Point p(x0 + static_cast<int>(w * (x - tx0) / (tx1 - tx0)), y0 - static_cast<int>(h * y / ymax));
-    cv::circle(img, p, 5, MethodColour(e->method), cv::FILLED, cv::LINE_AA);
-    if (!legend.count(e->method)) {
-      const int row = static_cast<int>(legend.size());
-      legend[e->method] = row;
-      Text(img, e->method, {x0 + w - 120, y0 - h + 20 + 18 * row}, 0.45, MethodColour(e->method));
-    }
-  }
-  return img;
+  return plot;
 }
 
 // A shaded picture of a result seen by a camera (painter's algorithm for meshes, dots for points).
@@ -184,15 +178,97 @@ std::string Safe(std::string s) {
   return s;
 }
 
-std::string Html(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    if (c == '<') o += "&lt;";
-    else if (c == '>') o += "&gt;";
-    else if (c == '&') o += "&amp;";
-    else o += c;
+// One layer name per result: "<method> (<n> faces)" or "<method> (<n> points)".
+std::string LayerName(const MethodEvaluation& e) {
+  const Reconstruction& r = e.result;
+  return e.method + (r.is_mesh ? " (" + std::to_string(r.mesh.faces.size()) + " faces)"
+                               : " (" + std::to_string(r.points.size()) + " points)");
+}
+
+// The dataset's results in one 3D scene: the truth (when known), each result as a mesh (the
+// sphere methods' grid mesh) coloured by its per-vertex error when there is a truth, and the
+// sphere methods' points as hidden layers. Only the first result is shown when the view opens.
+Scene3D DatasetScene(const EvalInputs& in, const std::vector<const MethodEvaluation*>& evs) {
+  Scene3D scene(in.name);
+  if (in.has_truth) {
+    LayerStyle truth;
+    truth.color = colors::kLightGrey;
+    truth.opacity = 0.45;
+    scene.AddMesh("ground truth (" + std::to_string(in.truth.faces.size()) + " faces)", in.truth, truth);
   }
-  return o;
+  double max_error = 0.0;
+  for (const auto* e : evs)
+    for (const double d : e->vertex_errors) max_error = std::max(max_error, d);
+  if (max_error > 0) {
+    std::vector<const MethodEvaluation*> with_errors;
+    for (const auto* e : evs)
+      if (!e->vertex_errors.empty()) with_errors.push_back(e);
+    max_error = DistanceRangeMm(with_errors) / 1000.0;
+  }
+  bool first = true;
+  for (const auto* e : evs) {
+    const Reconstruction& r = e->result;
+    if (r.empty()) continue;
+    LayerStyle style;
+    style.color = MethodColour(e->method);
+    style.visible = first;
+    style.flat = e->method == "exact-hull";
+    std::vector<cv::Scalar> colours;
+    const bool coloured = max_error > 0 && !e->vertex_errors.empty();
+    if (coloured)
+      for (const double d : e->vertex_errors) colours.push_back(colors::Ramp(std::min(1.0, d / max_error)));
+    if (!r.mesh.faces.empty()) {
+      // Sphere methods: the grid mesh's vertices are the points, in the same order.
+      const bool same_vertices = r.is_mesh || r.mesh.vertices.size() == r.points.size();
+      scene.AddMesh(LayerName(*e), r.mesh, style, coloured && same_vertices ? colours : std::vector<cv::Scalar>{});
+    }
+    if (!r.is_mesh) {
+      LayerStyle points = style;
+      points.visible = r.mesh.faces.empty() && first;
+      scene.AddPoints(e->method + " points", r.points, in.radius * 0.01, points, coloured ? colours : std::vector<cv::Scalar>{});
+    }
+    first = false;
+  }
+  if (max_error > 0) scene.SetColorBar("distance to the ground truth", 0.0, 1000.0 * max_error, "mm");
+  return scene;
+}
+
+// Each reconstruction (results/<dataset>_<method>.ply: the mesh, or the points with normals) and,
+// with a truth, its vertices with the scalar property `error` (distance to the truth, metres)
+// as results/<dataset>_<method>_error.ply, which CloudCompare and MeshLab show as a scalar field.
+std::vector<std::string> WriteResultFiles(const std::filesystem::path& out, const MethodEvaluation& e) {
+  const Reconstruction& r = e.result;
+  std::vector<std::string> written;
+  if (r.empty()) return written;
+  const std::string stem = "results/" + Safe(e.dataset) + "_" + Safe(e.method);
+  if (r.is_mesh) {
+    WriteMesh(out / (stem + ".ply"), r.mesh);
+  } else {
+    PointCloud cloud;
+    cloud.points = r.points;
+    cloud.normals = r.normals;
+    WritePointCloudPly(out / (stem + ".ply"), cloud);
+    if (!r.mesh.faces.empty()) {
+      WriteMesh(out / (stem + "_mesh.ply"), r.mesh);
+      written.push_back(stem + "_mesh.ply");
+    }
+  }
+  written.insert(written.begin(), stem + ".ply");
+  if (!e.vertex_errors.empty()) {
+    PointCloud errors;
+    errors.points = r.is_mesh ? r.mesh.vertices : r.points;
+    errors.double_properties["error"] = e.vertex_errors;
+    WritePointCloudPly(out / (stem + "_error.ply"), errors);
+    written.push_back(stem + "_error.ply");
+  }
+  return written;
+}
+
+std::vector<std::string> Relative(const SavedFigure& saved, const std::filesystem::path& out) {
+  std::vector<std::string> links;
+  for (const auto& p : {saved.svg, saved.csv})
+    if (!p.empty()) links.push_back(std::filesystem::relative(p, out).generic_string());
+  return links;
 }
 
 }  // namespace
@@ -201,13 +277,23 @@ void WriteEvaluationReport(const std::filesystem::path& out, const std::vector<E
                            const std::vector<MethodEvaluation>& results, const std::string& command) {
   EnsureDirectory(out);
   // metrics.csv and metrics.json
+  // The fixed columns, then the F-score columns (one per tau) before the message.
+  std::vector<std::string> fscore_columns;
+  for (const auto& e : results)
+    for (auto it = e.metrics.begin(); it != e.metrics.end(); ++it)
+      if (it.key().rfind("fscore_", 0) == 0 &&
+          std::find(fscore_columns.begin(), fscore_columns.end(), it.key()) == fscore_columns.end())
+        fscore_columns.push_back(it.key());
+  std::vector<std::string> columns(kColumns.begin(), kColumns.end() - 1);
+  columns.insert(columns.end(), fscore_columns.begin(), fscore_columns.end());
+  columns.push_back(kColumns.back());
   std::ostringstream csv;
-  for (std::size_t c = 0; c < kColumns.size(); ++c) csv << (c ? "," : "") << kColumns[c];
+  for (std::size_t c = 0; c < columns.size(); ++c) csv << (c ? "," : "") << columns[c];
   csv << "\n";
   Json rows = Json::array();
   for (const auto& e : results) {
-    for (std::size_t c = 0; c < kColumns.size(); ++c) {
-      std::string cell = e.metrics.contains(kColumns[c]) ? Cell(e.metrics[kColumns[c]]) : "";
+    for (std::size_t c = 0; c < columns.size(); ++c) {
+      std::string cell = e.metrics.contains(columns[c]) ? Cell(e.metrics[columns[c]]) : "";
       if (cell.find_first_of(",\"\n") != std::string::npos) {
         std::string quoted = "\"";
         for (char ch : cell) quoted += ch == '"' ? std::string("\"\"") : std::string(1, ch == '\n' ? ' ' : ch);
@@ -227,35 +313,33 @@ void WriteEvaluationReport(const std::filesystem::path& out, const std::vector<E
               {"rows", rows}};
   WriteJsonFile(out / "metrics.json", doc);
 
-  // Figures
   EnsureDirectory(out / "figures");
-  std::ostringstream html;
-  html << "<!DOCTYPE html><html><head><meta charset=\"utf-8\"><title>fvg-eval report</title>"
-          "<style>body{font-family:sans-serif;margin:2em}table{border-collapse:collapse;font-size:12px}"
-          "td,th{border:1px solid #aaa;padding:2px 5px;text-align:right}img{margin:4px}</style></head><body>";
-  html << "<h1>Reconstruction methods compared</h1><p>Command: <code>" << Html(command) << "</code></p>";
-  html << "<p><b>Reading the distances.</b> A visual hull contains the object: the exact hull, voxel carving and the "
-          "sphere methods (which sample the hull's surface) all lie outside the true surface, up to the silhouette "
-          "tolerance. Their distance from the result to the ground truth (<i>acc_*</i>) is therefore one-sided in a "
-          "known way: it measures where no view carves (concavities such as a mug's inside, regions between views), "
-          "not noise, and cannot be made small by any silhouette method. The distance from the truth to the result "
-          "(<i>comp_*</i>) stays near zero unless silhouettes or poses are wrong. Silhouette IoU is measured in views "
-          "held out of the reconstruction (k-fold over the views) and works without ground truth; "
-          "<i>dist_to_hull_*</i> is the distance of the sphere methods' points to the exact hull of the same "
-          "silhouettes (both sample the same surface, so it must be small).</p>";
-  html << "<h2>Metrics (distances in mm, time in ms)</h2><table><tr>";
-  const std::vector<std::string> shown{"dataset", "method", "status", "views", "time_ms", "peak_rss_mb", "points", "faces",
-                                       "volume", "acc_mean", "acc_p95", "comp_mean", "comp_p95", "hausdorff", "chamfer",
-                                       "normal_err_mean_deg", "volume_iou", "sil_iou_kfold", "dist_to_hull_mean",
-                                       "dist_to_hull_max", "message"};
-  for (const auto& c : shown) html << "<th>" << c << "</th>";
-  html << "</tr>";
+  EnsureDirectory(out / "results");
+  HtmlReport report("fvg-eval: reconstruction methods compared");
+  report.AddParagraph("Command: " + command);
+  report.AddParagraph(
+      "Reading the distances. A visual hull contains the object: the exact hull, voxel carving and the sphere "
+      "methods (which sample the hull's surface) all lie outside the true surface, up to the silhouette tolerance. "
+      "Their distance from the result to the ground truth (acc_*) is therefore one-sided in a known way: it measures "
+      "where no view carves (concavities such as a mug's inside, regions between views), not noise, and cannot be "
+      "made small by any silhouette method. The distance from the truth to the result (comp_*) stays near zero "
+      "unless silhouettes or poses are wrong. Silhouette IoU is measured in views held out of the reconstruction "
+      "(k-fold over the views) and works without ground truth; dist_to_hull_* is the distance of the sphere "
+      "methods' points to the exact hull of the same silhouettes (both sample the same surface, so it must be small).");
+  report.AddSection("Metrics");
+  std::vector<std::string> shown{"dataset", "method", "status", "views", "time_ms", "peak_rss_mb", "points", "faces",
+                                 "volume", "acc_mean", "acc_p95", "comp_mean", "comp_p95", "hausdorff", "chamfer"};
+  shown.insert(shown.end(), fscore_columns.begin(), fscore_columns.end());
+  for (const char* c : {"normal_err_mean_deg", "volume_iou", "sil_iou_kfold", "sil_iou_views_mean", "dist_to_hull_mean",
+                        "dist_to_hull_max", "message"})
+    shown.push_back(c);
   auto is_distance = [](const std::string& k) {
     return k.rfind("acc_", 0) == 0 || k.rfind("comp_", 0) == 0 || k == "hausdorff" || k == "chamfer" ||
            k.rfind("dist_to_hull", 0) == 0;
   };
+  Json table = Json::array();
   for (const auto& e : results) {
-    html << "<tr>";
+    Json row = Json::object();
     for (const auto& c : shown) {
       const Json& v = e.metrics.contains(c) ? e.metrics[c] : Json();
       std::string cell;
@@ -263,70 +347,86 @@ void WriteEvaluationReport(const std::filesystem::path& out, const std::vector<E
         cell = Fmt(is_distance(c) ? 1000.0 * v.get<double>() : (c == "volume" ? 1e6 * v.get<double>() : v.get<double>()), 4);
       else if (!v.is_number_float())
         cell = Cell(v);
-      html << "<td>" << Html(cell) << "</td>";
+      row[c] = cell;
     }
-    html << "</tr>";
+    table.push_back(row);
   }
-  html << "</table><p>volume in cm&sup3;; full columns in metrics.csv / metrics.json.</p>";
+  report.AddTable(table, "distances in mm, time in ms, volume in cm^3; every column in metrics.csv / metrics.json",
+                  true, shown);
 
   // Grasps planned on the sphere methods' surfaces, scored on the object.
-  bool any_grasp = false;
-  for (const auto& e : results) any_grasp = any_grasp || e.metrics.contains("grasp_status");
-  if (any_grasp) {
-    html << "<h2>Grasps on the reconstruction and on the object</h2><p>The default planner (as fvg-plan: the "
-            "compression replayed toward the surface, objective "
-         << Html(results.empty() ? std::string() : Cell(results.front().metrics.value("grasp_objective", Json())))
-         << ") on each sphere method's surface; with a ground-truth mesh every contact is moved onto the nearest true "
-            "point with the true normal there: <i>gt_max_gap</i> is the largest contact gap to the object (mm), "
-            "<i>on air</i> the fingertips more than 3 mm outside it, epsilon and force closure are recomputed "
-            "there with the same torque origin and scale.</p><table><tr>";
-    const std::vector<std::string> grasp_shown{"dataset", "method", "grasp_status", "grasp_cei_deg", "grasp_eegi_deg",
-                                               "grasp_epsilon", "grasp_force_closure", "grasp_gt_epsilon",
-                                               "grasp_gt_force_closure", "grasp_gt_max_gap_mm", "grasp_gt_on_air"};
-    for (const auto& c : grasp_shown) html << "<th>" << c << "</th>";
-    html << "</tr>";
-    for (const auto& e : results) {
-      if (!e.metrics.contains("grasp_status")) continue;
-      html << "<tr>";
-      for (const auto& c : grasp_shown) {
-        const Json& v = e.metrics.contains(c) ? e.metrics[c] : Json();
-        html << "<td>" << Html(v.is_number_float() ? (std::isfinite(v.get<double>()) ? Fmt(v.get<double>(), 4) : "") : Cell(v))
-             << "</td>";
-      }
-      html << "</tr>";
+  const std::vector<std::string> grasp_shown{"dataset", "method", "grasp_status", "grasp_cei_deg", "grasp_eegi_deg",
+                                             "grasp_epsilon", "grasp_force_closure", "grasp_gt_epsilon",
+                                             "grasp_gt_force_closure", "grasp_gt_max_gap_mm", "grasp_gt_on_air"};
+  Json grasp_table = Json::array();
+  for (const auto& e : results) {
+    if (!e.metrics.contains("grasp_status")) continue;
+    Json row = Json::object();
+    for (const auto& c : grasp_shown) {
+      const Json& v = e.metrics.contains(c) ? e.metrics[c] : Json();
+      row[c] = v.is_number_float() ? (std::isfinite(v.get<double>()) ? Fmt(v.get<double>(), 4) : "") : Cell(v);
     }
-    html << "</table>";
+    grasp_table.push_back(row);
+  }
+  if (!grasp_table.empty()) {
+    report.AddSection("Grasps on the reconstruction and on the object");
+    report.AddParagraph(
+        "The default planner (as fvg-plan: the compression replayed toward the surface, objective " +
+        Cell(results.front().metrics.value("grasp_objective", Json())) +
+        ") on each sphere method's surface; with a ground-truth mesh every contact is moved onto the nearest true "
+        "point with the true normal there: grasp_gt_max_gap_mm is the largest contact gap to the object, grasp_gt_on_air "
+        "the fingertips more than 3 mm outside it; epsilon and force closure are recomputed there with the same torque "
+        "origin and scale.");
+    report.AddTable(grasp_table, "", true, grasp_shown);
   }
 
-  html << "<h2>Accuracy against time</h2>";
-  WriteImageAtomic(out / "figures" / "chamfer_vs_time.png",
-                   ScatterPlot("symmetric Chamfer distance vs time", "Chamfer (mm)", results, "chamfer", 1000.0));
-  WriteImageAtomic(out / "figures" / "siliou_vs_time.png",
-                   ScatterPlot("held-out silhouette IoU vs time", "IoU", results, "sil_iou_kfold", 1.0));
-  html << "<img src=\"figures/chamfer_vs_time.png\"><img src=\"figures/siliou_vs_time.png\">";
-  html << "<h2>Error distributions and results</h2>";
+  report.AddSection("Accuracy against time");
+  auto save = [&](const Figure& figure, const std::string& name, const std::string& caption) {
+    const SavedFigure saved = figure.SaveAll(out / "figures" / (name + ".png"));
+    report.AddFigure("figures/" + name + ".png", caption, Relative(saved, out));
+  };
+  save(ScatterPlot("symmetric Chamfer distance against time", "Chamfer (mm)", results, "chamfer", 1000.0),
+       "chamfer_vs_time", "Chamfer distance to the ground truth against wall time, one point per dataset.");
+  save(ScatterPlot("held-out silhouette IoU against time", "IoU", results, "sil_iou_kfold", 1.0), "siliou_vs_time",
+       "Silhouette IoU in views held out of the reconstruction against wall time.");
+
+  report.AddSection("Datasets");
+  std::vector<Scene3D> scenes;
   for (const EvalInputs* in : inputs) {
     std::vector<const MethodEvaluation*> evs;
     for (const auto& e : results)
       if (e.dataset == in->name) evs.push_back(&e);
-    html << "<h3>" << Html(in->name) << "</h3>";
+    report.AddSubsection(in->name);
     if (in->has_truth) {
-      const std::string f = "figures/dist_" + Safe(in->name) + ".png";
-      WriteImageAtomic(out / f, DistancePlot(in->name + ": result to ground truth", evs));
-      html << "<img src=\"" << f << "\"><br>";
+      save(DistancePlot(in->name + ": distance result -> truth", evs, true), "cdf_" + Safe(in->name),
+           "Cumulative distribution of the distance from area-uniform samples of each result to the ground truth.");
+      save(DistancePlot(in->name + ": distance result -> truth", evs, false), "hist_" + Safe(in->name),
+           "Histogram of the same distances.");
     } else {
-      html << "<p>No ground-truth mesh: only silhouette IoU and the distance to the exact hull.</p>";
+      report.AddParagraph("No ground-truth mesh: only silhouette IoU and the distance to the exact hull.");
     }
+    std::vector<std::string> files;
     for (const auto* e : evs) {
+      for (const std::string& f : WriteResultFiles(out, *e)) files.push_back(f);
       if (e->result.empty() || in->cameras.empty()) continue;
-      const std::string f = "figures/result_" + Safe(in->name) + "_" + Safe(e->method) + ".png";
-      WriteImageAtomic(out / f, ResultPicture(e->result, in->cameras[0]));
-      html << "<figure style=\"display:inline-block\"><img src=\"" << f << "\"><figcaption>" << Html(e->method)
-           << "</figcaption></figure>";
+      const std::string name = "result_" + Safe(in->name) + "_" + Safe(e->method);
+      save(ImageFigure(ResultPicture(e->result, in->cameras[0])), name, e->method + " seen from view 0.");
     }
+    if (!files.empty()) {
+      std::string list = "<ul>";
+      for (const auto& f : files) list += "<li><a href=\"" + HtmlEscape(f) + "\">" + HtmlEscape(f) + "</a></li>";
+      report.AddRawHtml(list + "</ul>");
+    }
+    scenes.push_back(DatasetScene(*in, evs));
   }
-  html << "</body></html>\n";
-  WriteFileAtomic(out / "report.html", html.str());
+  if (!scenes.empty()) {
+    report.AddSection("3D view");
+    report.AddViewer3D(scenes, "Every dataset's results (choose the dataset above the view; turn layers on and off on "
+                               "the right), coloured by the distance of each vertex to the ground truth when it is "
+                               "known, with the ground truth translucent.");
+  }
+  report.Write(out / "report.html");
 }
+
 
 }  // namespace fvg

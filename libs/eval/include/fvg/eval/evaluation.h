@@ -47,8 +47,13 @@ struct EvalOptions {
   SurfacePlanOptions grasp_plan = DefaultGraspPlan();
   GroundTruthOptions grasp_truth;
   static SurfacePlanOptions DefaultGraspPlan();  // fvg-plan's defaults, without the global search
+  // F-score distances (m): one metric fscore_<tau in mm>mm each (FScoreKey), with a truth.
+  std::vector<double> fscore_tau_m{0.001, 0.002, 0.005};
   bool Check(std::string* why = nullptr) const;
 };
+
+// "fscore_2mm" for tau = 0.002 m (the metric's key in metrics.csv / metrics.json).
+std::string FScoreKey(double tau_m);
 
 // What every method needs from a dataset, computed once.
 struct EvalInputs {
@@ -68,7 +73,8 @@ struct EvalInputs {
 // own, e.g. source.unit_sphere_world written by fvg-import for DTU).
 EvalInputs LoadEvalInputs(const std::filesystem::path& dataset_dir, const EvalOptions& options);
 
-// One reconstruction: a mesh (exact-hull, voxel) or oriented points (sphere methods).
+// One reconstruction: a mesh (exact-hull, voxel) or oriented points (sphere methods, which also
+// fill `mesh` with the points meshed on their grid, recon/surface_io.h SnapshotToMesh).
 struct Reconstruction {
   std::string method;
   bool is_mesh = false;
@@ -89,8 +95,18 @@ struct MethodEvaluation {
   std::string dataset, method;
   Reconstruction result;
   Json metrics = Json::object();         // flat: time_ms, memory, distances, IoU, ...
-  std::vector<double> distances;         // result -> truth (plots)
+  std::vector<double> distances;         // result -> truth (plots): area-uniform samples of the result
+  std::vector<double> vertex_errors;     // with a truth: distance (m) of each result vertex
+                                         // (mesh vertices, or the points) to the truth surface
 };
+
+// A result made by another tool (`--result NAME=PATH`): a triangle mesh, or a point cloud (PLY
+// without faces; normals when present). Throws fvg::Error naming the file.
+Reconstruction LoadExternalResult(const std::string& name, const std::filesystem::path& path);
+// Measures a given result on the dataset as EvaluateDataset measures a method's, except the
+// k-fold silhouette IoU (the result cannot be re-made without views); its silhouette IoU is taken
+// in every view instead (sil_iou_views_mean / _min, also given for the methods).
+MethodEvaluation EvaluateResult(const EvalInputs& inputs, Reconstruction result, const EvalOptions& options);
 
 // Runs every method on the dataset and measures it; exact-hull results, when present, also give
 // the sphere methods' distance to the exact hull. Progress on stderr. A method that throws gets
@@ -102,7 +118,9 @@ std::vector<MethodEvaluation> EvaluateDataset(const EvalInputs& inputs, const Ev
 std::vector<MethodEvaluation> ErrorRows(const std::string& dataset, const EvalOptions& options,
                                         const std::string& message);
 
-// metrics.csv, metrics.json, report.html and its PNG figures in `out_dir`.
+// metrics.csv, metrics.json, report.html (tables, an interactive 3D view of every dataset's
+// results and truth), figures/ (PNG + SVG + CSV each) and results/ (each reconstruction as PLY,
+// and with a truth its per-vertex error PLY) in `out_dir`.
 void WriteEvaluationReport(const std::filesystem::path& out_dir, const std::vector<EvalInputs*>& inputs,
                            const std::vector<MethodEvaluation>& results, const std::string& command);
 

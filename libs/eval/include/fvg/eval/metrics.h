@@ -92,6 +92,7 @@ struct SurfaceComparison {
   double volume_iou = 0.0;
   double volume_iou_stderr = 0.0;
   std::vector<double> result_to_truth_distances;  // for plots
+  std::vector<double> truth_to_result_distances;  // of the truth samples (F-score recall)
   std::string message;            // why something is missing (e.g. "result not closed: no IoU")
 };
 
@@ -102,6 +103,12 @@ SurfaceComparison CompareMeshes(const TriangleMesh& result, const TriangleMesh& 
 // truth surface, truth samples to the nearest result point. No IoU.
 SurfaceComparison ComparePoints(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::Vector3d>& normals,
                                 const TriangleMesh& truth, const SurfaceComparisonOptions& options = {});
+
+// F-score at distance tau (Knapitsch et al., Tanks and Temples): precision = fraction of
+// result->truth distances <= tau, recall = fraction of truth->result distances <= tau,
+// F = 2 P R / (P + R) (0 when both are 0). Throws fvg::Error for an empty list or tau <= 0.
+double FScore(const std::vector<double>& result_to_truth, const std::vector<double>& truth_to_result, double tau,
+              double* precision = nullptr, double* recall = nullptr);
 
 // Monte-Carlo IoU of two closed meshes in the union of their bounding boxes.
 double VolumeIoU(const TriangleMesh& a, const TriangleMesh& b, std::size_t samples, unsigned seed,
