@@ -267,7 +267,7 @@ int main(int argc, char** argv) {
         app.add_option("--max-hand-condition", p.max_hand_condition, "global kinematic index: hand Jacobian condition bound")
             ->capture_default_str();
         app.add_flag("!--no-link-collisions", p.check_link_collisions, "do not test finger links against the surface and each other");
-        app.add_option("--max-combinations", p.max_combinations_per_move, "refuse hands with more neighbour combinations per move (9^fingers)")
+        app.add_option("--max-combinations", p.max_combinations_per_move, "refuse hands with more neighbour combinations per move (9^fingers; 0 = the FVG_MAX_GRASP_COMBINATIONS limit, 1e6)")
             ->capture_default_str();
         app.add_option("--k-neighbors", p.normals.k_neighbors, "PCL normal estimation: k nearest neighbours")->capture_default_str();
         app.add_option("--normal-radius", p.normals.radius, "PCL normal estimation: radius (m), overrides k when > 0");

@@ -74,7 +74,8 @@ bool LocalPlannerOptions::Check(std::string* why) const {
   if (restore_rings < 0) return fail("restore_rings must be >= 0");
   if (max_moves_per_snapshot < 1) return fail("max_moves_per_snapshot must be >= 1");
   if (!(min_relative_gain >= 0)) return fail("min_relative_gain must be >= 0");
-  if (!(max_combinations_per_move >= 1)) return fail("max_combinations_per_move must be >= 1");
+  if (!(max_combinations_per_move == 0 || max_combinations_per_move >= 1))
+    return fail("max_combinations_per_move must be 0 (fvg's limit) or >= 1");
   std::string sub;
   if (!ik.Check(&sub) || !palm.Check(&sub) || !normals.Check(&sub) || !wrench.Check(&sub)) return fail(sub);
   return true;
@@ -199,18 +200,21 @@ LocalGraspPlanner::LocalGraspPlanner(HandModel hand, LocalPlannerOptions options
   std::string why;
   Require(hand.Check(&why), "planner: hand \"" + hand.name + "\": ", why);
   Require(options.Check(&why), "planner options: ", why);
-  // Each move enumerates 9 candidates (a contact and its 8 neighbours) per finger: fvg's limit
-  // (FVG_MAX_GRASP_COMBINATIONS), then the planner's own bound.
+  // Each move enumerates 9 candidates (a contact and its 8 neighbours) per finger: one bound, the
+  // option when set, else fvg's limit (FVG_MAX_GRASP_COMBINATIONS).
   const double combinations = CombinationsPerMove(hand);
-  Require(limits::kGraspCombinations.Allows(combinations),
-          "planner: hand \"" + hand.name + "\" has " + std::to_string(hand.finger_count()) + " fingers: 9^" +
-              std::to_string(hand.finger_count()) + " = " + limits::kGraspCombinations.Message(combinations));
-  Require(combinations <= options.max_combinations_per_move,
-          "planner: hand \"" + hand.name + "\" has " + std::to_string(hand.finger_count()) + " fingers, i.e. 9^" +
-              std::to_string(hand.finger_count()) + " = " + std::to_string(static_cast<long double>(combinations)) +
-              " neighbour combinations per move, more than max_combinations_per_move = " +
-              std::to_string(static_cast<long long>(options.max_combinations_per_move)) +
-              " (use a hand with fewer fingers or raise the bound)");
+  const std::string fingers = "planner: hand \"" + hand.name + "\" has " + std::to_string(hand.finger_count()) +
+                              " fingers: 9^" + std::to_string(hand.finger_count()) + " = ";
+  if (options.max_combinations_per_move > 0)
+    Require(combinations <= options.max_combinations_per_move,
+            fingers + std::to_string(static_cast<long long>(combinations)) +
+                " candidate combinations per planner move, more than max_combinations_per_move = " +
+                std::to_string(static_cast<long long>(options.max_combinations_per_move)) +
+                " (use a hand with fewer fingers or raise the bound)");
+  else
+    Require(limits::kGraspCombinations.Allows(combinations),
+            fingers + limits::kGraspCombinations.Message(combinations) +
+                "; or set max_combinations_per_move (fvg-plan --max-combinations)");
   impl_ = std::make_unique<Impl>(std::move(hand), std::move(options));
 }
 LocalGraspPlanner::~LocalGraspPlanner() = default;

@@ -80,7 +80,8 @@ struct LocalPlannerOptions {
   bool stop_when_all_dropped = true; // SPEC: the search ends when every candidate is dropped
   // 9^n combinations per move for n fingers: hands whose neighbourhood is larger than this are
   // refused when the planner is built (a 12-finger hand would need 9^12 = 2.8e11 per move).
-  double max_combinations_per_move = 1e6;
+  // 0 = fvg's limit limits::kGraspCombinations (1e6, or FVG_MAX_GRASP_COMBINATIONS).
+  double max_combinations_per_move = 0;
   // Beyond the paper: when the target has become unacceptable on a new surface (its normals
   // changed) and none of its 9^n neighbour combinations passes, move instead to the kinematically
   // valid combination with the smallest threshold violation
@@ -207,7 +208,7 @@ struct PlannerResult {
 class LocalGraspPlanner {
  public:
   // Throws fvg::Error for an invalid hand or options, and when the hand's 9^n neighbourhood
-  // exceeds options.max_combinations_per_move.
+  // exceeds options.max_combinations_per_move (by default fvg's FVG_MAX_GRASP_COMBINATIONS limit).
   LocalGraspPlanner(HandModel hand, LocalPlannerOptions options = {});
   ~LocalGraspPlanner();
 
