@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Measures camera pose refinement (SPEC stage 4) on rendered, textured scenes; the figures of
+# Measures camera pose refinement (stage 4) on rendered, textured scenes; the figures of
 # docs/pose-refinement.md come from this one command:
 #
 #   scripts/measure_pose_refinement.sh [BUILD_DIR] [OUT_DIR]

@@ -1,4 +1,4 @@
-// fvg-import: converts a calibrated photo set into the native dataset folder (SPEC "Interfaces").
+// fvg-import: converts a calibrated photo set into the native dataset folder (docs/import.md).
 #include <map>
 
 #include "fvg/app/app.h"

@@ -1,4 +1,4 @@
-// fvg-plan: the local grasp planner (SPEC stages 7-9) on a reconstructed surface.
+// fvg-plan: the local grasp planner (stages 7-9) on a reconstructed surface.
 // Reads surface.ply (points with grid_index/grid_resolution from fvg-reconstruct; any point
 // cloud PLY otherwise), replays the sphere compression toward it (the planner runs on every
 // snapshot, as in the method), and writes grasp.json, trajectories.json, polyline PLYs and
@@ -143,7 +143,7 @@ void Run(Args& a) {
   fvg::ParseOptionValues([&] {
     if (a.paper) planner.ApplyPaperRule();
     if (a.objective_given || !a.paper) planner.objective = fvg::ParsePlannerObjective(a.objective);
-    planner.min_contact_height = a.table_clearance;  // the table is z = 0 (SPEC stage 1)
+    planner.min_contact_height = a.table_clearance;  // the table is z = 0 (stage 1)
     std::string why;
     fvg::Require(a.plan.Check(&why), why);
     fvg::Require(a.truth.Check(&why), why);

@@ -1,4 +1,4 @@
-// fvg-reconstruct: reconstruction from a dataset with masks (SPEC stages 3, 5 and 6).
+// fvg-reconstruct: reconstruction from a dataset with masks (stages 3, 5 and 6).
 //   --method sphere        sphere compression, fast mode (default)
 //   --method sphere-paper  sphere compression as in the paper (reference)
 //   --method exact-hull | voxel   the exact polyhedral hull / voxel carving (fvg_hull)

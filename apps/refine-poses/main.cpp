@@ -1,5 +1,5 @@
 // fvg-refine-poses: refines the given camera poses of a dataset with image features and a Ceres
-// bundle adjustment (SPEC stage 4) and writes a dataset folder with the refined poses.
+// bundle adjustment (stage 4) and writes a dataset folder with the refined poses.
 // Images, masks and the ground-truth mesh are hard-linked (or copied) into the output; every
 // file is written atomically and dataset.json last, so a folder with a dataset.json is whole.
 #include <filesystem>

@@ -1,4 +1,4 @@
-// fvg-run: the whole method end to end (SPEC stages 1-10).
+// fvg-run: the whole method end to end (stages 1-10).
 //   fvg-run --object NAME-or-MESH --out DIR   render -> silhouettes -> centre -> (pose refinement)
 //                                             -> reconstruction || planning -> trajectories
 //   fvg-run --dataset DIR --out DIR           real data: from the silhouettes on

@@ -1,4 +1,4 @@
-// fvg-silhouettes: blob analysis of every view of a dataset (SPEC stage 2). Writes a dataset
+// fvg-silhouettes: blob analysis of every view of a dataset (stage 2). Writes a dataset
 // folder whose views all have masks, with each mask's centroid and the views' silhouette
 // consistency in summary.json (docs/reconstruction.md, "Silhouettes").
 #include <algorithm>

@@ -1,4 +1,4 @@
-# Camera pose refinement (SPEC stage 4). Ceres lives only in src/bundle_adjustment.cpp,
+# Camera pose refinement (stage 4). Ceres lives only in src/bundle_adjustment.cpp,
 # OpenCV feature code in src/features.cpp and src/tracks.cpp (masks, ECC re-location); the
 # public headers are Eigen/std (+ cv::Mat). Views, pairs and tracks run in parallel on TBB.
 fvg_add_library(NAME fvg_calib

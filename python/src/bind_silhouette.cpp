@@ -26,7 +26,7 @@ void BindSilhouette(py::module_& m) {
       .def(py::init(&ParseThresholdMode), py::arg("name"), "From 'auto', 'fixed', 'otsu' or 'colour-key'.");
   py::implicitly_convertible<py::str, ThresholdMode>();
 
-  auto options = OptionsClass<SilhouetteOptions>(m, "SilhouetteOptions", "Blob analysis settings (SPEC stage 2).");
+  auto options = OptionsClass<SilhouetteOptions>(m, "SilhouetteOptions", "Blob analysis settings (stage 2).");
   options.def_readwrite("threshold_mode", &SilhouetteOptions::threshold_mode)
       .def_readwrite("threshold", &SilhouetteOptions::threshold, "FIXED: grey level 0..255.")
       .def_property(

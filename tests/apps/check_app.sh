@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Contract every fvg app keeps (SPEC "Interfaces"): --help exits 0 and prints usage; a bad input
+# Contract every fvg app keeps (docs/architecture.md, docs/robustness.md): --help exits 0 and prints usage; a bad input
 # exits non-zero with exactly one line on stderr that names the offending path; nothing is left
 # in the output folder but what was there before.
 # Usage: check_app.sh APP_BINARY BAD_PATH ARGS... (ARGS contain @OUT@ for the output folder)

@@ -16,7 +16,7 @@ namespace fvg::testing {
 // A ray hit test: does the ray origin + s * direction (s > 0) meet the shape?
 using RayHit = std::function<bool(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction)>;
 
-// Paper stations (SPEC stage 1): top view, n1 views at alpha1 from the vertical, n2 at alpha2,
+// Paper stations (stage 1): top view, n1 views at alpha1 from the vertical, n2 at alpha2,
 // all at `distance` from `target`, looking at it.
 inline std::vector<Camera> PaperStations(const Eigen::Vector3d& target, double distance, int width, int height,
                                          double focal, int n1 = 4, int n2 = 8, double alpha1_deg = 45,

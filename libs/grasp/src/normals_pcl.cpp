@@ -1,4 +1,4 @@
-// The only file of fvg_grasp that includes PCL (compile cost, see BUILD-NOTES).
+// The only file of fvg_grasp that includes PCL (compile cost; docs/architecture.md, "Build cost").
 #include <pcl/features/normal_3d.h>
 #include <pcl/kdtree/kdtree_flann.h>
 #include <pcl/point_cloud.h>

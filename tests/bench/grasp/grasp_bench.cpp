@@ -1,4 +1,4 @@
-// Planning time per snapshot and in total (SPEC stage 8), plus the pieces: CLIK, PCL normals,
+// Planning time per snapshot and in total (stage 8), plus the pieces: CLIK, PCL normals,
 // epsilon (qhull), the global search. Surfaces: the smooth prism / sphere sampled on the
 // cube-sphere grid, a compression replay of 30 snapshots.
 #include <benchmark/benchmark.h>

@@ -1,5 +1,5 @@
 #pragma once
-// Image features across the views of a dataset and their pairwise matches (SPEC stage 4).
+// Image features across the views of a dataset and their pairwise matches (stage 4).
 // OpenCV SIFT (or ORB) keypoints. Only the pairs of views that the given poses say overlap are
 // matched (SelectViewPairs). Each pair is matched in two passes:
 //   1. the strongest keypoints of both views by brute-force nearest neighbours with Lowe's
@@ -49,7 +49,7 @@ struct FeatureOptions {
 };
 
 struct ViewFeatures {
-  std::vector<Eigen::Vector2d> keypoints;  // pixel coordinates (SPEC convention), strongest first
+  std::vector<Eigen::Vector2d> keypoints;  // pixel coordinates (pixel (0,0) is the top-left pixel's centre), strongest first
   std::vector<float> sizes;                // keypoint support diameter (px), OpenCV KeyPoint::size
   std::vector<float> angles;               // keypoint orientation (deg), OpenCV KeyPoint::angle
   cv::Mat descriptors;                     // one row per keypoint (CV_32F SIFT, CV_8U ORB)

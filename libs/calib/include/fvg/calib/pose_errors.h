@@ -31,7 +31,7 @@ struct SharedOffset {
   double scale = 1.0;
   // Its parts: tilt = angle between rotation * z and z; yaw = remaining rotation about z;
   // height = translation z; horizontal = |translation xy| (displacement of the world origin,
-  // which lies on the table under the object in SPEC datasets).
+  // which lies on the table under the object in rendered datasets).
   double tilt_deg() const;
   double yaw_deg() const;
   double height_m() const { return translation.z(); }

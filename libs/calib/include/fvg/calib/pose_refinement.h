@@ -1,5 +1,5 @@
 #pragma once
-// Camera pose refinement (SPEC stage 4): features tracked across the views, triangulated with
+// Camera pose refinement (stage 4): features tracked across the views, triangulated with
 // the given poses, then a robust bundle adjustment with a prior per pose and the known table
 // plane (z = 0) as the gauge anchor for height and tilt. When the given poses are already
 // consistent with the images, or there are too few features, the input poses are kept and the

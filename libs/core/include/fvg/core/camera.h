@@ -1,5 +1,5 @@
 #pragma once
-// Pinhole camera with the OpenCV distortion model. Conventions (SPEC "Interfaces"):
+// Pinhole camera with the OpenCV distortion model. Conventions (docs/architecture.md):
 // pixel (0,0) is the centre of the top-left pixel, x right, y down, the camera looks along +z.
 #include <Eigen/Core>
 #include <optional>

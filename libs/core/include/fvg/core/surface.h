@@ -1,6 +1,6 @@
 #pragma once
 // The sampled surface that reconstruction publishes after every iteration and the planner
-// reads (SPEC stages 5, 8, 10). A snapshot is immutable once published and shared by pointer,
+// reads (stages 5, 8, 10). A snapshot is immutable once published and shared by pointer,
 // so the planner never copies it and the reconstruction never waits for the planner.
 #include <Eigen/Core>
 #include <array>

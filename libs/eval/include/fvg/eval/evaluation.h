@@ -1,5 +1,5 @@
 #pragma once
-// Runs reconstruction methods on datasets in-process and measures them (SPEC stage 6 and
+// Runs reconstruction methods on datasets in-process and measures them (stage 6 and
 // "Accuracy is measured, not assumed"): the engine of fvg-eval.
 #include <Eigen/Core>
 #include <filesystem>

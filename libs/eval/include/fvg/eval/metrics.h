@@ -1,5 +1,5 @@
 #pragma once
-// Accuracy measures (SPEC "Accuracy is measured, not assumed"): surface distances between a
+// Accuracy measures (docs/evaluation.md): surface distances between a
 // result and a ground-truth mesh from dense uniform sampling of both with a CGAL AABB tree,
 // volume IoU of closed meshes (Monte-Carlo with CGAL::Side_of_triangle_mesh), normal angular
 // error, silhouette IoU of re-projected results, and distances of points to a mesh.

@@ -15,7 +15,7 @@ Json PlannerOptionsToJson(const LocalPlannerOptions& options);
 // A grasp: contacts (position, normal, joints, ...), indices, objective values, every criterion
 // with its threshold and recorded value, epsilon and force closure.
 Json GraspToJson(const Grasp& grasp, const HandModel& hand, const LocalPlannerOptions& options);
-// grasp.json: the SPEC keys at the top (status, contacts, cei_deg, eegi_deg, prism_area,
+// grasp.json: the documented keys (docs/planner.md) at the top (status, contacts, cei_deg, eegi_deg, prism_area,
 // epsilon_l1, force_closure) plus the planner's options, the torque scale, palm, initial grasp,
 // discard counts and times.
 Json PlannerResultToJson(const PlannerResult& result, const HandModel& hand, const LocalPlannerOptions& options);

@@ -1,6 +1,6 @@
 #pragma once
 // Surface normals of sampled points with PCL (pcl::NormalEstimation: PCA of the neighbourhood),
-// oriented outward (SPEC stage 7). PCL stays inside one .cpp; this interface is plain Eigen.
+// oriented outward (stage 7). PCL stays inside one .cpp; this interface is plain Eigen.
 #include <Eigen/Core>
 #include <memory>
 #include <string>

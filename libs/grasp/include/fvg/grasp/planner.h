@@ -1,5 +1,5 @@
 #pragma once
-// The local grasp planner of the paper (Section IV; SPEC stage 8), as a stepping API:
+// The local grasp planner of the paper (Section IV; stage 8), as a stepping API:
 //
 //   LocalGraspPlanner planner(hand, options);
 //   planner.Initialize(first_snapshot);            // initial grasp on the sphere, palm pose
@@ -71,13 +71,13 @@ struct LocalPlannerOptions {
   // Beyond the paper: finger links as capsules (FingerModel::link_radius) must not touch the
   // surface points (the fingertip pad excepted) nor each other.
   bool check_link_collisions = true;
-  // Contacts lower than this world z are dropped (SPEC: the table is z = 0; fvg-plan and fvg-run
+  // Contacts lower than this world z are dropped (the table is z = 0; fvg-plan and fvg-run
   // use a fingertip's clearance above it, kDefaultTableClearance). -inf: no table.
   double min_contact_height = -std::numeric_limits<double>::infinity();
   double initial_azimuth_deg = 0.0;  // palm yaw: finger i's initial contact at its base azimuth + this
   int max_moves_per_snapshot = 1000; // safety bound on target changes within one snapshot
   double min_relative_gain = 1e-9;   // a candidate beats the target when its value > (1 + gain) * the target's
-  bool stop_when_all_dropped = true; // SPEC: the search ends when every candidate is dropped
+  bool stop_when_all_dropped = true; // the search ends when every candidate is dropped
   // 9^n combinations per move for n fingers: hands whose neighbourhood is larger than this are
   // refused when the planner is built (a 12-finger hand would need 9^12 = 2.8e11 per move).
   double max_combinations_per_move = 1e6;
@@ -91,7 +91,7 @@ struct LocalPlannerOptions {
   // rule (LocalPlannerOptions::Paper()).
   bool restore_feasibility = true;
   int restore_rings = 6;
-  // SPEC stage 7: normals by PCL. true: use SurfaceSnapshot::normals when filled (e.g. fvg_recon's
+  // Stage 7: normals by PCL. true: use SurfaceSnapshot::normals when filled (e.g. fvg_recon's
   // grid normals, cheaper) instead.
   bool use_snapshot_normals = false;
   ClikOptions ik;
@@ -234,7 +234,7 @@ class LocalGraspPlanner {
   std::unique_ptr<Impl> impl_;
 };
 
-// Threaded mode (SPEC stage 10): runs the planner on the newest snapshot of `channel` until a
+// Threaded mode (stage 10): runs the planner on the newest snapshot of `channel` until a
 // final snapshot has been planned. Initialises it on the first snapshot when needed. Blocks.
 const PlannerResult& RunPlannerOnChannel(LocalGraspPlanner& planner, const SnapshotChannel& channel);
 

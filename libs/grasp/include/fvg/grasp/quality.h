@@ -1,5 +1,5 @@
 #pragma once
-// Grasp quality of point contacts (SPEC stage 8): the paper's discretised Mirtich-Canny
+// Grasp quality of point contacts (stage 8): the paper's discretised Mirtich-Canny
 // indices (CEI, EEGI, the outer triangle / circumscribing prism) and, beyond the paper, the
 // Ferrari-Canny epsilon (L1) quality with friction cones and force closure (qhull).
 #include <Eigen/Core>

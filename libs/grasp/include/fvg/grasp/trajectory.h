@@ -1,5 +1,5 @@
 #pragma once
-// Finger trajectories (SPEC stage 9, the paper's order): the sequence of targets gives each finger
+// Finger trajectories (stage 9, the paper's order): the sequence of targets gives each finger
 // its via points on the surface; a spatial low-pass filter (a centred moving average whose window
 // shrinks at the ends, so the first and the final point are kept exactly) smooths them and their
 // normals; the finger path floats at exactly delta_f from the filtered path along its (unit)

@@ -1,5 +1,5 @@
 #pragma once
-// A multi-finger hand (SPEC "The hand"): a palm whose pose the arm sets and fingers that are
+// A multi-finger hand (docs/hand.md): a palm whose pose the arm sets and fingers that are
 // serial chains of revolute joints ending in a point fingertip. Read from a JSON description
 // (docs/hand.md: format and why JSON rather than URDF).
 //

@@ -1,5 +1,5 @@
 #pragma once
-// Exact polyhedral visual hull (SPEC stage 6): the intersection of the viewing cones of the
+// Exact polyhedral visual hull (stage 6): the intersection of the viewing cones of the
 // silhouette polygons, cut by a bounding box, as a closed triangle mesh. "Exact" is with respect
 // to the polygons (see polygons.h for how masks become polygons) and to the box.
 //

@@ -1,5 +1,5 @@
 #pragma once
-// Silhouette polygons for the exact visual hull (SPEC stage 6): a mask's contours (outer and
+// Silhouette polygons for the exact visual hull (stage 6): a mask's contours (outer and
 // inner) become polygons in the ideal pinhole image of the view.
 //
 // Boundary. The iso-0.5 line of the mask's bilinear interpolation (0/1 values at pixel centres)

@@ -1,5 +1,5 @@
 #pragma once
-// The native dataset folder (SPEC "Interfaces"): DIR/dataset.json plus images, masks and an
+// The native dataset folder (docs/import.md, docs/rendering.md): DIR/dataset.json plus images, masks and an
 // optional ground-truth mesh. Every reader converts into it; every app reads it.
 #include <filesystem>
 #include <optional>
@@ -48,7 +48,7 @@ struct Dataset {
 // Throws fvg::Error "<file>: views[i] (name): <what is wrong>".
 Dataset ReadDataset(const std::filesystem::path& path, bool check_files = true);
 
-// Serialises to JSON (SPEC layout).
+// Serialises to JSON (the layout above).
 Json DatasetToJson(const Dataset& dataset);
 // Writes root/dataset.json atomically (images and masks are the caller's business).
 void WriteDatasetJson(const Dataset& dataset);

@@ -1,5 +1,5 @@
 #pragma once
-// Detection and centring (SPEC stage 1, paper Section II): from an initial camera pose above the
+// Detection and centring (stage 1, paper Section II): from an initial camera pose above the
 // table with the optical axis vertical, blob analysis finds the object; a visual-servoing loop
 // moves the camera parallel to the table until the optical axis passes through the blob
 // centroid; a rough centre of the object is then triangulated from the centroids of a few

@@ -1,5 +1,5 @@
 #pragma once
-// The paper's two synchronised processes (SPEC stage 10): reconstruction and grasp planning on
+// The paper's two synchronised processes (stage 10): reconstruction and grasp planning on
 // two threads, connected by a latest-wins SnapshotChannel (fvg/core/surface.h).
 //
 //  - kThreaded: the reconstruction thread steps as fast as it can and publishes a snapshot after

@@ -1,5 +1,5 @@
 #pragma once
-// Centre of mass and bounding sphere (SPEC stage 3).
+// Centre of mass and bounding sphere (stage 3).
 #include <Eigen/Core>
 #include <string>
 #include <vector>

@@ -1,5 +1,5 @@
 #pragma once
-// The silhouettes of a whole dataset (SPEC stage 2 across views), as fvg-silhouettes and the
+// The silhouettes of a whole dataset (stage 2 across views), as fvg-silhouettes and the
 // end-to-end pipeline compute them:
 //  1. views with a mask keep it (cleaned on request), the others are thresholded from their
 //     images (ExtractSilhouette); with the relative cleaning, the object's scale is the median

@@ -1,6 +1,6 @@
 #pragma once
 // Sphere compression from several centres, for visual hulls that are not star-shaped around one
-// centre (SPEC stage 3: "rays that miss the hull from one centre are covered from others";
+// centre (stage 3: "rays that miss the hull from one centre are covered from others";
 // docs/reconstruction.md, "Several centres").
 //
 // The main centre's grid is compressed first (SphereCompression). Its fixed points are then
@@ -68,7 +68,7 @@ struct MultiCenterSummary {
   std::vector<CenterSummary> centers;
   std::size_t points_total = 0;    // grid points of every centre
   std::size_t points_fixed = 0;    // on the merged surface
-  // The main grid's rays whose part of the hull is on no centre's surface (SPEC points_lost):
+  // The main grid's rays whose part of the hull is on no centre's surface (`points_lost`):
   // `lost_never_entered` reached the main centre without entering the hull (it lies outside the
   // hull there), `lost_hidden` crossed another part of the hull first and no centre sees it.
   std::size_t points_lost = 0;

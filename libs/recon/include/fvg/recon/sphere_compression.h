@@ -1,5 +1,5 @@
 #pragma once
-// Reconstruction by sphere compression (SPEC stage 5, the paper's Section III).
+// Reconstruction by sphere compression (stage 5, the paper's Section III).
 //
 // ns points on a cube-sphere grid of radius rs around the centre c move radially toward c.
 // A point is fixed when it has entered the visual hull; a point that reaches c without entering

@@ -1,5 +1,5 @@
 #pragma once
-// From a dataset to a ready sphere compression (SPEC stages 2-3 for datasets with masks):
+// From a dataset to a ready sphere compression (stages 2-3 for datasets with masks):
 // masks and cameras, the hull test, the compression centre and the verified bounding sphere.
 // Used by fvg-reconstruct, fvg-eval and the end-to-end pipeline, so that every app treats a
 // dataset alike.

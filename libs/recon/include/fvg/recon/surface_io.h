@@ -1,5 +1,5 @@
 #pragma once
-// surface.ply of the sphere methods (SPEC "Interfaces"): one vertex per fixed point (lost and
+// surface.ply of the sphere methods (docs/reconstruction.md): one vertex per fixed point (lost and
 // unfinished points are left out unless asked) with x, y, z, nx, ny, nz and int properties
 // grid_index (cube-sphere index, see sphere_grid.h), state (fvg::PointState as int) and
 // grid_resolution (N, the same on every vertex, so the file alone rebuilds the topology). A surface

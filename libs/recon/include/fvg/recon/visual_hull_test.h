@@ -53,7 +53,7 @@ struct VisualHullTestOptions {
   OutsideImagePolicy outside_image = OutsideImagePolicy::kIgnoreView;
   SilhouetteBoundary boundary = SilhouetteBoundary::kSubpixel;
   double boundary_sigma_px = 0.7;  // kSubpixel: Gaussian blur of the mask before the 0.5 level
-  // false (SPEC): any non-zero mask pixel is object. true: grey levels are pixel coverage
+  // false (the default): any non-zero mask pixel is object. true: grey levels are pixel coverage
   // (anti-aliased masks, alpha mattes): object where coverage >= 0.5, and the sub-pixel
   // boundary follows the coverage (binary masks know their outline only to about +-0.5 px
   // where it runs along pixel rows or columns; coverage masks to about 0.1 px).

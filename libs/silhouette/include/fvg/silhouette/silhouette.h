@@ -1,5 +1,5 @@
 #pragma once
-// Silhouettes by classical blob analysis (SPEC stage 2): threshold (automatic, fixed, Otsu or
+// Silhouettes by classical blob analysis (stage 2): threshold (automatic, fixed, Otsu or
 // colour key), iterative dilation/erosion or a closing sized by the object, connected
 // components, the object's blobs, small-hole filling, a safety margin, centroid by image
 // moments, outer and inner contour polygons.

@@ -1,5 +1,5 @@
 #pragma once
-// Renders a whole synthetic dataset folder (SPEC "Interfaces"): images/, masks/, object.ply
+// Renders a whole synthetic dataset folder (docs/rendering.md): images/, masks/, object.ply
 // (ground truth), dataset.json with given and true poses. Deterministic given the seed.
 #include <cstdint>
 #include <filesystem>

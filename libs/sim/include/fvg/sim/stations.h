@@ -1,5 +1,5 @@
 #pragma once
-// Camera stations (paper Fig. 2, SPEC stage 1) and generic layouts. Every station looks at a
+// Camera stations (paper Fig. 2, stage 1) and generic layouts. Every station looks at a
 // centre point; poses are cam_from_world with the OpenCV camera convention (+z forward, y down).
 #include <Eigen/Core>
 #include <string>
