@@ -13,7 +13,7 @@
 //  - kFast (default): each ray is solved in one go. Per view, polar tables around the image of
 //    c (built once per reconstruction from the classification boundary's 1/4-pixel sub-cells)
 //    give, per direction, radii below which every point is inside and beyond which every
-//    point is outside that view. A vectorised pass over blocks of 256 rays finds, per ray, the
+//    point is outside that view. A vectorised pass over blocks of 128 rays finds, per ray, the
 //    lowest distance t_hi above which one view proves the whole ray outside, and the views
 //    that prove it inside up to t_hi (most of them: they are never looked at again). From
 //    t_hi down only the others are tested: table jumps, safe steps from the view's signed
