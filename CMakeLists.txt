@@ -19,7 +19,7 @@ option(FVG_BUILD_PYTHON "Build the Python module (python/, pybind11)" ON)
 option(FVG_ASAN "Build with AddressSanitizer and UndefinedBehaviorSanitizer (scripts/asan.sh)" OFF)
 option(FVG_FUZZ "Build the fuzz targets with libFuzzer (clang; scripts/fuzz.sh)" OFF)
 
-# Never -march=native: Debian's PCL is built with 16-byte Eigen alignment (see docs/build.md).
+# Never -march=native: Debian's PCL is built with 16-byte Eigen alignment (see docs/architecture.md).
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 if(FVG_TSAN)
   add_compile_options(-fsanitize=thread -g -O1)

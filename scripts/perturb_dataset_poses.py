@@ -2,7 +2,7 @@
 """Writes a copy of a dataset folder whose poses are perturbed like a robot's (measurement of
 pose refinement on real photo sets): every view's pose turns by exactly DEG degrees about a random
 axis and its camera centre moves by exactly MM millimetres in a random direction (independent per
-view, seeded), the model of libs/sim/noise.h:
+view, seeded), the model of fvg/sim/noise.h:
     R_world_from_cam_given = R_world_from_cam_true * Exp(theta a),  C_given = C_true + t d.
 The input poses become cam_from_world_true; images/ and masks/ are symbolic links to the input's.
 

@@ -1,7 +1,7 @@
 #pragma once
 // A 3D scene for the interactive view of report.html (fvg::HtmlReport::AddViewer3D): named
 // layers of meshes, points, polylines, markers and arrows that the reader turns on and off,
-// rotates and zooms (three.js, inlined in the report; see third_party/three/README.md).
+// rotates and zooms (three.js from Debian's libjs-three, inlined in the report; see docs/reports.md).
 //
 // Geometry is stored compactly for inlining: positions quantised to 16 bits per coordinate over
 // each layer's bounding box (an error below 1/131070 of the box, 1.5 µm on a 20 cm object),
