@@ -1,4 +1,4 @@
-// The two model parts added for the paper's 13 stations, against independent truth:
+// Two parts of the refinement model that the paper's 13 stations need, against independent truth:
 // - the shared camera-frame hand-eye block of the bundle adjustment (synthetic tracks with a
 //   known injected offset E: cam_true = E * cam_given);
 // - the affine (ECC) re-location of track observations (a textured plane rendered exactly by
