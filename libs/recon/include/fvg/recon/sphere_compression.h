@@ -17,7 +17,7 @@
 //    lowest distance t_hi above which one view proves the whole ray outside, and the views
 //    that prove it inside up to t_hi (most of them: they are never looked at again). From
 //    t_hi down only the others are tested: table jumps, safe steps from the view's signed
-//    distance field, and where nothing is certified probe steps of max(1, 2 * tolerance_px)
+//    distance field, and where nothing is certified probe steps of max(1, 2 * tolerance_px) / 1.3
 //    pixel-equivalents. The step that enters brackets the crossing between the last outside
 //    and the first inside position; views proven inside over the whole bracket are dropped,
 //    the bracket is bisected with the others until it projects to at most 2 * tolerance_px
