@@ -1,6 +1,6 @@
 #pragma once
 // Sphere compression from several centres, for visual hulls that are not star-shaped around one
-// centre (stage 3: "rays that miss the hull from one centre are covered from others";
+// centre (stage 3: rays that miss the hull from one centre are covered from others;
 // docs/reconstruction.md, "Several centres").
 //
 // The main centre's grid is compressed first (SphereCompression). Its fixed points are then
