@@ -1,5 +1,5 @@
 #pragma once
-// Reconstruction by sphere compression (SPEC stage 5, the paper's Section III).
+// Reconstruction by sphere compression (stage 5, the paper's Section III).
 //
 // ns points on a cube-sphere grid of radius rs around the centre c move radially toward c.
 // A point is fixed when it has entered the visual hull; a point that reaches c without entering
@@ -13,11 +13,11 @@
 //  - kFast (default): each ray is solved in one go. Per view, polar tables around the image of
 //    c (built once per reconstruction from the classification boundary's 1/4-pixel sub-cells)
 //    give, per direction, radii below which every point is inside and beyond which every
-//    point is outside that view. A vectorised pass over blocks of 256 rays finds, per ray, the
+//    point is outside that view. A vectorised pass over blocks of 128 rays finds, per ray, the
 //    lowest distance t_hi above which one view proves the whole ray outside, and the views
 //    that prove it inside up to t_hi (most of them: they are never looked at again). From
 //    t_hi down only the others are tested: table jumps, safe steps from the view's signed
-//    distance field, and where nothing is certified probe steps of max(1, 2 * tolerance_px)
+//    distance field, and where nothing is certified probe steps of max(1, 2 * tolerance_px) / 1.3
 //    pixel-equivalents. The step that enters brackets the crossing between the last outside
 //    and the first inside position; views proven inside over the whole bracket are dropped,
 //    the bracket is bisected with the others until it projects to at most 2 * tolerance_px
