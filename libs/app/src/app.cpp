@@ -5,6 +5,7 @@
 #include <ctime>
 #include <iostream>
 #include <memory>
+#include <sstream>
 
 #include "fvg/core/error.h"
 #include "fvg/core/fs.h"
@@ -19,6 +20,31 @@ namespace {
 std::string g_app_name = "fvg";
 std::string g_command_line;
 bool g_quiet = false;
+const CLI::App* g_app = nullptr;  // the parsed command line, for config.toml
+
+// Thrown by --dump-flags once it has printed the table (exit 0, like --help).
+struct FlagsDumped {};
+
+// Every option of `app` (and of its option groups) as JSON: what scripts/cli_table.py turns into
+// docs/cli.md and checks for one vocabulary across the apps.
+Json DescribeOptions(const CLI::App& app) {
+  Json options = Json::array();
+  for (const CLI::Option* option : app.get_options({})) {
+    if (option->get_group().empty()) continue;  // hidden (--dump-flags itself)
+    const bool flag = option->get_expected_min() == 0;
+    options.push_back({{"name", option->get_name(false, true)},
+                       {"long_names", option->get_lnames()},
+                       {"short_names", option->get_snames()},
+                       {"description", option->get_description()},
+                       {"default", option->get_default_str()},
+                       {"type", flag ? std::string("FLAG") : option->get_type_name()},
+                       {"required", option->get_required()},
+                       {"group", option->get_group()}});
+  }
+  for (const CLI::App* group : app.get_subcommands({}))
+    for (Json& option : DescribeOptions(*group)) options.push_back(std::move(option));
+  return options;
+}
 
 // POSIX shell quoting: words made only of safe characters stay bare, others are single-quoted
 // (a ' inside becomes '\''), so the line can be pasted into a shell to repeat the run.
@@ -59,9 +85,22 @@ int RunApp(const std::string& name, const std::string& description, int argc, ch
   CLI::App app{description, name};
   app.set_version_flag("--version", name + " " + VersionString());
   app.add_flag("--quiet,-q", g_quiet, "No progress output on stderr");
+  app.set_config("--config", "",
+                 "Read options from a TOML (or INI) file, such as the config.toml every run writes into --out; "
+                 "options on the command line override it");
+  app.add_flag_callback("--dump-flags", [&app] {
+       std::cout << Json{{"app", app.get_name()}, {"description", app.get_description()},
+                         {"options", DescribeOptions(app)}}.dump(2)
+                 << "\n";
+       throw FlagsDumped{};
+     })
+      ->group("")  // hidden: for scripts/cli_table.py
+      ->configurable(false);
   try {
     configure(app);
     app.parse(argc, argv);
+  } catch (const FlagsDumped&) {
+    return 0;
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);  // prints help on stdout, exit 0
   } catch (const CLI::CallForVersion& e) {
@@ -72,6 +111,7 @@ int RunApp(const std::string& name, const std::string& description, int argc, ch
     return Fail(name, e.what(), 2);
   }
   Progress::SetGlobalEnabled(!g_quiet);
+  g_app = &app;
   int code = 0;
   try {
     run();
@@ -87,6 +127,7 @@ int RunApp(const std::string& name, const std::string& description, int argc, ch
   } catch (...) {
     code = Fail(name, "unknown failure", 1);
   }
+  g_app = nullptr;
   g_output.reset();  // uncommitted: its temporary folder goes, --out stays as it was
   return code;
 }
@@ -105,7 +146,33 @@ void WriteSummary(const std::filesystem::path& out_dir, const std::string& app, 
   for (const auto& [key, value] : Provenance().items()) summary[key] = value;
   summary["finished_at"] = stamp;
   WriteJsonFile(out_dir / "summary.json", summary);
+  if (g_app != nullptr) WriteResolvedConfig(out_dir / "config.toml");
 }
+
+void WriteResolvedConfig(const std::filesystem::path& file) {
+  Require(g_app != nullptr, "internal: no parsed command line to write as a configuration");
+  // The options given (on the command line or by --config) are settings; the others are written
+  // as comments with their defaults, so the file shows every value and reads back as the same run
+  // (apps tell a given option from a default one, e.g. fvg-silhouettes --dilate). An option with
+  // no default that was not given (CLI11 writes name="") is left out.
+  std::istringstream lines(g_app->config_to_str(true, false));
+  std::string text = "# " + g_app->get_name() + " " + VersionString() +
+                     ": the options of this run; defaults as comments.\n"
+                     "# Repeat it with: " + g_app->get_name() + " --config config.toml --out DIR (relative paths "
+                     "are relative to the folder it ran in)\n";
+  for (std::string line; std::getline(lines, line);) {
+    const std::size_t eq = line.find('=');
+    const CLI::Option* option = eq == std::string::npos ? nullptr : g_app->get_option_no_throw("--" + line.substr(0, eq));
+    if (option != nullptr && option->count() == 0) {
+      if (line.compare(eq, std::string::npos, "=\"\"") == 0) continue;
+      text += "# ";
+    }
+    text += line + "\n";
+  }
+  WriteFileAtomic(file, text);
+}
+
+bool Quiet() { return g_quiet; }
 
 void LogInfo(const std::string& message) {
   if (!g_quiet) std::fprintf(stderr, "[%s] %s\n", g_app_name.c_str(), message.c_str());
@@ -121,6 +188,59 @@ CLI::Validator WithinLimit(double low, const Limit& limit) {
         return {};
       },
       "[" + CLI::detail::to_string(low) + ".." + limit.env + "]");
+}
+
+CLI::Option* AddOutsideImageOption(CLI::App& app, std::string& policy) {
+  return app
+      .add_option("--outside-image", policy,
+                  "What a projection outside an image means: ignore (that view does not veto; a point no view "
+                  "sees is outside), inside (that view does not veto) or outside (that view carves it)")
+      ->check(CLI::IsMember({"ignore", "inside", "outside"}))
+      ->capture_default_str();
+}
+
+CLI::Option* AddThreadsOption(CLI::App& app, int& threads, const std::string& what) {
+  return app.add_option("--threads", threads, "Worker threads (0 = all cores): " + what)
+      ->check(WithinLimit(0, limits::kThreads))
+      ->capture_default_str();
+}
+
+CLI::Option* AddCenterMethodOption(CLI::App& app, std::string& method) {
+  return app
+      .add_option("--center-method", method,
+                  "How the compression centre is found: deepest (the deepest point of the visual hull) or "
+                  "centroid-rays (the paper's least-squares point of the silhouette centroids' rays)")
+      ->check(CLI::IsMember({"deepest", "centroid-rays"}))
+      ->capture_default_str();
+}
+
+CLI::Option* AddSuspectViewsOption(CLI::App& app, std::string& action) {
+  return app
+      .add_option("--suspect-views", action,
+                  "Views whose mask carves away what every other view keeps: keep (report only), drop or repair")
+      ->check(CLI::IsMember({"keep", "drop", "repair"}))
+      ->capture_default_str();
+}
+
+std::pair<CLI::Option*, CLI::Option*> AddThresholdOptions(CLI::App& app, std::string& mode, double& value) {
+  CLI::Option* mode_option =
+      app.add_option("--threshold", mode,
+                     "Silhouette threshold: auto (difference to the border's background colour, Otsu + "
+                     "hysteresis), fixed (--threshold-value), otsu or colour-key")
+          ->check(CLI::IsMember({"auto", "fixed", "otsu", "colour-key"}))
+          ->capture_default_str();
+  CLI::Option* value_option =
+      app.add_option("--threshold-value", value, "Grey level of --threshold fixed (0..255)")->capture_default_str();
+  return {mode_option, value_option};
+}
+
+CLI::Option* AddMethodOption(CLI::App& app, std::string& method, const std::vector<std::string>& more) {
+  std::vector<std::string> names{"sphere", "sphere-paper"};
+  names.insert(names.end(), more.begin(), more.end());
+  std::string help = "Reconstruction method: sphere (sphere compression, fast), sphere-paper (the paper as written)";
+  for (const std::string& name : more)
+    help += ", " + name + (name == "exact-hull" ? " (the exact polyhedral hull)" : name == "voxel" ? " (voxel carving)" : "");
+  return app.add_option("--method", method, help)->check(CLI::IsMember(names))->capture_default_str();
 }
 
 }  // namespace fvg

@@ -7,6 +7,7 @@
 #include <functional>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "fvg/core/error.h"
 #include "fvg/core/json.h"
@@ -14,7 +15,9 @@
 
 namespace fvg {
 
-// Runs an app. `configure` adds options to the CLI11 app; `run` does the work and may throw.
+// Runs an app. Every app gets --help, --version, --quiet/-q, --config FILE (TOML/INI, the
+// config.toml WriteSummary writes) and a hidden --dump-flags (its options as JSON, for docs/cli.md).
+// `configure` adds options to the CLI11 app; `run` does the work and may throw.
 // Exit codes: 0 success; 1 runtime error (fvg::Error or any other exception, printed as one
 // line); 2 bad command line (a CLI11 parse error or an fvg::UsageError from `run`).
 // The output folder opened by OpenOutputFolder() is committed when `run` returns and discarded
@@ -28,8 +31,17 @@ int RunApp(const std::string& name, const std::string& description, int argc, ch
 std::filesystem::path OpenOutputFolder(const std::filesystem::path& out);
 
 // Writes DIR/summary.json atomically, adding "app", "version" (project version), "git_commit",
-// "command_line" (the full command line, shell-quoted) and "finished_at".
+// "command_line" (the full command line, shell-quoted) and "finished_at", and DIR/config.toml
+// (WriteResolvedConfig).
 void WriteSummary(const std::filesystem::path& out_dir, const std::string& app, Json summary);
+
+// Writes the options of this run as a TOML file that `--config FILE` reads back (the run
+// repeated from it is the same run; command-line options override it); options left at their
+// defaults are written as comments, so the file shows every value.
+void WriteResolvedConfig(const std::filesystem::path& file);
+
+// True with --quiet: no progress lines.
+bool Quiet();
 
 // The command line RunApp was given, shell-quoted ("fvg-render --object sphere --out 'a b'").
 const std::string& CommandLine();
@@ -53,5 +65,22 @@ decltype(auto) ParseOptionValues(Parse&& parse) {
 // CLI11 validator for an integer or real option within [low, high] whose upper end is a
 // resource limit: the message names the limit's environment variable.
 CLI::Validator WithinLimit(double low, const Limit& limit);
+
+// Options several apps share, defined once so that their name, meaning, allowed values and help
+// text are the same everywhere; the default is the bound variable's value (the options struct's),
+// shown in --help. scripts/cli_table.py checks the apps against each other (docs/cli.md).
+
+// --outside-image ignore|inside|outside: what a projection outside an image means.
+CLI::Option* AddOutsideImageOption(CLI::App& app, std::string& policy);
+// --threads N: worker threads of `what` (0 = all cores).
+CLI::Option* AddThreadsOption(CLI::App& app, int& threads, const std::string& what);
+// --center-method deepest|centroid-rays: how the compression centre is found.
+CLI::Option* AddCenterMethodOption(CLI::App& app, std::string& method);
+// --suspect-views keep|drop|repair.
+CLI::Option* AddSuspectViewsOption(CLI::App& app, std::string& action);
+// --threshold auto|fixed|otsu|colour-key and --threshold-value N (the grey level of fixed).
+std::pair<CLI::Option*, CLI::Option*> AddThresholdOptions(CLI::App& app, std::string& mode, double& value);
+// --method sphere|sphere-paper (plus `more`, e.g. the hull methods).
+CLI::Option* AddMethodOption(CLI::App& app, std::string& method, const std::vector<std::string>& more = {});
 
 }  // namespace fvg
