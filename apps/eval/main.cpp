@@ -7,14 +7,18 @@
 #include "fvg/core/error.h"
 #include "fvg/core/progress.h"
 #include "fvg/eval/evaluation.h"
+#include "fvg/hull/exact_hull.h"
+#include "fvg/recon/visual_hull_test.h"
 
 namespace fs = std::filesystem;
 
 int main(int argc, char** argv) {
   std::vector<std::string> datasets, external_results;
   std::vector<double> fscore_tau_mm{1.0, 2.0, 5.0};
-  std::string out, methods = "sphere,sphere-paper,exact-hull,voxel", outside = "ignore", hull_algorithm = "viewing-edges";
   fvg::EvalOptions options;
+  bool no_grasp = !options.grasp;
+  std::string out, methods = "sphere,sphere-paper,exact-hull,voxel", outside = fvg::ToString(options.outside_image),
+                   hull_algorithm = fvg::ToString(options.exact_hull_algorithm);
   std::ostringstream command;
   for (int i = 0; i < argc; ++i) command << (i ? " " : "") << argv[i];
   return fvg::RunApp(
@@ -28,23 +32,25 @@ int main(int argc, char** argv) {
         app.add_option("--out", out, "Output folder")->required();
         app.add_option("--ns", options.ns, "Sphere points")
             ->check(fvg::WithinLimit(6, fvg::limits::kSpherePoints))->capture_default_str();
-        app.add_option("--voxel-resolution", options.voxel_resolution, "Voxel grid points along the box's longest side")
-            ->capture_default_str();
+        app.add_option("--voxel-resolution", options.voxel_resolution, "voxel: grid points along the box's longest side")
+            ->check(CLI::Range(4, 1024))->capture_default_str();
         app.add_option("--folds", options.folds, "k of the k-fold held-out silhouette IoU (0 = off)")->capture_default_str();
         app.add_flag("--kfold-exact-hull", options.kfold_exact_hull, "Also run the k-fold silhouette IoU for exact-hull (k more hulls)");
-        app.add_option("--exact-hull-algorithm", hull_algorithm, "exact-hull: viewing-edges | faces | corefinement")
-            ->capture_default_str();
+        app.add_option("--exact-hull-algorithm", hull_algorithm,
+                       "exact-hull: viewing-edges | faces | corefinement (slower references)")
+            ->check(CLI::IsMember({"viewing-edges", "faces", "corefinement"}))->capture_default_str();
         app.add_flag("--exact-hull-fallback", options.exact_hull_fallback,
                      "exact-hull with faces: the (slow) corefinement when the per-face mesh is not closed");
         app.add_option("--samples", options.compare.samples, "Surface samples per side")
             ->check(fvg::WithinLimit(10, fvg::limits::kSamples))->capture_default_str();
         app.add_option("--iou-samples", options.compare.iou_samples, "Monte-Carlo points for volume IoU")
             ->check(fvg::WithinLimit(10, fvg::limits::kSamples))->capture_default_str();
-        app.add_option("--outside-image", outside, "ignore | inside | outside (as fvg-reconstruct)")->capture_default_str();
-        app.add_option("--simplify-px", options.simplify_px, "Exact hull polygon tolerance (px)")->capture_default_str();
-        app.add_option("--hull-threads", options.hull_threads, "Threads of the exact hull (0 = all)")->capture_default_str();
+        fvg::AddOutsideImageOption(app, outside);
+        app.add_option("--simplify-px", options.simplify_px, "exact-hull: polygon simplification tolerance (px; 0 = none)")
+            ->check(CLI::NonNegativeNumber)->capture_default_str();
+        fvg::AddThreadsOption(app, options.hull_threads, "exact-hull and voxel");
         app.add_flag("--true-poses", options.use_true_poses, "Reconstruct with cam_from_world_true where present");
-        app.add_flag("!--no-grasp", options.grasp,
+        app.add_flag("--no-grasp", no_grasp,
                      "Do not plan a grasp on the sphere methods' surfaces (and score it on the ground truth)");
         app.add_option("--result", external_results,
                        "NAME=PATH: also score a mesh or point cloud made by another tool (PLY/OBJ/OFF/STL; "
@@ -58,6 +64,7 @@ int main(int argc, char** argv) {
         std::vector<std::pair<std::string, std::string>> externals;
         fvg::ParseOptionValues([&] {
           options.methods = fvg::ParseMethodList(methods);
+          options.grasp = !no_grasp;
           options.exact_hull_algorithm = fvg::ParseExactHullAlgorithm(hull_algorithm);
           options.outside_image = fvg::ParseOutsideImagePolicy(outside);
           options.fscore_tau_m.clear();

@@ -30,7 +30,7 @@ int main(int argc, char** argv) {
                        "Image folder (colmap, p-matrices; default: searched beside the input)");
         app.add_option("--max-views", options.max_views, "Import only the first N views (0 = all)")
             ->check(CLI::NonNegativeNumber);
-        app.add_option("--scale", options.scale, "Downscale images, masks and intrinsics by this factor (0,1]")
+        app.add_option("--image-scale", options.scale, "Downscale images, masks and intrinsics by this factor (0,1]")
             ->check(CLI::Range(1e-6, 1.0));
         app.add_option("--world-scale", options.world_scale,
                        "Metres per source unit (0 = default: 0.001 for dtu-npz, which is in mm; 1 otherwise)")

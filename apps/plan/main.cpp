@@ -45,24 +45,18 @@ void RequireSolidSpread(const std::vector<Eigen::Vector3d>& points, const std::s
 }
 
 struct Args {
-  std::string surface, out, hand, center, ground_truth;
+  std::string surface, out, hand, ground_truth;
+  std::vector<double> center;  // x,y,z; empty: from summary.json beside the surface
   std::string objective = fvg::ToString(fvg::LocalPlannerOptions{}.objective);
   bool objective_given = false;
   double table_clearance = fvg::kDefaultTableClearance;
   bool paper = false;
   bool use_ground_truth = true;
+  // Plain flags (a negated CLI11 flag does not read back from config.toml).
+  bool no_ground_truth = false, no_link_collisions = false, no_global_search = false;
   fvg::SurfacePlanOptions plan;
   fvg::GroundTruthOptions truth;
 };
-
-Eigen::Vector3d ParseVector(const std::string& text, const std::string& what) {
-  std::stringstream ss(text);
-  Eigen::Vector3d v;
-  char sep;
-  if (!(ss >> v.x() >> sep >> v.y() >> sep >> v.z()) || !v.allFinite() || v.cwiseAbs().maxCoeff() > fvg::kMaxCoordinate)
-    throw fvg::UsageError(what + ": expected three comma-separated finite numbers, got \"" + text + "\"");
-  return v;
-}
 
 std::optional<fvg::Json> SummaryBeside(const Args& a) {
   const fs::path summary = fs::path(a.surface).parent_path() / "summary.json";
@@ -73,7 +67,9 @@ std::optional<fvg::Json> SummaryBeside(const Args& a) {
 // The reconstruction centre: --center, else "center" of summary.json beside the surface, else none.
 bool FindCenter(const Args& a, Eigen::Vector3d* center) {
   if (!a.center.empty()) {
-    *center = ParseVector(a.center, "--center");
+    *center = Eigen::Vector3d(a.center[0], a.center[1], a.center[2]);
+    if (!center->allFinite() || center->cwiseAbs().maxCoeff() > fvg::kMaxCoordinate)
+      throw fvg::UsageError("--center: expected three finite numbers x,y,z within the largest coordinate fvg accepts");
     return true;
   }
   const auto json = SummaryBeside(a);
@@ -141,6 +137,9 @@ void Run(Args& a) {
   fvg::Stopwatch total;
   fvg::LocalPlannerOptions& planner = a.plan.planner;
   fvg::ParseOptionValues([&] {
+    if (a.no_ground_truth) a.use_ground_truth = false;
+    if (a.no_link_collisions) planner.check_link_collisions = false;
+    if (a.no_global_search) a.plan.global_search = false;
     if (a.paper) planner.ApplyPaperRule();
     if (a.objective_given || !a.paper) planner.objective = fvg::ParsePlannerObjective(a.objective);
     planner.min_contact_height = a.table_clearance;  // the table is z = 0 (stage 1)
@@ -236,10 +235,12 @@ int main(int argc, char** argv) {
         app.add_option("--surface", a.surface, "surface.ply from fvg-reconstruct (or any point cloud PLY)")->required();
         app.add_option("--out", a.out, "output folder")->required();
         app.add_option("--hand", a.hand, "hand description JSON (default: the built-in TriFinger-like hand, datasets/hands/trifinger.json)");
-        app.add_option("--center", a.center, "reconstruction centre x,y,z (default: summary.json beside the surface, else the mean point)");
+        app.add_option("--center", a.center,
+                       "reconstruction centre x,y,z (m; default: summary.json beside the surface, else the mean point)")
+            ->delimiter(',')->expected(3);
         app.add_option("--ground-truth", a.ground_truth,
                        "object mesh to score the grasp on (default: the dataset's, named by summary.json beside the surface)");
-        app.add_flag("!--no-ground-truth", a.use_ground_truth, "do not score the grasp on a ground-truth mesh");
+        app.add_flag("--no-ground-truth", a.no_ground_truth, "do not score the grasp on a ground-truth mesh");
         app.add_option("--on-air-gap", a.truth.on_air_gap, "ground truth: a contact farther than this outside the object closes on air (m)")
             ->capture_default_str();
         app.add_option("--replay-steps", a.plan.replay_steps, "compression snapshots replayed from the sphere to the surface (0: sphere then surface)")
@@ -252,7 +253,7 @@ int main(int argc, char** argv) {
                        "(area x (1 - w (CEI/Phi + EEGI/Phi)/2))")
             ->check(CLI::IsMember(fvg::PlannerObjectiveNames()))->capture_default_str()
             ->each([&](const std::string&) { a.objective_given = true; });
-        app.add_option("--margin", p.lexicographic_margin,
+        app.add_option("--lexicographic-margin", p.lexicographic_margin,
                        "lexicographic: the most of the deviation D = (CEI/Phi_CEI + EEGI/Phi_EEGI)/2 a prism can make up for")
             ->capture_default_str();
         app.add_flag("--paper", a.paper,
@@ -266,11 +267,12 @@ int main(int argc, char** argv) {
             ->capture_default_str();
         app.add_option("--max-hand-condition", p.max_hand_condition, "global kinematic index: hand Jacobian condition bound")
             ->capture_default_str();
-        app.add_flag("!--no-link-collisions", p.check_link_collisions, "do not test finger links against the surface and each other");
+        app.add_flag("--no-link-collisions", a.no_link_collisions, "do not test finger links against the surface and each other");
         app.add_option("--max-combinations", p.max_combinations_per_move, "refuse hands with more neighbour combinations per move (9^fingers; 0 = the FVG_MAX_GRASP_COMBINATIONS limit, 1e6)")
             ->capture_default_str();
         app.add_option("--k-neighbors", p.normals.k_neighbors, "PCL normal estimation: k nearest neighbours")->capture_default_str();
-        app.add_option("--normal-radius", p.normals.radius, "PCL normal estimation: radius (m), overrides k when > 0");
+        app.add_option("--normal-radius", p.normals.radius, "PCL normal estimation: radius (m), overrides k when > 0")
+            ->capture_default_str();
         app.add_option("--friction", p.wrench.friction, "friction coefficient mu for epsilon / force closure")->capture_default_str();
         app.add_option("--cone-edges", p.wrench.cone_edges, "edges of the friction cones")->capture_default_str();
         app.add_option("--torque-scale", p.wrench.torque_scale,
@@ -280,11 +282,12 @@ int main(int argc, char** argv) {
         app.add_option("--ik-iterations", p.ik.max_iterations, "CLIK iterations")->capture_default_str();
         app.add_option("--ik-tolerance", p.ik.tolerance, "CLIK tolerance (m)")->capture_default_str();
         app.add_option("--floating-distance", a.plan.trajectory.floating_distance, "delta_f (m)")->capture_default_str();
-        app.add_option("--smoothing", a.plan.trajectory.smoothing_half_window, "low-pass filter half window (via points)")
+        app.add_option("--trajectory-smoothing", a.plan.trajectory.smoothing_half_window,
+                       "trajectory low-pass filter half window (via points)")
             ->capture_default_str();
         app.add_option("--global-normal-tolerance", a.plan.global.normal_tolerance_deg, "global search pruning: normal cone (deg)")
             ->capture_default_str();
-        app.add_flag("!--no-global-search", a.plan.global_search, "skip the global search on the final surface");
+        app.add_flag("--no-global-search", a.no_global_search, "skip the global search on the final surface");
       },
       [&] { Run(a); });
 }

@@ -27,25 +27,35 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// Defaults are the libraries' (the options structs'), so every app that shares an option shares
+// its default.
 struct Args {
-  std::string dataset, out, method = "sphere";
-  int ns = 6000;
-  double tolerance_px = 0.5;
-  int steps = 20;
-  int max_iterations = 100000;
-  std::string outside_image = "ignore";
+  std::string dataset, out, method = fvg::ToString(fvg::SphereCompressionOptions{}.mode);
+  int ns = fvg::SphereCompressionOptions{}.ns;
+  double tolerance_px = fvg::SphereCompressionOptions{}.tolerance_px;
+  int steps = fvg::SphereCompressionOptions{}.steps;
+  int max_iterations = fvg::SphereCompressionOptions{}.max_iterations;
+  std::string outside_image = fvg::ToString(fvg::VisualHullTestOptions{}.outside_image);
   std::string boundary = "subpixel";
-  double margin = 0.15;
+  double margin = fvg::SphereSetupOptions{}.sphere.margin;
   bool true_poses = false;
   bool include_lost = false;
   bool figures = false;
   int figure_view = 1;
-  std::string center = "deepest";
-  int max_centers = 8;
+  std::string center = fvg::ToString(fvg::SphereSetupOptions{}.center);
+  int max_centers = fvg::CoverageOptions{}.max_centers;
   bool no_consistency = false;
   std::string suspects = "keep";
   int threads = 0;  // exact-hull threads (0 = all hardware threads)
+#ifdef FVG_HAVE_HULL
+  std::string hull_algorithm = fvg::ToString(fvg::ExactHullOptions{}.algorithm);
+  int voxel_resolution = fvg::VoxelCarvingOptions{}.resolution;
+  double simplify_px = fvg::SilhouettePolygonOptions{}.simplify_px;
+#else  // the hull methods are unavailable; the values are shown only
   std::string hull_algorithm = "viewing-edges";
+  int voxel_resolution = 128;
+  double simplify_px = 0.5;
+#endif
 };
 
 fvg::SphereSetupOptions SetupOptions(const Args& a) {
@@ -238,45 +248,38 @@ int main(int argc, char** argv) {
       [&](CLI::App& app) {
         app.add_option("--dataset", a.dataset, "Dataset folder with masks (see fvg-silhouettes)")->required();
         app.add_option("--out", a.out, "Output folder")->required();
-        app.add_option("--method", a.method, "sphere | sphere-paper | exact-hull | voxel")->capture_default_str();
+        fvg::AddMethodOption(app, a.method, {"exact-hull", "voxel"});
         app.add_option("--ns", a.ns, "Sphere points (cube-sphere grid of 6 N^2 points, N = round(sqrt(ns/6)))")
-            ->check(fvg::WithinLimit(1, fvg::limits::kSpherePoints))->capture_default_str();
+            ->check(fvg::WithinLimit(6, fvg::limits::kSpherePoints))->capture_default_str();
         app.add_option("--tolerance-px", a.tolerance_px, "Accuracy along each ray, pixel-equivalents")
             ->capture_default_str();
         app.add_option("--steps", a.steps, "sphere-paper: coarse step = distance to the centre / steps")
             ->capture_default_str();
         app.add_option("--max-iterations", a.max_iterations, "Safety stop")->capture_default_str();
-        app.add_option("--outside-image", a.outside_image,
-                       "What a projection outside an image means: ignore (the view does not veto; a point no view sees is outside), inside (the view does not veto), outside (the view carves it)")
-            ->capture_default_str();
+        fvg::AddOutsideImageOption(app, a.outside_image);
         app.add_option("--boundary", a.boundary, "Silhouette outline: subpixel (blurred 0.5 level) or pixel")
-            ->capture_default_str();
-        app.add_option("--margin", a.margin, "Bounding-sphere safety margin epsilon (relative)")->capture_default_str();
+            ->check(CLI::IsMember({"subpixel", "pixel"}))->capture_default_str();
+        app.add_option("--sphere-margin", a.margin, "Bounding-sphere safety margin epsilon (relative)")->capture_default_str();
         app.add_flag("--true-poses", a.true_poses, "Use cam_from_world_true where the dataset has it");
         app.add_flag("--include-lost", a.include_lost, "Also write lost/unfinished points (flagged by 'state')");
         app.add_flag("--figures", a.figures, "Write Fig. 4-like PNGs of intermediate steps into figures/");
         app.add_option("--figure-view", a.figure_view, "View index drawn in the figures")->capture_default_str();
-        app.add_option("--center", a.center,
-                       "Compression centre: deepest (the deepest point of the visual hull) or centroid-rays (the paper's "
-                       "least-squares point of the silhouette centroids' rays)")
-            ->check(CLI::IsMember({"deepest", "centroid-rays"}))
-            ->capture_default_str();
+        fvg::AddCenterMethodOption(app, a.center);
         app.add_option("--max-centers", a.max_centers,
                        "Sphere methods: centres at most, for hulls that are not star-shaped around one (0 = plain "
                        "compression from the main centre, no visibility test)")
             ->check(CLI::Range(0, 64))
             ->capture_default_str();
         app.add_flag("--no-consistency", a.no_consistency, "Skip the silhouette consistency check");
-        app.add_option("--suspect-views", a.suspects,
-                       "Views whose mask carves away what every other view keeps: keep (report only), drop or repair")
-            ->check(CLI::IsMember({"keep", "drop", "repair"}))
-            ->capture_default_str();
-        app.add_option("--threads", a.threads, "exact-hull: threads (0 = all)")
-            ->check(fvg::WithinLimit(0, fvg::limits::kThreads))
-            ->capture_default_str();
+        fvg::AddSuspectViewsOption(app, a.suspects);
+        fvg::AddThreadsOption(app, a.threads, "exact-hull and voxel");
         app.add_option("--exact-hull-algorithm", a.hull_algorithm,
-                       "exact-hull: viewing-edges (default) | faces | corefinement (slower references)")
-            ->capture_default_str();
+                       "exact-hull: viewing-edges | faces | corefinement (slower references)")
+            ->check(CLI::IsMember({"viewing-edges", "faces", "corefinement"}))->capture_default_str();
+        app.add_option("--voxel-resolution", a.voxel_resolution, "voxel: grid points along the box's longest side")
+            ->check(CLI::Range(4, 1024))->capture_default_str();
+        app.add_option("--simplify-px", a.simplify_px, "exact-hull: polygon simplification tolerance (px; 0 = none)")
+            ->check(CLI::NonNegativeNumber)->capture_default_str();
       },
       [&] {
         fvg::ParseOptionValues([&] {  // bad values are command-line errors (exit 2), found before any work
@@ -314,6 +317,7 @@ int main(int argc, char** argv) {
           if (a.method == "exact-hull") {
             fvg::SilhouettePolygonOptions po;
             po.outside_image = so.hull.outside_image;
+            po.simplify_px = a.simplify_px;
             std::vector<fvg::ViewPolygons> views;
             for (std::size_t i = 0; i < setup.cameras.size(); ++i)
               views.push_back(fvg::PolygonsFromMask(setup.cameras[i], setup.masks[i], po));
@@ -334,7 +338,12 @@ int main(int argc, char** argv) {
             summary["message"] = hs.message;
           } else {
             fvg::VoxelCarvingSummary vs;
-            mesh = fvg::CarveVoxels(*setup.hull, box, {}, &vs);
+            fvg::VoxelCarvingOptions vo;
+            vo.resolution = a.voxel_resolution;
+            vo.num_threads = a.threads;
+            mesh = fvg::CarveVoxels(*setup.hull, box, vo, &vs);
+            summary["threads"] = a.threads;
+            summary["voxel_resolution"] = a.voxel_resolution;
             fvg::Require(!mesh.empty(), "voxel carving of " + a.dataset + ": " + vs.message);
             summary["volume"] = vs.mesh_volume;
             summary["voxel_size"] = vs.voxel_size;

@@ -34,7 +34,8 @@ int main(int argc, char** argv) {
   auto configure = [&](CLI::App& app) {
     app.add_option("--dataset", dataset_dir, "Input dataset folder (or its dataset.json)")->required();
     app.add_option("--out", out, "Output dataset folder (refined poses)")->required();
-    app.add_option("--detector", detector, "Features: sift or orb")->capture_default_str();
+    app.add_option("--detector", detector, "Features: sift or orb")
+        ->check(CLI::IsMember({"sift", "orb"}))->capture_default_str();
     app.add_option("--max-features", options.features.max_features_per_view, "Features per view")
         ->capture_default_str();
     app.add_option("--sift-contrast", options.features.sift_contrast_threshold,
@@ -42,7 +43,7 @@ int main(int argc, char** argv) {
     app.add_option("--sift-first-octave", first_octave,
                    "SIFT's first octave: -1 doubles the image (finest blobs, ~5x the time), 0 starts at its "
                    "resolution, auto: -1 up to --auto-octave-mpx megapixels in all views")
-        ->capture_default_str();
+        ->check(CLI::IsMember({"auto", "-1", "0"}))->capture_default_str();
     app.add_option("--auto-octave-mpx", options.features.auto_octave_max_megapixels,
                    "With --sift-first-octave auto: the largest total image size (Mpx) that gets octave -1")
         ->capture_default_str();
@@ -67,7 +68,8 @@ int main(int argc, char** argv) {
                    "Bound on the given poses' position error (epipolar pre-filter)")->capture_default_str();
     app.add_option("--pixel-sigma", options.bundle.pixel_sigma, "Keypoint standard deviation (px)")
         ->capture_default_str();
-    app.add_option("--loss", loss, "Robust loss: huber, cauchy or none")->capture_default_str();
+    app.add_option("--loss", loss, "Robust loss: huber, cauchy or none")
+        ->check(CLI::IsMember({"huber", "cauchy", "none"}))->capture_default_str();
     app.add_option("--loss-scale", options.bundle.loss_scale, "Robust loss scale (in pixel sigmas)")
         ->capture_default_str();
     app.add_option("--prior-rotation-deg", options.bundle.prior_rotation_sigma_deg,
@@ -77,10 +79,10 @@ int main(int argc, char** argv) {
         ->capture_default_str();
     app.add_option("--keypoint-refinement", keypoint_refinement,
                    "Re-locate each track's observations by affine patch alignment (ECC): on or off")
-        ->capture_default_str();
+        ->check(CLI::IsMember({"on", "off"}))->capture_default_str();
     app.add_option("--hand-eye", hand_eye,
                    "Estimate one shared camera-frame (hand-eye) correction for all views: on or off")
-        ->capture_default_str();
+        ->check(CLI::IsMember({"on", "off"}))->capture_default_str();
     app.add_option("--hand-eye-prior-deg", options.bundle.hand_eye_prior_rotation_deg,
                    "Weak prior of the hand-eye correction about the identity: rotation sigma (deg, <= 0: none)")
         ->capture_default_str();
@@ -99,8 +101,9 @@ int main(int argc, char** argv) {
                    "Keep the input unless the reprojection RMS drops by this fraction")->capture_default_str();
     app.add_option("--table-inlier-mm", table_inlier_mm, "Table-plane inlier tolerance (mm)")->capture_default_str();
     app.add_flag("--no-table-plane", no_table, "Do not anchor tilt and height with the table plane z = 0");
-    app.add_option("--threads", options.num_threads, "Threads of every stage (0: all cores)")->capture_default_str();
-    app.add_option("--schur-solver", schur, "Ceres Schur complement solver: sparse or dense")->capture_default_str();
+    fvg::AddThreadsOption(app, options.num_threads, "features, matching and the bundle adjustment");
+    app.add_option("--schur-solver", schur, "Ceres Schur complement solver: sparse or dense")
+        ->check(CLI::IsMember({"sparse", "dense"}))->capture_default_str();
     app.add_option("--max-prior-share", options.max_prior_share,
                    "Hold a view whose pose keeps more than this fraction of its prior variance (not observable; 1: never)")
         ->capture_default_str();
@@ -111,7 +114,8 @@ int main(int argc, char** argv) {
                  "MEASUREMENT ONLY: skip refinement and write cam_from_world_true as the poses");
     app.add_option("--align-to-truth", align,
                    "MEASUREMENT ONLY: write the poses after their best 'rigid' or 'similarity' alignment "
-                   "to cam_from_world_true (removes the shared offset images cannot see)");
+                   "to cam_from_world_true (removes the shared offset images cannot see)")
+        ->check(CLI::IsMember({"rigid", "similarity"}));
   };
 
   auto run = [&] {

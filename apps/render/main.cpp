@@ -61,10 +61,11 @@ int main(int argc, char** argv) {
     app.add_flag("--no-top", no_top, "Leave out the top view");
     app.add_option("--center", center, "Point the stations look at: x,y,z (m; default: centre of the object's bounding box)")
         ->delimiter(',')->expected(3);
-    app.add_option("--texture", texture, "Object texture: none, checker, noise, mixed")->capture_default_str();
+    app.add_option("--texture", texture, "Object texture: none, checker, noise, mixed")
+        ->check(CLI::IsMember({"none", "checker", "noise", "mixed"}))->capture_default_str();
     app.add_option("--texture-cell", texture_cell, "Texture feature size (m)")->capture_default_str();
     app.add_option("--table-texture", table_texture, "Table texture: none, checker, noise, mixed")
-        ->capture_default_str();
+        ->check(CLI::IsMember({"none", "checker", "noise", "mixed"}))->capture_default_str();
     app.add_option("--table-extent", table_extent, "Table half size (m)")->capture_default_str();
     app.add_option("--noise-sigma", options.render.noise_sigma, "Gaussian image noise (grey levels)")
         ->capture_default_str();
@@ -87,8 +88,7 @@ int main(int argc, char** argv) {
     app.add_option("--scale", object_options.scale, "Uniform object scale")->capture_default_str();
     app.add_option("--offset", offset, "Object xy position on the table: x,y (m)")->delimiter(',')->expected(2);
     app.add_option("--yaw", object_options.yaw_deg, "Object rotation about the vertical (deg)")->capture_default_str();
-    app.add_option("--threads", threads, "Render threads (0 = all cores)")
-        ->check(fvg::WithinLimit(0, fvg::limits::kThreads))->capture_default_str();
+    fvg::AddThreadsOption(app, threads, "rendering");
     app.add_option("--antialias", options.render.supersampling,
                    "Image antialiasing: N x N rays per pixel (masks stay exact)")->capture_default_str();
     app.add_flag("--shadows", shadows, "Cast the object's shadow (one shadow ray per lit point)");

@@ -5,6 +5,7 @@
 // Writes dataset/ (simulation), silhouettes/, surface.ply, grasp.json, trajectories.json,
 // trajectories.ply, figures/*.png, report.html and summary.json (wall time of the run and of each stage).
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "fvg/app/app.h"
@@ -14,15 +15,18 @@
 
 int main(int argc, char** argv) {
   fvg::PipelineOptions options;
-  std::string mode = "threaded", masks, compression_mode = "sphere", threshold_mode, outside, center = "deepest", suspects = "keep", table_plane = "auto";
+  std::string mode = "threaded", masks, compression_mode = fvg::ToString(options.compression.mode), threshold_mode,
+              outside = fvg::ToString(options.hull.outside_image), center = fvg::ToString(options.center),
+              suspects = "keep", table_plane = "auto";
   std::string objective = fvg::ToString(options.planner.objective);
   std::vector<double> offset;
-  bool no_centring = false, no_figures = false, quiet_progress = false;
-  int ns = 6000;
+  bool no_centring = false, no_figures = false;
+  int ns = options.compression.ns;
   double pose_error_mm = 0.0;
 
   fvg::SilhouetteOptions sil;
   bool fill_holes = false;
+  sil.threshold = options.silhouette.threshold;
   CLI::Option *threshold_flag = nullptr, *threshold_value_flag = nullptr, *dilate_flag = nullptr, *erode_flag = nullptr;
   auto configure = [&](CLI::App& app) {
     auto* input = app.add_option_group("input", "what to run on");
@@ -36,9 +40,8 @@ int main(int argc, char** argv) {
     app.add_flag("--compare-modes", options.compare_modes,
                  "Also run the other mode on the same input and report the differences");
     app.add_option("--ns", ns, "Points of the reconstruction sphere")
-        ->check(fvg::WithinLimit(1, fvg::limits::kSpherePoints))->capture_default_str();
-    app.add_option("--method", compression_mode, "Sphere compression: sphere (fast, default) or sphere-paper (the paper as written)")
-        ->check(CLI::IsMember({"sphere", "sphere-paper"}))->capture_default_str();
+        ->check(fvg::WithinLimit(6, fvg::limits::kSpherePoints))->capture_default_str();
+    fvg::AddMethodOption(app, compression_mode);
     app.add_option("--hand", options.hand_file, "Hand description (JSON; default: three-finger hand)");
     app.add_option("--max-cei", options.planner.max_cei_deg, "Phi_CEI (deg)")->capture_default_str();
     app.add_option("--max-eegi", options.planner.max_eegi_deg, "Phi_EEGI (deg)")->capture_default_str();
@@ -52,7 +55,7 @@ int main(int argc, char** argv) {
     // simulation
     app.add_option("--width", options.intrinsics.width, "Simulation: image width")->capture_default_str();
     app.add_option("--height", options.intrinsics.height, "Simulation: image height")->capture_default_str();
-    app.add_option("--focal", options.intrinsics.fx, "Simulation: focal length (px)")->capture_default_str();
+    app.add_option("--fx", options.intrinsics.fx, "Simulation: focal length (px; fy = fx)")->capture_default_str();
     app.add_option("--n1", options.stations.n1, "Simulation: views on ring 1")->capture_default_str();
     app.add_option("--n2", options.stations.n2, "Simulation: views on ring 2")->capture_default_str();
     app.add_option("--alpha1", options.stations.alpha1_deg, "Simulation: ring 1 angle (deg)")->capture_default_str();
@@ -76,31 +79,28 @@ int main(int argc, char** argv) {
     app.add_option("--masks", masks, "Silhouettes: extract (blob analysis), given (dataset masks) or auto "
                                      "(default: extract for --object, auto for --dataset)")
         ->check(CLI::IsMember({"auto", "extract", "given"}));
-    threshold_flag = app.add_option("--threshold-mode", threshold_mode,
-                                    "Blob analysis threshold: auto, fixed, otsu, colour-key (default: fixed for "
-                                    "--object, auto for --dataset, as fvg-silhouettes)");
-    threshold_value_flag = app.add_option("--threshold", sil.threshold, "Fixed threshold (grey level)")->capture_default_str();
-    dilate_flag = app.add_option("--dilate", sil.dilate_iterations, "Dilation iterations (the classic recipe form)");
-    erode_flag = app.add_option("--erode", sil.erode_iterations, "Erosion iterations");
+    // No default shown for --threshold: it is the input's (fixed for the rendered scene of
+    // --object, auto for --dataset, as fvg-silhouettes).
+    std::tie(threshold_flag, threshold_value_flag) = fvg::AddThresholdOptions(app, threshold_mode, sil.threshold);
+    threshold_flag->default_str("")->description(threshold_flag->get_description() +
+                                                 " (default: fixed for --object, auto for --dataset)");
+    dilate_flag = app.add_option("--dilate", sil.dilate_iterations, "Dilation iterations (the classic recipe form)")
+                      ->capture_default_str();
+    erode_flag = app.add_option("--erode", sil.erode_iterations, "Erosion iterations")->capture_default_str();
     app.add_flag("--fill-holes", fill_holes, "Fill holes of the silhouettes");
-    app.add_option("--suspect-views", suspects,
-                   "--dataset: views whose mask carves away what every other view keeps: keep, drop or repair")
-        ->check(CLI::IsMember({"keep", "drop", "repair"}))->capture_default_str();
-    app.add_option("--outside-image", outside,
-                   "A pixel outside the image counts as: inside, outside, ignore (default: inside for --object, "
-                   "ignore for --dataset, as fvg-reconstruct)");
-    app.add_option("--center", center, "Compression centre: deepest or centroid-rays")
-        ->check(CLI::IsMember({"deepest", "centroid-rays"}))->capture_default_str();
+    fvg::AddSuspectViewsOption(app, suspects);
+    fvg::AddOutsideImageOption(app, outside);
+    fvg::AddCenterMethodOption(app, center);
     app.add_option("--max-centers", options.coverage.max_centers,
-                   "Centres at most, for hulls that are not star-shaped around one")
-        ->check(CLI::Range(1, 64))->capture_default_str();
+                   "Sphere methods: centres at most, for hulls that are not star-shaped around one (0 = plain "
+                   "compression from the main centre, no visibility test)")
+        ->check(CLI::Range(0, 64))->capture_default_str();
     app.add_option("--table-plane", table_plane,
                    "Bound the visual hull by the table z = 0: auto (on for --object, off for --dataset), on, off")
         ->check(CLI::IsMember({"auto", "on", "off"}))->capture_default_str();
     app.add_flag("--no-figures", no_figures, "Do not draw figures");
     app.add_option("--figure-width", options.figure_width, "Figure width (px)")->capture_default_str();
     app.add_option("--figure-height", options.figure_height, "Figure height (px)")->capture_default_str();
-    app.add_flag("--no-progress", quiet_progress, "No per-iteration progress lines");
   };
 
   auto run = [&] {
@@ -116,7 +116,7 @@ int main(int argc, char** argv) {
     if (offset.size() == 2) options.initial_offset_xy = Eigen::Vector2d(offset[0], offset[1]);
     options.centering_enabled = !no_centring;
     options.figures = !no_figures;
-    options.progress = !quiet_progress;
+    options.progress = !fvg::Quiet();
     // Silhouette flags apply to the input's own defaults (simulation: the fixed threshold of the
     // rendered scene; datasets: fvg-silhouettes' photo defaults).
     fvg::SilhouetteOptions& target = options.object.empty() ? options.dataset_silhouette : options.silhouette;
@@ -130,9 +130,10 @@ int main(int argc, char** argv) {
     }
     if (fill_holes) target.fill_holes = true;
     options.suspect_views = fvg::ParseSuspectAction(suspects);
+    options.coverage.enabled = options.coverage.max_centers > 0;
+    options.coverage.max_centers = std::max(1, options.coverage.max_centers);
     options.center = fvg::ParseCenterChoice(center);
-    options.hull.outside_image =
-        fvg::ParseOutsideImagePolicy(!outside.empty() ? outside : (options.object.empty() ? "ignore" : "inside"));
+    options.hull.outside_image = fvg::ParseOutsideImagePolicy(outside);
     if (!masks.empty()) {
       options.mask_source = fvg::ParseMaskSource(masks);
     } else {

@@ -17,10 +17,11 @@
 namespace fs = std::filesystem;
 
 int main(int argc, char** argv) {
-  std::string dataset_path, out_dir, threshold_mode = "auto", key_colour = "0,255,0", holes = "across-views",
-                                     suspects = "keep", outside = "ignore";
   fvg::DatasetSilhouetteOptions options;
   fvg::SilhouetteOptions& image = options.image;
+  std::string dataset_path, out_dir, threshold_mode = fvg::ToString(image.threshold_mode), key_colour = "0,255,0",
+                                     holes = "across-views", suspects = "keep",
+                                     outside = fvg::ToString(options.setup.hull.outside_image);
   bool all_blobs = false, allow_full = false, no_consistency = false;
   double full_fraction = 0.99;
   CLI::Option *dilate = nullptr, *erode = nullptr, *closing = nullptr, *margin = nullptr, *small_holes = nullptr,
@@ -35,10 +36,7 @@ int main(int argc, char** argv) {
       [&](CLI::App& app) {
         app.add_option("--dataset", dataset_path, "Input dataset folder (or its dataset.json)")->required();
         app.add_option("--out", out_dir, "Output dataset folder")->required();
-        app.add_option("--threshold", threshold_mode, "Threshold mode: auto, fixed, otsu or colour-key")
-            ->capture_default_str();
-        app.add_option("--threshold-value", image.threshold, "Grey level for --threshold fixed (0..255)")
-            ->capture_default_str();
+        fvg::AddThresholdOptions(app, threshold_mode, image.threshold);
         app.add_option("--smoothing", image.smoothing_px, "auto: Gaussian sigma of the difference image (px)")
             ->capture_default_str();
         app.add_option("--low-fraction", image.low_fraction, "auto: hysteresis low level / Otsu level")
@@ -81,12 +79,8 @@ int main(int argc, char** argv) {
         app.add_flag("--clean-masks", options.clean_masks, "Apply the cleaning to the dataset's own masks too");
         app.add_flag("--allow-full", allow_full, "Accept silhouettes covering (almost) the whole image");
         app.add_flag("--no-consistency", no_consistency, "Skip the silhouette consistency check");
-        app.add_option("--suspect-views", suspects,
-                       "Views whose mask carves away what every other view keeps: keep (report only), drop or repair")
-            ->check(CLI::IsMember({"keep", "drop", "repair"}))
-            ->capture_default_str();
-        app.add_option("--outside-image", outside, "For the consistency check: ignore, inside or outside (as fvg-reconstruct)")
-            ->capture_default_str();
+        fvg::AddSuspectViewsOption(app, suspects);
+        fvg::AddOutsideImageOption(app, outside);
         app.add_flag("--true-poses", options.setup.use_true_poses, "Use cam_from_world_true where the dataset has it");
       },
       [&] {

@@ -227,7 +227,7 @@ TEST(ImportPMatrices, ListFileRoundTripsAndMaxViewsAndScale) {
   ImportDataset(options);
   ExpectCamerasMatch(ReadDataset(options.out_dir), cams);
 
-  // --max-views 2 --scale 0.5: 32x24 images, K scaled with pixel centres kept
+  // --max-views 2 --image-scale 0.5: 32x24 images, K scaled with pixel centres kept
   // (x_new + 0.5 = 0.5 * (x_old + 0.5)).
   options.out_dir = tmp.path() / "half";
   options.max_views = 2;

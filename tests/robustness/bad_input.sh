@@ -262,14 +262,14 @@ case_bad_option_values_exit_2() {
 
 case_run_late_failure_and_stale_report() {
   # A complete run with figures, then a run into the same --out killed late: the old run stays whole.
-  expect 0 "" --timeout 300 -- fvg-run --object sphere --width 160 --height 120 --focal 200 --ns 600 --out "$work/run"
+  expect 0 "" --timeout 300 -- fvg-run --object sphere --width 160 --height 120 --fx 200 --ns 600 --out "$work/run"
   [ -f "$work/run/figures/grasp.png" ] && [ -f "$work/run/report.html" ] || fail "the first run wrote no figures/report"
   local before; before="$(tree_sum "$work/run")"
-  timeout -s KILL 2 "$bin/fvg-run" --quiet --object sphere --width 1600 --height 1200 --focal 2000 --ns 20000 \
+  timeout -s KILL 2 "$bin/fvg-run" --quiet --object sphere --width 1600 --height 1200 --fx 2000 --ns 20000 \
     --out "$work/run" >/dev/null 2>&1
   [ "$(tree_sum "$work/run")" = "$before" ] || fail "the killed run changed the earlier run's folder"
   # A second complete run without figures: no figure of the first run stays beside its grasp.
-  expect 0 "" --timeout 300 -- fvg-run --object cube --width 160 --height 120 --focal 200 --ns 600 --no-figures --out "$work/run"
+  expect 0 "" --timeout 300 -- fvg-run --object cube --width 160 --height 120 --fx 200 --ns 600 --no-figures --out "$work/run"
   [ ! -e "$work/run/figures/grasp.png" ] || fail "the earlier run's figures are still there"
   grep -q '"cube"' "$work/run/summary.json" || fail "summary.json is not the new run's"
 }
