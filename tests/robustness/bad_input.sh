@@ -252,8 +252,8 @@ case_errors_name_the_file() {
 }
 
 case_bad_option_values_exit_2() {
-  expect 2 "--boundary: expected subpixel or pixel" -- fvg-reconstruct --dataset "$base/sphere" --boundary fuzzy --out "$work/out"
-  expect 2 "threshold" -- fvg-silhouettes --dataset "$base/sphere" --threshold sometimes --out "$work/out"
+  expect 2 "--boundary: fuzzy not in {subpixel,pixel}" -- fvg-reconstruct --dataset "$base/sphere" --boundary fuzzy --out "$work/out"
+  expect 2 "--threshold: sometimes not in {auto,fixed,otsu,colour-key}" -- fvg-silhouettes --dataset "$base/sphere" --threshold sometimes --out "$work/out"
   expect 2 "camera (--width, --height" -- fvg-render --object sphere --width 100000 --height 100000 --out "$work/out"
   expect 2 "objective" -- fvg-plan --surface "$base/recon/surface.ply" --objective best --out "$work/out"
   expect 2 "unknown method 'magic'" -- fvg-eval --dataset "$base/sphere" --methods magic --out "$work/out"
