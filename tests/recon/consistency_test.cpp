@@ -159,9 +159,10 @@ TEST(SphereSetup, DeepestCentreByDefaultAndTheDatasetSphereWhenTheViewsBoundNone
   SphereSetupOptions ls;
   ls.center = CenterChoice::kCentroidRays;
   const SphereSetup paper = PrepareSphereSetup(ring.cameras, ring.masks, names, ls);
-  // The sphere around the deepest point holds the one verified around the paper's centre.
+  // The sphere is centred on the deepest point and verified there: no point of it inside the hull.
   EXPECT_EQ(deepest.sphere.center, deepest.center);
-  EXPECT_NEAR(deepest.sphere.radius, paper.sphere.radius + (deepest.center - paper.center).norm(), 1e-12);
+  EXPECT_EQ(CountSpherePointsInsideHull(*deepest.hull, deepest.center, deepest.sphere.radius, 24), 0);
+  EXPECT_EQ(deepest.sphere.message.find("enlarged"), std::string::npos) << deepest.sphere.message;
   EXPECT_EQ(paper.center_method, "centroid rays");
   EXPECT_LT(paper.center_inside_distance, 0);  // in the hole
   EXPECT_EQ(ParseCenterChoice("ls"), CenterChoice::kCentroidRays);

@@ -295,6 +295,50 @@ TEST(MultiCenter, MergedSurfaceRoundTripsThroughPly) {
     EXPECT_LT((back->centers[b2] - surface->centers[b2]).norm(), 1e-9);
 }
 
+// The merged surface of several centres as a triangle mesh: one vertex per surface point, each
+// face inside one centre's grid block and between grid neighbours there (its edges no longer than
+// a few grid spacings at its distance from that centre), every block with surface points meshed,
+// and the seams between blocks left open.
+TEST(MultiCenter, MergedSurfaceMeshesEachCentresPatchOnItsGrid) {
+  const Box a{{-0.07, -0.02, 0.03}, {-0.03, 0.02, 0.07}}, b{{0.03, -0.02, 0.03}, {0.07, 0.02, 0.07}};
+  const Box bar{{-0.03, -0.004, 0.046}, {0.03, 0.004, 0.054}};
+  const AnalyticScene scene = MakeScene(BoxesHit({a, b, bar}), Eigen::Vector3d(0, 0, 0.05), 240, 180, 300);
+  SphereCompressionOptions o;
+  o.grid_resolution = 12;
+  const Eigen::Vector3d c = DeepestCenter(scene);
+  const auto surface = CompressSphereCovered(scene.hull, c, scene.sphere.radius + (c - scene.sphere.center).norm(), o, {});
+  ASSERT_GE(surface->topology->grid_count, 2);
+  const std::size_t per_grid = 6u * 12u * 12u;
+  ASSERT_EQ(surface->positions.size(), per_grid * surface->topology->grid_count);
+  SurfaceMeshSummary summary;
+  std::vector<int> grid_index;
+  const TriangleMesh mesh = SnapshotToMesh(*surface, &summary, &grid_index);
+  std::size_t fixed = 0;
+  std::vector<std::size_t> fixed_in_block(surface->topology->grid_count, 0), faces_in_block(fixed_in_block);
+  for (std::size_t i = 0; i < surface->states.size(); ++i)
+    if (surface->states[i] == PointState::kFixed) ++fixed, ++fixed_in_block[i / per_grid];
+  ASSERT_EQ(mesh.vertices.size(), fixed);
+  ASSERT_EQ(grid_index.size(), fixed);
+  for (std::size_t v = 0; v < mesh.vertices.size(); ++v)
+    EXPECT_EQ(mesh.vertices[v], surface->positions[grid_index[v]]);
+  const double spacing = 0.5 * M_PI / 12;
+  for (const auto& f : mesh.faces) {
+    const std::size_t block = grid_index[f[0]] / per_grid;
+    ++faces_in_block[block];
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_EQ(grid_index[f[k]] / per_grid, block) << "a face across two centres' grids";
+      const Eigen::Vector3d& p = mesh.vertices[f[k]];
+      const double reach = 4.0 * spacing * (p - surface->centers[block]).norm();
+      EXPECT_LT((mesh.vertices[f[(k + 1) % 3]] - p).norm(), reach);
+    }
+  }
+  for (std::size_t block = 0; block < fixed_in_block.size(); ++block)
+    if (fixed_in_block[block] >= 3) EXPECT_GT(faces_in_block[block], 0u) << "block " << block;
+  EXPECT_FALSE(summary.closed);
+  EXPECT_GE(summary.holes, 1u);
+  EXPECT_EQ(summary.points_not_fixed, surface->positions.size() - fixed);
+}
+
 TEST(MultiCenter, TheCentroidRayCentreInTheGapIsCoveredFromInside) {
   // The U's centroid rays meet in its gap, outside the hull: the main grid sees nothing from
   // there, and the further centres (placed inside the arms and bar) give the surface.

@@ -150,23 +150,27 @@ SphereSetup PrepareSphereSetup(std::vector<Camera> cameras, std::vector<cv::Mat>
   }
   s.center_inside_distance = HullInsideDistance(*s.hull, s.center);
 
-  // The sphere around the chosen centre: the verified one enlarged to be centred there (it holds
-  // the verified sphere, hence the hull).
+  // The sphere around the chosen centre: from the silhouettes, a verified sphere of its own around
+  // the centre (every point of it carved by some view, so the compression starts outside the hull
+  // everywhere and the cube of the exact hull and voxel carving stays tight); else the verified
+  // one enlarged to be centred there (it holds the verified sphere, hence the hull, but reaches
+  // past the verified region, where under `ignore` a view that does not see a point leaves it
+  // uncarved: the message says so).
   const double shift = (s.center - s.sphere.center).norm();
-  double nearest_camera = std::numeric_limits<double>::infinity();
-  for (const Camera& c : s.cameras) nearest_camera = std::min(nearest_camera, (c.Center() - s.center).norm());
   bool reestimated = false;
-  if (shift > 0 && s.sphere.radius + shift >= 0.95 * nearest_camera && s.sphere_source == "silhouettes") {
-    // The enlarged sphere would reach a camera: a sphere of its own around the centre.
+  std::string own_sphere_error;
+  if (shift > 0 && s.sphere_source == "silhouettes") {
     try {
       s.sphere = EstimateBoundingSphere(*s.hull, s.center, s.contours, options.sphere);
       reestimated = true;
-    } catch (const Error&) {
+    } catch (const Error& e) {
+      own_sphere_error = e.what();
     }
   }
   if (shift > 0 && !reestimated) {
     std::ostringstream os;
     os << s.sphere.message << "; enlarged by " << shift << " m to be centred on the " << s.center_method;
+    if (!own_sphere_error.empty()) os << " (no verified sphere of its own: " << own_sphere_error << ")";
     s.sphere.center = s.center;
     s.sphere.radius += shift;
     s.sphere.message = os.str();

@@ -242,7 +242,11 @@ TriangleMesh SnapshotToMesh(const SurfaceSnapshot& snapshot, SurfaceMeshSummary*
   Require(snapshot.topology != nullptr && snapshot.topology->grid_resolution >= 2,
           "surface mesh: the snapshot has no cube-sphere grid topology");
   const int n = snapshot.topology->grid_resolution;
-  const std::size_t total = static_cast<std::size_t>(6) * n * n;
+  const std::size_t per_grid = static_cast<std::size_t>(6) * n * n;
+  // Several centres (recon/multi_center.h): one grid block per centre, each meshed on its own
+  // grid; the blocks' patches meet at seams that are not joined, so such a mesh has boundaries.
+  const std::size_t blocks = static_cast<std::size_t>(std::max(1, snapshot.topology->grid_count));
+  const std::size_t total = blocks * per_grid;
   Require(snapshot.positions.size() == total && snapshot.states.size() == total,
           "surface mesh: the snapshot does not hold one position and state per grid point");
   TriangleMesh mesh;
@@ -255,32 +259,37 @@ TriangleMesh SnapshotToMesh(const SurfaceSnapshot& snapshot, SurfaceMeshSummary*
     if (vertex_grid_index) vertex_grid_index->push_back(static_cast<int>(i));
   }
   const GridCells& cells = SharedGridCells(n);
-  auto emit = [&](int a, int b, int c) { mesh.faces.push_back({vertex_of[a], vertex_of[b], vertex_of[c]}); };
-  for (const auto& q : cells.quads) {
-    int missing = -1, count = 0;
-    for (int k = 0; k < 4; ++k) {
-      if (vertex_of[q[k]] < 0) {
-        missing = k;
-        ++count;
+  for (std::size_t block = 0; block < blocks; ++block) {
+    const int base = static_cast<int>(block * per_grid);
+    auto vertex = [&](int local) { return vertex_of[base + local]; };
+    auto position = [&](int local) -> const Eigen::Vector3d& { return snapshot.positions[base + local]; };
+    auto emit = [&](int a, int b, int c) { mesh.faces.push_back({vertex(a), vertex(b), vertex(c)}); };
+    for (const auto& q : cells.quads) {
+      int missing = -1, count = 0;
+      for (int k = 0; k < 4; ++k) {
+        if (vertex(q[k]) < 0) {
+          missing = k;
+          ++count;
+        }
+      }
+      if (count == 0) {
+        // The shorter diagonal: the split that follows the surface's fold best.
+        const double ac = (position(q[0]) - position(q[2])).squaredNorm();
+        const double bd = (position(q[1]) - position(q[3])).squaredNorm();
+        if (ac <= bd) {
+          emit(q[0], q[1], q[2]);
+          emit(q[0], q[2], q[3]);
+        } else {
+          emit(q[0], q[1], q[3]);
+          emit(q[1], q[2], q[3]);
+        }
+      } else if (count == 1) {
+        emit(q[(missing + 1) % 4], q[(missing + 2) % 4], q[(missing + 3) % 4]);
       }
     }
-    if (count == 0) {
-      // The shorter diagonal: the split that follows the surface's fold best.
-      const double ac = (snapshot.positions[q[0]] - snapshot.positions[q[2]]).squaredNorm();
-      const double bd = (snapshot.positions[q[1]] - snapshot.positions[q[3]]).squaredNorm();
-      if (ac <= bd) {
-        emit(q[0], q[1], q[2]);
-        emit(q[0], q[2], q[3]);
-      } else {
-        emit(q[0], q[1], q[3]);
-        emit(q[1], q[2], q[3]);
-      }
-    } else if (count == 1) {
-      emit(q[(missing + 1) % 4], q[(missing + 2) % 4], q[(missing + 3) % 4]);
-    }
+    for (const auto& t : cells.triangles)
+      if (vertex(t[0]) >= 0 && vertex(t[1]) >= 0 && vertex(t[2]) >= 0) emit(t[0], t[1], t[2]);
   }
-  for (const auto& t : cells.triangles)
-    if (vertex_of[t[0]] >= 0 && vertex_of[t[1]] >= 0 && vertex_of[t[2]] >= 0) emit(t[0], t[1], t[2]);
   if (summary) {
     *summary = SurfaceMeshSummary();
     summary->vertices = mesh.vertices.size();

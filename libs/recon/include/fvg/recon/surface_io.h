@@ -45,6 +45,8 @@ struct SurfaceMeshSummary {
   bool closed = false;
   Json ToJson() const;
 };
+// A snapshot of several centres (SurfaceTopology::grid_count > 1) is meshed block by block: each
+// centre's patch on its own grid, the seams between patches left open (counted in `holes`).
 // `vertex_grid_index` (optional) receives the grid index of every vertex. Throws fvg::Error when
 // the snapshot has no cube-sphere topology.
 TriangleMesh SnapshotToMesh(const SurfaceSnapshot& snapshot, SurfaceMeshSummary* summary = nullptr,
