@@ -63,6 +63,24 @@ TriangleMesh Cube(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
   return m;
 }
 
+// The evaluation inputs of an analytic sphere (radius `radius` around `c`) seen by `cameras` with
+// exact masks, the bounding sphere of radius 0.08 around it; with `with_truth` its level-4
+// icosphere (0.2 mm facets) as the ground truth.
+EvalInputs SphereEvalInputs(const std::string& name, std::vector<Camera> cameras, const Eigen::Vector3d& c,
+                            double radius, bool with_truth) {
+  EvalInputs in;
+  in.name = name;
+  in.cameras = std::move(cameras);
+  for (const auto& cam : in.cameras) in.masks.push_back(testing::SphereMask(cam, c, radius));
+  in.center = c;
+  in.radius = 0.08;
+  if (with_truth) {
+    in.has_truth = true;
+    in.truth = Icosphere(radius, 4, c);
+  }
+  return in;
+}
+
 TEST(Metrics, ConcentricSpheresAreAtTheirRadiusDifference) {
   const double r = 1.0, d = 0.1;
   const TriangleMesh inner = Icosphere(r, 4), outer = Icosphere(r + d, 4);
@@ -192,12 +210,7 @@ TEST(Eval, ErrorRowsHaveStatusMessageAndNoMetrics) {
 // voxel carving still runs; methods that throw become error rows.
 TEST(Eval, SkippedAndFailingMethodsGiveRowsAndTheRunGoesOn) {
   const Eigen::Vector3d c(0.0, 0.0, 0.05);
-  EvalInputs in;
-  in.name = "two_views";
-  in.cameras = testing::Stations(c, 0.4, 1, 0, 80, 60, 100.0);
-  for (const auto& cam : in.cameras) in.masks.push_back(testing::SphereMask(cam, c, 0.05));
-  in.center = c;
-  in.radius = 0.08;
+  EvalInputs in = SphereEvalInputs("two_views", testing::Stations(c, 0.4, 1, 0, 80, 60, 100.0), c, 0.05, false);
   EvalOptions o;
   o.methods = {"exact-hull", "voxel"};
   o.folds = 0;
@@ -239,14 +252,7 @@ TEST(GraspTruth, MeshTrueSurfaceOfASphere) {
 // the hull of 13 views is within a millimetre or two of it, the grasp holds there.
 TEST(GraspTruth, EvalScoresTheSphereMethodsGraspOnTheObject) {
   const Eigen::Vector3d c(0.0, 0.0, 0.05);
-  EvalInputs in;
-  in.name = "sphere_views";
-  in.cameras = testing::Stations(c, 0.4, 4, 8, 160, 120, 200.0);
-  for (const auto& cam : in.cameras) in.masks.push_back(testing::SphereMask(cam, c, 0.05));
-  in.center = c;
-  in.radius = 0.08;
-  in.truth = Icosphere(0.05, 4, c);
-  in.has_truth = true;
+  const EvalInputs in = SphereEvalInputs("sphere_views", testing::Stations(c, 0.4, 4, 8, 160, 120, 200.0), c, 0.05, true);
   EvalOptions o;
   o.methods = {"sphere"};
   o.folds = 0;
@@ -281,14 +287,7 @@ TEST(Metrics, FScoreIsTheHandCountedHarmonicMean) {
 TEST(Eval, ExternalResultsAreScoredLikeMethods) {
   const Eigen::Vector3d c(0.0, 0.0, 0.05);
   const double radius = 0.05, offset = 0.001;
-  EvalInputs in;
-  in.name = "sphere";
-  in.cameras = testing::Stations(c, 0.4, 6, 6, 320, 240, 400.0);
-  for (const auto& cam : in.cameras) in.masks.push_back(testing::SphereMask(cam, c, radius));
-  in.center = c;
-  in.radius = 0.08;
-  in.has_truth = true;
-  in.truth = Icosphere(radius, 4, c);
+  const EvalInputs in = SphereEvalInputs("sphere", testing::Stations(c, 0.4, 6, 6, 320, 240, 400.0), c, radius, true);
   testing::TempDir tmp;
   const TriangleMesh bigger = Icosphere(radius + offset, 4, c);
   WriteMesh(tmp.path() / "other.ply", bigger);
@@ -326,14 +325,7 @@ TEST(Eval, ExternalResultsAreScoredLikeMethods) {
 // bulges), so the IoU is the truth's volume over the mesh's.
 TEST(Eval, SphereMethodMeshGivesVolumeIoU) {
   const Eigen::Vector3d c(0.0, 0.0, 0.05);
-  EvalInputs in;
-  in.name = "sphere_13";
-  in.cameras = testing::Stations(c, 0.4, 6, 6, 320, 240, 400.0);
-  for (const auto& cam : in.cameras) in.masks.push_back(testing::SphereMask(cam, c, 0.05));
-  in.center = c;
-  in.radius = 0.08;
-  in.has_truth = true;
-  in.truth = Icosphere(0.05, 4, c);
+  const EvalInputs in = SphereEvalInputs("sphere_13", testing::Stations(c, 0.4, 6, 6, 320, 240, 400.0), c, 0.05, true);
   EvalOptions o;
   o.methods = {"sphere"};
   o.folds = 0;
@@ -359,14 +351,8 @@ TEST(Eval, SphereMethodMeshGivesVolumeIoU) {
 TEST(EvalReport, TwoDatasetsWithKeptResultsErrorsFiguresAndA3DView) {
   const Eigen::Vector3d c(0.0, 0.0, 0.05);
   const double radius = 0.05;
-  EvalInputs sphere, box;
-  sphere.name = "sphere";
-  sphere.cameras = testing::Stations(c, 0.4, 6, 6, 320, 240, 400.0);
-  for (const auto& cam : sphere.cameras) sphere.masks.push_back(testing::SphereMask(cam, c, radius));
-  sphere.center = c;
-  sphere.radius = 0.08;
-  sphere.has_truth = true;
-  sphere.truth = Icosphere(radius, 4, c);
+  EvalInputs sphere = SphereEvalInputs("sphere", testing::Stations(c, 0.4, 6, 6, 320, 240, 400.0), c, radius, true);
+  EvalInputs box;
   const Eigen::Vector3d lo(-0.03, -0.02, 0.0), hi(0.03, 0.02, 0.06);
   box.name = "box";
   box.cameras = sphere.cameras;
