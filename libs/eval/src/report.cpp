@@ -337,20 +337,27 @@ void WriteEvaluationReport(const std::filesystem::path& out, const std::vector<E
     return k.rfind("acc_", 0) == 0 || k.rfind("comp_", 0) == 0 || k == "hausdorff" || k == "chamfer" ||
            k.rfind("dist_to_hull", 0) == 0;
   };
-  Json table = Json::array();
-  for (const auto& e : results) {
-    Json row = Json::object();
-    for (const auto& c : shown) {
-      const Json& v = e.metrics.contains(c) ? e.metrics[c] : Json();
-      std::string cell;
-      if (v.is_number_float() && std::isfinite(v.get<double>()))
-        cell = Fmt(is_distance(c) ? 1000.0 * v.get<double>() : (c == "volume" ? 1e6 * v.get<double>() : v.get<double>()), 4);
-      else if (!v.is_number_float())
-        cell = Cell(v);
-      row[c] = cell;
+  // One row per result that has `required` (every result when empty): each column formatted in
+  // the report's units, empty where the value is missing or not finite.
+  auto rows_of = [&](const std::vector<std::string>& columns, const std::string& required) {
+    Json table = Json::array();
+    for (const auto& e : results) {
+      if (!required.empty() && !e.metrics.contains(required)) continue;
+      Json row = Json::object();
+      for (const auto& c : columns) {
+        const Json& v = e.metrics.contains(c) ? e.metrics[c] : Json();
+        std::string cell;
+        if (v.is_number_float() && std::isfinite(v.get<double>()))
+          cell = Fmt(is_distance(c) ? 1000.0 * v.get<double>() : (c == "volume" ? 1e6 * v.get<double>() : v.get<double>()), 4);
+        else if (!v.is_number_float())
+          cell = Cell(v);
+        row[c] = cell;
+      }
+      table.push_back(row);
     }
-    table.push_back(row);
-  }
+    return table;
+  };
+  const Json table = rows_of(shown, "");
   report.AddTable(table, "distances in mm, time in ms, volume in cm^3; every column in metrics.csv / metrics.json",
                   true, shown);
 
@@ -358,16 +365,7 @@ void WriteEvaluationReport(const std::filesystem::path& out, const std::vector<E
   const std::vector<std::string> grasp_shown{"dataset", "method", "grasp_status", "grasp_cei_deg", "grasp_eegi_deg",
                                              "grasp_epsilon", "grasp_force_closure", "grasp_gt_epsilon",
                                              "grasp_gt_force_closure", "grasp_gt_max_gap_mm", "grasp_gt_on_air"};
-  Json grasp_table = Json::array();
-  for (const auto& e : results) {
-    if (!e.metrics.contains("grasp_status")) continue;
-    Json row = Json::object();
-    for (const auto& c : grasp_shown) {
-      const Json& v = e.metrics.contains(c) ? e.metrics[c] : Json();
-      row[c] = v.is_number_float() ? (std::isfinite(v.get<double>()) ? Fmt(v.get<double>(), 4) : "") : Cell(v);
-    }
-    grasp_table.push_back(row);
-  }
+  const Json grasp_table = rows_of(grasp_shown, "grasp_status");
   if (!grasp_table.empty()) {
     report.AddSection("Grasps on the reconstruction and on the object");
     report.AddParagraph(
