@@ -17,7 +17,7 @@ int main(int argc, char** argv) {
   std::vector<double> fscore_tau_mm{1.0, 2.0, 5.0};
   fvg::EvalOptions options;
   bool no_grasp = !options.grasp;
-  std::string out, methods = "sphere,sphere-paper,exact-hull,voxel", outside = fvg::ToString(options.outside_image),
+  std::string out, methods = "sphere,sphere-paper,exact-hull,voxel", outside = fvg::ToString(options.outside_image), table_plane = fvg::ToString(options.table_plane),
                    hull_algorithm = fvg::ToString(options.exact_hull_algorithm);
   std::ostringstream command;
   for (int i = 0; i < argc; ++i) command << (i ? " " : "") << argv[i];
@@ -46,6 +46,7 @@ int main(int argc, char** argv) {
         app.add_option("--iou-samples", options.compare.iou_samples, "Monte-Carlo points for volume IoU")
             ->check(fvg::WithinLimit(10, fvg::limits::kSamples))->capture_default_str();
         fvg::AddOutsideImageOption(app, outside);
+        fvg::AddTablePlaneOption(app, table_plane);
         app.add_option("--simplify-px", options.simplify_px, "exact-hull: polygon simplification tolerance (px; 0 = none)")
             ->check(CLI::NonNegativeNumber)->capture_default_str();
         fvg::AddThreadsOption(app, options.hull_threads, "exact-hull and voxel");
@@ -67,6 +68,7 @@ int main(int argc, char** argv) {
           options.grasp = !no_grasp;
           options.exact_hull_algorithm = fvg::ParseExactHullAlgorithm(hull_algorithm);
           options.outside_image = fvg::ParseOutsideImagePolicy(outside);
+          options.table_plane = fvg::ParseTablePlaneChoice(table_plane);
           options.fscore_tau_m.clear();
           for (const double tau : fscore_tau_mm) options.fscore_tau_m.push_back(tau / 1000.0);
           for (const std::string& spec : external_results) {

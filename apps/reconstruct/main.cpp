@@ -46,6 +46,7 @@ struct Args {
   int max_centers = fvg::CoverageOptions{}.max_centers;
   bool no_consistency = false;
   std::string suspects = "keep";
+  std::string table_plane = fvg::ToString(fvg::SphereSetupOptions{}.table_plane);
   int threads = 0;  // exact-hull threads (0 = all hardware threads)
 #ifdef FVG_HAVE_HULL
   std::string hull_algorithm = fvg::ToString(fvg::ExactHullOptions{}.algorithm);
@@ -67,6 +68,7 @@ fvg::SphereSetupOptions SetupOptions(const Args& a) {
   so.sphere.margin = a.margin;
   so.use_true_poses = a.true_poses;
   so.center = fvg::ParseCenterChoice(a.center);
+  so.table_plane = fvg::ParseTablePlaneChoice(a.table_plane);
   return so;
 }
 
@@ -82,7 +84,7 @@ fvg::SphereSetup PrepareChecked(const Args& a, const fvg::Dataset& dataset, fvg:
   std::vector<std::string> names;
   for (const auto& v : dataset.views) names.push_back(v.name);
   const fvg::SilhouetteConsistency consistency = fvg::CheckSilhouetteConsistency(
-      setup.cameras, setup.masks, names, setup.sphere.center, setup.sphere.radius, so.hull);
+      setup.cameras, setup.masks, names, setup.region.center, setup.region.radius, so.hull);
   summary["consistency"] = consistency.ToJson();
   const fvg::SuspectAction action = fvg::ParseSuspectAction(a.suspects);
   for (const std::string& line : fvg::SuspectLines(consistency))
@@ -115,6 +117,13 @@ void SetupSummary(const fvg::SphereSetup& setup, fvg::Json& summary) {
   summary["radius_grow_steps"] = setup.sphere.grow_steps;
   summary["sphere_source"] = setup.sphere_source;
   summary["sphere_message"] = setup.sphere.message;
+  const auto& plane = setup.hull->options().support_plane;
+  summary["support_plane"] = plane ? fvg::Json{(*plane)[0], (*plane)[1], (*plane)[2], (*plane)[3]} : fvg::Json(nullptr);
+  // The sphere known to hold the hull, when it bounds the hull test (SphereSetup::region).
+  summary["bounding_ball"] = setup.region_bounds_hull
+                                 ? fvg::Json{{"center", {setup.region.center.x(), setup.region.center.y(), setup.region.center.z()}},
+                                             {"radius", setup.region.radius}}
+                                 : fvg::Json(nullptr);
   summary["views_used"] = setup.cameras.size();
   summary["clipped_views"] = setup.clipped_views.size();
 }
@@ -272,6 +281,7 @@ int main(int argc, char** argv) {
             ->capture_default_str();
         app.add_flag("--no-consistency", a.no_consistency, "Skip the silhouette consistency check");
         fvg::AddSuspectViewsOption(app, a.suspects);
+        fvg::AddTablePlaneOption(app, a.table_plane);
         fvg::AddThreadsOption(app, a.threads, "exact-hull and voxel");
         app.add_option("--exact-hull-algorithm", a.hull_algorithm,
                        "exact-hull: viewing-edges | faces | corefinement (slower references)")
@@ -311,7 +321,8 @@ int main(int argc, char** argv) {
           const fvg::SphereSetupOptions so = SetupOptions(a);
           const fvg::Stopwatch watch;
           const fvg::SphereSetup setup = PrepareChecked(a, dataset, summary);
-          const fvg::AxisBox box = fvg::AxisBox::AroundSphere(setup.sphere.center, setup.sphere.radius);
+          fvg::AxisBox box = fvg::AxisBox::AroundSphere(setup.region.center, setup.region.radius);
+          box.min = fvg::RaiseToSupportPlane(box.min, setup.hull->options().support_plane);
           const double setup_ms = watch.ElapsedMs();
           fvg::TriangleMesh mesh;
           if (a.method == "exact-hull") {

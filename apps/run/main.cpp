@@ -95,9 +95,7 @@ int main(int argc, char** argv) {
                    "Sphere methods: centres at most, for hulls that are not star-shaped around one (0 = plain "
                    "compression from the main centre, no visibility test)")
         ->check(CLI::Range(0, 64))->capture_default_str();
-    app.add_option("--table-plane", table_plane,
-                   "Bound the visual hull by the table z = 0: auto (on for --object, off for --dataset), on, off")
-        ->check(CLI::IsMember({"auto", "on", "off"}))->capture_default_str();
+    fvg::AddTablePlaneOption(app, table_plane);
     app.add_flag("--no-figures", no_figures, "Do not draw figures");
     app.add_option("--figure-width", options.figure_width, "Figure width (px)")->capture_default_str();
     app.add_option("--figure-height", options.figure_height, "Figure height (px)")->capture_default_str();

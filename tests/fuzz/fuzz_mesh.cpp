@@ -1,4 +1,4 @@
-// Fuzz target: triangle meshes through CGAL's readers (fvg::ReadMesh), one binary per format:
+// Fuzz target: triangle meshes through fvg::ReadMesh (CGAL's readers; OFF our own), one binary per format:
 // FVG_FUZZ_MESH_EXT is ".ply", ".obj", ".off" or ".stl". A mesh that reads has every face index
 // in range (checked here by using them).
 #include "fuzz_support.h"

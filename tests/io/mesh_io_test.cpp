@@ -124,6 +124,64 @@ std::string ErrorOf(Read&& read) {
   return "";
 }
 
+TEST(MeshIo, OffVariantsReadTheirGeometryAndMalformedOnesNameTheLine) {
+  testing::TempDir tmp;
+  // A COFF quad with RGBA vertex colours and a face colour, comments and blank lines: the unit
+  // square in z = 0, two triangles of area 1/2 each.
+  WriteFileAtomic(tmp.path() / "colour.off",
+                  "COFF # coloured\n\n4 1 0\n0 0 0 255 0 0 255\n1 0 0 0 255 0 255\n# a comment line\n"
+                  "1 1 0 0 0 255 255\n0 1 0 9 9 9 255\n4 0 1 2 3 200 10 10\n");
+  const TriangleMesh colour = ReadMesh(tmp.path() / "colour.off");
+  ASSERT_EQ(colour.vertices.size(), 4u);
+  EXPECT_EQ(colour.vertices[2], Eigen::Vector3d(1, 1, 0));
+  ASSERT_EQ(colour.faces.size(), 2u);
+  EXPECT_NEAR(colour.SurfaceArea(), 1.0, 1e-15);
+  // NOFF (a normal after each vertex) and the counts on the keyword's line.
+  WriteFileAtomic(tmp.path() / "normals.off",
+                  "NOFF 3 1 0\n0 0 0 0 0 1\n2 0 0 0 0 1\n0 2 0 0 0 1\n3 0 1 2\n");
+  EXPECT_NEAR(ReadMesh(tmp.path() / "normals.off").SurfaceArea(), 2.0, 1e-15);
+  WriteFileAtomic(tmp.path() / "index.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n");
+  EXPECT_NE(ErrorOf([&] { ReadMesh(tmp.path() / "index.off"); }).find("index.off:6: face 0: vertex index 2"),
+            std::string::npos);
+  WriteFileAtomic(tmp.path() / "binary.off", "OFF BINARY\n");
+  EXPECT_NE(ErrorOf([&] { ReadMesh(tmp.path() / "binary.off"); }).find("binary OFF is not supported"),
+            std::string::npos);
+  WriteFileAtomic(tmp.path() / "short.off", "OFF\n3 1 0\n0 0 0\n1 0\n0 1 0\n3 0 1 2\n");
+  EXPECT_NE(ErrorOf([&] { ReadMesh(tmp.path() / "short.off"); }).find("short.off:4: vertex 1: expected three"),
+            std::string::npos);
+}
+
+// CGAL's PLY reader trusts the header; fvg validates it first (each case crashed CGAL's reader).
+TEST(MeshIo, PlyHeadersAreValidatedBeforeTheyAreRead) {
+  testing::TempDir tmp;
+  const std::string vertex = "element vertex 3\nproperty float x\nproperty float y\nproperty float z\n";
+  const std::string face = "element face 1\nproperty list uchar int vertex_indices\nend_header\n";
+  const std::string body = "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+  auto error_of = [&](const std::string& name, const std::string& text) {
+    WriteFileAtomic(tmp.path() / name, text);
+    return ErrorOf([&] { ReadMesh(tmp.path() / name); });
+  };
+  // The well-formed file reads (the control).
+  WriteFileAtomic(tmp.path() / "ok.ply", "ply\nformat ascii 1.0\ncomment c\n" + vertex + face + body);
+  EXPECT_NEAR(ReadMesh(tmp.path() / "ok.ply").SurfaceArea(), 0.5, 1e-7);
+  EXPECT_NE(error_of("orphan.ply", "ply\nformat ascii 1.0\nproperty float x\n" + vertex + face + body)
+                .find("orphan.ply:3: PLY property line before any element"),
+            std::string::npos);
+  EXPECT_NE(error_of("type.ply", "ply\nformat ascii 1.0\n" + vertex + "property quad w\n" + face + body)
+                .find("type.ply:7: malformed PLY property line"),
+            std::string::npos);
+  EXPECT_NE(error_of("noz.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n" +
+                                    face + body)
+                .find("the PLY vertex element has no scalar property 'z'"),
+            std::string::npos);
+  EXPECT_NE(error_of("noformat.ply", "ply\n" + vertex + face + body).find("format line must come before"),
+            std::string::npos);
+  EXPECT_NE(error_of("junk.ply", "ply\nformat ascii 1.0\nelemnt vertex 3\n" + vertex + face + body)
+                .find("junk.ply:3: unknown PLY header line 'elemnt vertex 3'"),
+            std::string::npos);
+  EXPECT_NE(error_of("noend.ply", "ply\nformat ascii 1.0\n" + vertex).find("no end_header"), std::string::npos);
+}
+
 TEST(MeshIo, HeaderCountsAreCheckedAgainstTheFileSize) {
   testing::TempDir tmp;
   const fs::path ply = tmp.path() / "claims.ply";

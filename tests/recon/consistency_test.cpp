@@ -188,6 +188,51 @@ TEST(SphereSetup, DeepestCentreByDefaultAndTheDatasetSphereWhenTheViewsBoundNone
   EXPECT_EQ(s.sphere_source, "test");
   EXPECT_GT(s.center_inside_distance, 0);
   EXPECT_NEAR(s.sphere.radius, 0.08 + (s.center - Eigen::Vector3d(0, 0, 0.05)).norm(), 1e-12);
+  // The known sphere holds the object: it bounds the hull test (outside it is outside, whatever
+  // the views say), and it is the region the exact hull and voxel carving cut.
+  EXPECT_TRUE(s.region_bounds_hull);
+  EXPECT_EQ(s.region.center, Eigen::Vector3d(0, 0, 0.05));
+  EXPECT_EQ(s.region.radius, 0.08);
+  ASSERT_TRUE(s.hull->options().bounding_ball.has_value());
+  EXPECT_EQ(s.hull->options().bounding_ball->radius, 0.08);
+  EXPECT_NE(s.sphere.message.find("outside the dataset's sphere"), std::string::npos) << s.sphere.message;
+  // On the torus's core circle (inside the object) but the ball moved off it: outside.
+  const Eigen::Vector3d on_core(0.04, 0, 0.05);
+  EXPECT_TRUE(s.hull->Contains(on_core));
+  s.hull->SetBoundingBall(VisualHullTestOptions::Ball{Eigen::Vector3d(-0.05, 0, 0.05), 0.06});
+  EXPECT_FALSE(s.hull->Contains(on_core));
+  EXPECT_THROW(s.hull->SetBoundingBall(VisualHullTestOptions::Ball{Eigen::Vector3d::Zero(), -1.0}), Error);
+  // A sphere verified around the centre needs no ball.
+  EXPECT_FALSE(deepest.region_bounds_hull);
+  EXPECT_FALSE(deepest.hull->options().bounding_ball.has_value());
+  EXPECT_EQ(deepest.region.radius, deepest.sphere.radius);
+}
+
+TEST(SphereSetup, TheTableTheDatasetStatesBoundsTheHull) {
+  Dataset d;
+  d.root = "/nowhere";
+  EXPECT_FALSE(DatasetSupportPlane(d).has_value());  // a real photo set states none
+  EXPECT_FALSE(ChooseSupportPlane(TablePlaneChoice::kAuto, d).has_value());
+  EXPECT_EQ(*ChooseSupportPlane(TablePlaneChoice::kOn, d), Eigen::Vector4d(0, 0, 1, 0));  // on: z = 0
+  d.extra["scene"] = {{"table", {{"plane_z", 0.02}, {"visible", false}}}};                // fvg-render's key
+  EXPECT_EQ(*DatasetSupportPlane(d), Eigen::Vector4d(0, 0, 1, -0.02));
+  EXPECT_EQ(*ChooseSupportPlane(TablePlaneChoice::kAuto, d), Eigen::Vector4d(0, 0, 1, -0.02));
+  EXPECT_EQ(*ChooseSupportPlane(TablePlaneChoice::kOn, d), Eigen::Vector4d(0, 0, 1, -0.02));
+  EXPECT_FALSE(ChooseSupportPlane(TablePlaneChoice::kOff, d).has_value());
+  EXPECT_EQ(ParseTablePlaneChoice("off"), TablePlaneChoice::kOff);
+  EXPECT_EQ(ToString(TablePlaneChoice::kAuto), "auto");
+  EXPECT_THROW(ParseTablePlaneChoice("maybe"), Error);
+  // The cube of the exact hull stops at a horizontal table; other planes leave it.
+  EXPECT_EQ(RaiseToSupportPlane(Eigen::Vector3d(-1, -1, -1), *DatasetSupportPlane(d)), Eigen::Vector3d(-1, -1, 0.02));
+  EXPECT_EQ(RaiseToSupportPlane(Eigen::Vector3d(-1, -1, 0.5), *DatasetSupportPlane(d)), Eigen::Vector3d(-1, -1, 0.5));
+  EXPECT_EQ(RaiseToSupportPlane(Eigen::Vector3d(-1, -1, -1), Eigen::Vector4d(1, 0, 0, 0)), Eigen::Vector3d(-1, -1, -1));
+  d.extra["scene"] = {{"table", {{"plane_z", "low"}}}};
+  try {
+    DatasetSupportPlane(d);
+    ADD_FAILURE() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("scene.table needs a number 'plane_z'"), std::string::npos) << e.what();
+  }
 }
 
 TEST(SphereSetup, DatasetSphereFromTheImportersKeys) {

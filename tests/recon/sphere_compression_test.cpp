@@ -148,6 +148,45 @@ TEST_P(SphereScene, SupportPlaneCutsTheHull) {
   EXPECT_GT(on_plane, static_cast<int>(dirs.size() / 10));
 }
 
+// Under `ignore` a point that only views seeing it inside their silhouette see is inside, so a
+// sphere larger than the verified one reaches regions no view carves (below the object, where the
+// side views do not look): its rays stop there, far from the object. The verified sphere as the
+// hull's bounding ball carves them: the surface is the one the verified sphere gives.
+TEST_P(SphereScene, BoundingBallCarvesWhatAnEnlargedSphereReaches) {
+  const Eigen::Vector3d S(0.004, -0.003, 0.05);
+  const double R = 0.05, tol = 0.25, big = 0.3;
+  const AnalyticScene scene = MakeScene(testing::MakeSphere(S, R).AsHit(), Eigen::Vector3d(0, 0, 0.05));
+  const Eigen::Vector3d c = scene.sphere.center;
+  const double verified = scene.sphere.radius;
+  ASSERT_LT(verified, 0.1);
+  auto far_points = [&](const SphereCompression& sc) {
+    int n = 0;
+    for (std::size_t i = 0; i < sc.Positions().size(); ++i)
+      if (sc.States()[i] == PointState::kFixed && (sc.Positions()[i] - c).norm() > verified) ++n;
+    return n;
+  };
+  SphereCompression loose(scene.hull, c, big, Options(GetParam(), 12, tol));
+  loose.Run();
+  ASSERT_GT(far_points(loose), 0) << "the scene no longer shows what the ball is for";
+
+  VisualHullTestOptions bounded_options = scene.hull->options();
+  bounded_options.bounding_ball = VisualHullTestOptions::Ball{c, verified};
+  auto bounded_hull = std::make_shared<const VisualHullTest>(scene.cameras, scene.masks, bounded_options);
+  EXPECT_FALSE(bounded_hull->Contains(c + Eigen::Vector3d(0, 0, -1.01 * verified)));
+  SphereCompression bounded(bounded_hull, c, big, Options(GetParam(), 12, tol));
+  const auto summary = bounded.Run();
+  EXPECT_EQ(summary.points_fixed, summary.points_total) << summary.message;
+  EXPECT_EQ(far_points(bounded), 0);
+  SphereCompression reference(scene.hull, c, verified, Options(GetParam(), 12, tol));
+  reference.Run();
+  const auto& dirs = bounded.Topology()->directions;
+  for (std::size_t i = 0; i < dirs.size(); ++i) {
+    EXPECT_LE(std::abs(SphereHullDeviationPx(scene.cameras, S, R, bounded.Positions()[i])), 0.5) << "point " << i;
+    const double ppm = scene.hull->PixelsPerMetre(bounded.Positions()[i], dirs[i]);
+    EXPECT_LE(std::abs(bounded.Distances()[i] - reference.Distances()[i]) * ppm, 2 * tol * 1.1) << "point " << i;
+  }
+}
+
 TEST(SphereCompression, BothMethodsAgreePointByPoint) {
   const Eigen::Matrix3d rot = Eigen::AngleAxisd(0.7, Eigen::Vector3d(0.3, 1, 0.2).normalized()).toRotationMatrix();
   const testing::Ellipsoid e(Eigen::Vector3d(0.004, 0, 0.05), rot * Eigen::Vector3d(0.055, 0.035, 0.04).asDiagonal());

@@ -169,6 +169,36 @@ TEST(VisualHullTest, OutsideImagePolicies) {
   EXPECT_THROW(ParseOutsideImagePolicy("maybe"), Error);
 }
 
+TEST(VisualHullTest, BoundingBallCarvesEverythingOutsideIt) {
+  SphereViews s;
+  const VisualHullTest plain(s.cameras, s.masks);
+  VisualHullTestOptions with_ball;
+  with_ball.bounding_ball = VisualHullTestOptions::Ball{Eigen::Vector3d(0, 0, 0.08), 0.04};  // cuts the sphere
+  const VisualHullTest cut(s.cameras, s.masks, with_ball);
+  const Eigen::Vector3d outside(0.0, 0.0, 0.03), inside(0.0, 0.0, 0.06);  // both inside the object
+  EXPECT_TRUE(plain.Contains(outside));
+  EXPECT_FALSE(cut.Contains(outside));
+  EXPECT_TRUE(cut.Contains(inside));
+  EXPECT_FALSE(cut.WithinBounds(outside));
+  EXPECT_TRUE(cut.WithinBounds(Eigen::Vector3d(0, 0, 0.0401)));  // just inside the ball
+  EXPECT_EQ(cut.CountViewsContaining(outside), plain.CountViewsContaining(outside));  // not a view
+  // Safe steps: from 1 cm below the ball straight up, just under 1 cm; a horizontal ray 1 cm
+  // below the ball misses it: +inf; moving away: +inf.
+  const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
+  EXPECT_NEAR(cut.BoundingBallSafeStep(outside, up), 0.01, 1e-9);
+  EXPECT_LE(cut.BoundingBallSafeStep(outside, up), 0.01);
+  EXPECT_TRUE(std::isinf(cut.BoundingBallSafeStep(Eigen::Vector3d(-0.1, 0, 0.03), Eigen::Vector3d::UnitX())));
+  EXPECT_TRUE(std::isinf(cut.BoundingBallSafeStep(outside, -up)));
+  EXPECT_EQ(cut.BoundingBallSafeStep(inside, up), 0.0);
+  EXPECT_GE(cut.SafeStepAll(outside, up), cut.BoundingBallSafeStep(outside, up));
+  EXPECT_EQ(plain.BoundingBallSafeStep(outside, up), 0.0);
+  VisualHullTestOptions bad;
+  bad.bounding_ball = VisualHullTestOptions::Ball{Eigen::Vector3d::Zero(), 0.0};
+  std::string why;
+  EXPECT_FALSE(bad.Check(&why));
+  EXPECT_NE(why.find("bounding_ball"), std::string::npos);
+}
+
 TEST(VisualHullTest, SupportPlaneCarvesEverythingBelowIt) {
   SphereViews s;
   VisualHullTestOptions with_plane;

@@ -214,6 +214,16 @@ CLI::Option* AddCenterMethodOption(CLI::App& app, std::string& method) {
       ->capture_default_str();
 }
 
+CLI::Option* AddTablePlaneOption(CLI::App& app, std::string& choice) {
+  return app
+      .add_option("--table-plane", choice,
+                  "Bound the visual hull by the table the object rests on (nothing below it is object): auto (the "
+                  "table the dataset states, e.g. fvg-render's scene.table; fvg-run --object: z = 0), on (that, "
+                  "else z = 0), off")
+      ->check(CLI::IsMember({"auto", "on", "off"}))
+      ->capture_default_str();
+}
+
 CLI::Option* AddSuspectViewsOption(CLI::App& app, std::string& action) {
   return app
       .add_option("--suspect-views", action,

@@ -84,11 +84,16 @@ EvalInputs LoadEvalInputs(const std::filesystem::path& dir, const EvalOptions& o
   SphereSetupOptions so;
   so.hull.outside_image = options.outside_image;
   so.use_true_poses = options.use_true_poses;
+  so.table_plane = options.table_plane;
   const SphereSetup setup = PrepareSphereSetup(in.dataset, so);
   in.cameras = setup.cameras;
   in.masks = setup.masks;
   in.center = setup.sphere.center;
   in.radius = setup.sphere.radius;
+  in.region_center = setup.region.center;
+  in.region_radius = setup.region.radius;
+  if (setup.region_bounds_hull) in.bounding_ball = setup.hull->options().bounding_ball;
+  in.support_plane = setup.hull->options().support_plane;
   in.sphere_note = setup.sphere.message + "; centre: " + setup.center_message;
   const auto gt = in.dataset.GroundTruthMeshPath();
   if (!gt.empty() && std::filesystem::exists(gt)) {
@@ -113,10 +118,13 @@ Reconstruction RunMethod(const std::string& method, const EvalInputs& in, const 
   }
   Reconstruction r;
   r.method = method;
-  const AxisBox box = AxisBox::AroundSphere(in.center, in.radius);
+  AxisBox box = AxisBox::AroundSphere(in.region_center, in.region_radius);
+  box.min = RaiseToSupportPlane(box.min, in.support_plane);
   const Stopwatch watch;
   VisualHullTestOptions vo;
   vo.outside_image = options.outside_image;
+  vo.bounding_ball = in.bounding_ball;
+  vo.support_plane = in.support_plane;
   if (method == "sphere" || method == "sphere-paper") {
     auto hull = std::make_shared<const VisualHullTest>(cams, masks, vo);
     const double setup_ms = watch.ElapsedMs();

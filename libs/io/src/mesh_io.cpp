@@ -1,4 +1,5 @@
-// Mesh IO through CGAL's polygon-soup readers/writers (PLY, OBJ, OFF, STL); point clouds through
+// Mesh IO through CGAL's polygon-soup readers/writers (PLY, OBJ, STL; OFF read by our own reader
+// below, written by CGAL); point clouds through
 // a small vertex-only PLY reader/writer of our own, because CGAL's Point_set_3 reader needs every
 // property's C++ type known in advance and our clouds carry arbitrary named properties.
 #include "fvg/io/mesh_io.h"
@@ -110,52 +111,95 @@ void CheckMeshHeader(const fs::path& path, const std::string& ext, std::uint64_t
   in.read(head.data(), static_cast<std::streamsize>(head.size()));
   head.resize(static_cast<std::size_t>(in.gcount()));
   if (ext == ".ply") {
+    // CGAL's PLY reader trusts the header: a property outside an element, an unknown type, or a
+    // vertex element without x, y, z lead it into undefined behaviour (found by fuzzing). So the
+    // header is validated here, completely, and CGAL only ever sees well-formed ones.
     std::istringstream lines(head);
     std::string line, format;
     double need = 0, vertices = 0, faces = 0;
     std::size_t header_bytes = 0;
     std::string element;
     double count = 0, record_min = 0;
-    auto close_element = [&] {
+    std::vector<std::string> names;  // the current element's property names
+    bool face_has_indices = false;
+    auto close_element = [&](const std::string& here) {
       if (element.empty()) return;
-      const double bytes = count * record_min;
-      need += bytes;
-      if (element == "vertex") vertices += count;
-      else if (element == "face") faces += count;
+      need += count * record_min;
+      if (element == "vertex") {
+        vertices += count;
+        for (const char* c : {"x", "y", "z"})
+          if (std::find(names.begin(), names.end(), c) == names.end())
+            throw Error(here + ": the PLY vertex element has no scalar property '" + c + "'");
+      } else if (element == "face") {
+        faces += count;
+        if (count > 0 && !face_has_indices)
+          throw Error(here + ": the PLY face element has no list property vertex_indices (or vertex_index)");
+      }
     };
+    int line_number = 0;
     while (std::getline(lines, line)) {
+      ++line_number;
       header_bytes += line.size() + 1;
       if (!line.empty() && line.back() == '\r') line.pop_back();
       std::istringstream words(line);
       std::string word;
       words >> word;
-      if (word == "format") {
-        words >> format;
+      const std::string here = where + ":" + std::to_string(line_number);
+      if (line_number == 1) {
+        if (line != "ply") throw Error(here + ": not a PLY file (missing 'ply' magic)");
+      } else if (word == "format") {
+        std::string version;
+        words >> format >> version;
+        if ((format != "ascii" && format != "binary_little_endian" && format != "binary_big_endian") ||
+            version != "1.0")
+          throw Error(here + ": unsupported PLY format line '" + line +
+                      "' (ascii, binary_little_endian or binary_big_endian, version 1.0)");
+      } else if (word.empty() || word == "comment" || word == "obj_info") {
+      } else if (format.empty()) {
+        throw Error(here + ": the PLY format line must come before '" + word + "'");
       } else if (word == "element") {
-        close_element();
+        close_element(here);
         words >> element >> count;
-        if (!words || !(count >= 0)) return;  // malformed: the reader reports it
+        // CGAL's reader accepts a malformed element line and then files the next properties
+        // under no element.
+        if (!words || !(count >= 0) || count != std::floor(count))
+          throw Error(here + ": malformed PLY element line '" + line + "'");
         record_min = 0;
-      } else if (word == "property" && !element.empty()) {
-        std::string type;
+        names.clear();
+        face_has_indices = false;
+      } else if (word == "property") {
+        if (element.empty()) throw Error(here + ": PLY property line before any element line");
+        std::string type, name;
         words >> type;
         const bool ascii = format == "ascii";
         if (type == "list") {  // count type, item type, name: at least the count
-          std::string count_type;
-          words >> count_type;
-          record_min += ascii ? 2 : std::max(PlyTypeSize(count_type), 1);
+          std::string count_type, item_type;
+          words >> count_type >> item_type >> name;
+          if (PlyTypeSize(count_type) == 0 || PlyTypeSize(item_type) == 0 || name.empty() ||
+              count_type == "float" || count_type == "double" || count_type == "float32" || count_type == "float64")
+            throw Error(here + ": malformed PLY list property '" + line + "'");
+          if (name == "vertex_indices" || name == "vertex_index") face_has_indices = true;
+          record_min += ascii ? 2 : PlyTypeSize(count_type);
         } else {
-          record_min += ascii ? 2 : std::max(PlyTypeSize(type), 1);
+          words >> name;
+          if (PlyTypeSize(type) == 0 || name.empty())
+            throw Error(here + ": malformed PLY property line '" + line + "' (unknown type or no name)");
+          names.push_back(name);
+          record_min += ascii ? 2 : PlyTypeSize(type);
         }
       } else if (word == "end_header") {
-        close_element();
+        close_element(here);
         // (ascii: the last line may lack its newline)
         if (need > static_cast<double>(size - std::min<std::uint64_t>(size, header_bytes)) + (format == "ascii" ? 1 : 0))
           ThrowTooShort(where, "elements", vertices + faces, need, size);
         RequireCountWithinLimits(where, vertices, faces);
         return;
+      } else {
+        throw Error(here + ": unknown PLY header line '" + line + "'");
       }
     }
+    throw Error(where + ": PLY header has no end_header line within its first " + std::to_string(head.size()) +
+                " bytes");
   } else if (ext == ".off") {
     std::istringstream words(head);
     std::string magic;
@@ -193,6 +237,84 @@ void CheckMeshHeader(const fs::path& path, const std::string& ext, std::uint64_t
     if (!ascii_magic) RequireCountWithinLimits(where, 3.0 * triangles, triangles);
   }
 }
+// ASCII OFF (Geomview / Princeton: an optional [ST][C][N]OFF keyword, the counts, one vertex and
+// one face per line, '#' comments). Our own reader rather than CGAL's, whose OFF scanner reads
+// out of bounds on colour records it was not asked to keep (found by fuzzing). Per vertex only
+// the first three numbers are read (normals, colours and texture coordinates follow them); per
+// face the vertex count and the indices (a colour may follow).
+void ReadOffSoup(const fs::path& path, std::vector<CgalKernel::Point_3>* points,
+                 std::vector<std::vector<std::size_t>>* polygons) {
+  const std::string where = path.string();
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(where + ": cannot open");
+  std::string line;
+  int line_number = 0;
+  // The next line with content (comments stripped), or false at the end of the file.
+  auto next = [&](std::istringstream* words) {
+    while (std::getline(in, line)) {
+      ++line_number;
+      const auto hash = line.find('#');
+      if (hash != std::string::npos) line.erase(hash);
+      if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+      words->clear();
+      words->str(line);
+      return true;
+    }
+    return false;
+  };
+  auto here = [&] { return where + ":" + std::to_string(line_number); };
+  std::istringstream words;
+  if (!next(&words)) throw Error(where + ": empty OFF file");
+  std::string first;
+  words >> first;
+  if (first.size() >= 3 && first.compare(first.size() - 3, 3, "OFF") == 0) {
+    const std::string prefix = first.substr(0, first.size() - 3);
+    if (prefix.find('4') != std::string::npos || prefix.find('n') != std::string::npos)
+      throw Error(here() + ": " + first + " (4D or n-dimensional OFF) is not supported; expected 3D OFF");
+    for (char c : prefix)
+      if (c != 'S' && c != 'T' && c != 'C' && c != 'N')
+        throw Error(here() + ": unknown OFF keyword '" + first + "'");
+    std::string rest;
+    if (words >> rest) {
+      if (rest == "BINARY") throw Error(here() + ": binary OFF is not supported (write it as ASCII OFF, PLY or STL)");
+      words.clear();
+      words.str(line.substr(line.find(first) + first.size()));  // the counts may follow on the same line
+    } else if (!next(&words)) {
+      throw Error(where + ": OFF file ends before its vertex and face counts");
+    }
+  } else {
+    words.clear();
+    words.str(line);  // no keyword: the counts come first
+  }
+  long long nv = -1, nf = -1;
+  if (!(words >> nv >> nf) || nv < 0 || nf < 0)
+    throw Error(here() + ": expected the vertex and face counts ('V F E')");
+  RequireCountWithinLimits(where, static_cast<double>(nv), static_cast<double>(nf));
+  points->reserve(static_cast<std::size_t>(std::min<long long>(nv, 1 << 20)));
+  for (long long i = 0; i < nv; ++i) {
+    if (!next(&words)) throw Error(where + ": OFF file ends after " + std::to_string(i) + " of " + std::to_string(nv) + " vertices");
+    double x, y, z;
+    if (!(words >> x >> y >> z)) throw Error(here() + ": vertex " + std::to_string(i) + ": expected three coordinates");
+    points->emplace_back(x, y, z);
+  }
+  polygons->reserve(static_cast<std::size_t>(std::min<long long>(nf, 1 << 20)));
+  for (long long i = 0; i < nf; ++i) {
+    if (!next(&words)) throw Error(where + ": OFF file ends after " + std::to_string(i) + " of " + std::to_string(nf) + " faces");
+    long long n = 0;
+    if (!(words >> n) || n < 0 || n > 1000000)
+      throw Error(here() + ": face " + std::to_string(i) + ": expected its vertex count (0..1000000)");
+    std::vector<std::size_t> face(static_cast<std::size_t>(n));
+    for (long long k = 0; k < n; ++k) {
+      long long index = -1;
+      if (!(words >> index) || index < 0 || index >= nv)
+        throw Error(here() + ": face " + std::to_string(i) + ": vertex index " + std::to_string(k) +
+                    " is missing or not in 0.." + std::to_string(nv - 1));
+      face[static_cast<std::size_t>(k)] = static_cast<std::size_t>(index);
+    }
+    polygons->push_back(std::move(face));
+  }
+}
+
 }  // namespace
 
 TriangleMesh ReadMesh(const fs::path& path) {
@@ -209,7 +331,14 @@ TriangleMesh ReadMesh(const fs::path& path) {
   std::vector<std::vector<std::size_t>> polygons;
   bool ok = false;
   try {
-    ok = CGAL::IO::read_polygon_soup(path.string(), points, polygons, CGAL::parameters::verbose(false));
+    if (ext == ".off") {
+      ReadOffSoup(path, &points, &polygons);
+      ok = true;
+    } else {
+      ok = CGAL::IO::read_polygon_soup(path.string(), points, polygons, CGAL::parameters::verbose(false));
+    }
+  } catch (const Error&) {
+    throw;
   } catch (const std::bad_alloc&) {
     throw Error(path.string() + ": out of memory while reading the mesh");
   } catch (const std::exception& e) {

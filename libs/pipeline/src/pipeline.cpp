@@ -157,11 +157,12 @@ std::string Ms(double ms) {
 
 PlanningRun RunPlanning(ExecutionMode mode, const std::shared_ptr<const VisualHullTest>& hull,
                         const BoundingSphere& sphere, const PipelineOptions& options,
-                        const HandModel& hand, bool keep_snapshots, bool table_plane) {
+                        const HandModel& hand, bool keep_snapshots, const std::optional<double>& table_z) {
   MultiCenterCompression compression(hull, sphere.center, sphere.radius, options.compression, options.coverage);
   LocalPlannerOptions planner_options = options.planner;
   // Fingertips cannot reach the part of the object that rests on the table.
-  if (table_plane) planner_options.min_contact_height = std::max(planner_options.min_contact_height, options.table_clearance);
+  if (table_z)
+    planner_options.min_contact_height = std::max(planner_options.min_contact_height, *table_z + options.table_clearance);
   LocalGraspPlanner planner(hand, planner_options);
   MultiCenterCompressionProducer producer(&compression);
   PlannerConsumer consumer(&planner);
@@ -361,16 +362,28 @@ PipelineResult RunPipeline(const PipelineOptions& options) {
 
   // ---- Centre and bounding sphere ----
   std::shared_ptr<const VisualHullTest> hull;
+  std::optional<double> table_z;  // height of the table that bounds the hull, when one does
   stage("center", [&] {
-    const bool table = options.table_plane.value_or(!options.object.empty());
-    result.table_plane = table;
+    // Simulation: the table z = 0 unless --table-plane off. A dataset: the table it states
+    // (fvg-render's scene.table), or z = 0 with --table-plane on.
+    std::optional<Eigen::Vector4d> plane;
+    if (!options.object.empty()) {
+      if (options.table_plane.value_or(true)) plane = Eigen::Vector4d(0.0, 0.0, 1.0, 0.0);
+    } else {
+      const TablePlaneChoice choice = !options.table_plane ? TablePlaneChoice::kAuto
+                                      : *options.table_plane ? TablePlaneChoice::kOn
+                                                             : TablePlaneChoice::kOff;
+      plane = ChooseSupportPlane(choice, result.dataset);
+    }
+    result.table_plane = plane.has_value();
+    if (plane) table_z = -(*plane)[3];
     // The same set-up as fvg-reconstruct: centre inside the hull (deepest point by default),
     // verified sphere, the dataset's own sphere when the silhouettes bound none.
     SphereSetupOptions so;
     so.hull = options.hull;
-    if (table) {
-      so.hull.support_plane = Eigen::Vector4d(0.0, 0.0, 1.0, 0.0);
-      log("table plane z = 0 bounds the visual hull (nothing below the table is object)");
+    if (plane) {
+      so.hull.support_plane = plane;
+      log("table plane z = " + std::to_string(*table_z) + " bounds the visual hull (nothing below the table is object)");
     }
     so.sphere = options.bounding;
     so.center = options.center;
@@ -392,7 +405,7 @@ PipelineResult RunPipeline(const PipelineOptions& options) {
 
   // ---- Reconstruction || planning ----
   stage("reconstruction_and_planning", [&] {
-    result.run = RunPlanning(options.mode, hull, result.sphere, options, result.hand, true, result.table_plane);
+    result.run = RunPlanning(options.mode, hull, result.sphere, options, result.hand, true, table_z);
     const auto& st = result.run.stats;
     log(ToString(options.mode) + ": " + std::to_string(st.reconstruction_iterations) + " iterations, planner saw " +
         std::to_string(st.planner_updates) + "/" + std::to_string(st.snapshots_published) +
@@ -416,7 +429,7 @@ PipelineResult RunPipeline(const PipelineOptions& options) {
     const ExecutionMode other =
         options.mode == ExecutionMode::kThreaded ? ExecutionMode::kLockStep : ExecutionMode::kThreaded;
     stage("compare_" + ToString(other), [&] {
-      result.other_run = RunPlanning(other, hull, result.sphere, options, result.hand, false, result.table_plane);
+      result.other_run = RunPlanning(other, hull, result.sphere, options, result.hand, false, table_z);
       log(ToString(other) + ": final grasp after " + Ms(result.other_run->stats.time_to_final_grasp_ms));
     });
   }

@@ -72,6 +72,7 @@ PointEvaluation Evaluate(const Impl& impl, const Eigen::Vector3d& x, double foot
     }
   }
   if (impl.has_plane) depth = std::min(depth, impl.plane_normal.dot(x) + impl.plane_offset);
+  if (impl.has_ball) depth = std::min(depth, impl.ball_radius - (x - impl.ball_center).norm());
   if (ignore && e.seen_by == 0) depth = -std::numeric_limits<double>::infinity();
   e.depth = depth;
   return e;
@@ -192,6 +193,7 @@ double InsideRun(const VisualHullTest& hull, const Eigen::Vector3d& from, const 
       const double fall = -impl.plane_normal.dot(dir);
       if (fall > 0) safe = std::min(safe, height / fall * (1.0 - 1e-12));
     }
+    if (impl.has_ball) safe = std::min(safe, impl.BallExit(x, dir) * (1.0 - 1e-12));
     const double probe = speed > 0 ? probe_px / speed : length;
     if (safe >= probe) {
       s += safe;

@@ -55,7 +55,25 @@ struct VisualHullTest::Impl {
   Eigen::Vector3d plane_normal = Eigen::Vector3d::UnitZ();
   double plane_offset = 0.0;
 
+  // Bounding ball (options.bounding_ball); has_ball false: none.
+  bool has_ball = false;
+  Eigen::Vector3d ball_center = Eigen::Vector3d::Zero();
+  double ball_radius = 0.0;
+
   bool AbovePlane(const Eigen::Vector3d& x) const { return !has_plane || plane_normal.dot(x) + plane_offset >= 0.0; }
+  bool InBall(const Eigen::Vector3d& x) const {
+    return !has_ball || (x - ball_center).squaredNorm() <= ball_radius * ball_radius;
+  }
+  bool WithinBounds(const Eigen::Vector3d& x) const { return AbovePlane(x) && InBall(x); }
+  // Distance from `from` (inside the ball) along `dir` (unit) to the ball's surface; +inf
+  // without a ball.
+  double BallExit(const Eigen::Vector3d& from, const Eigen::Vector3d& dir) const {
+    if (!has_ball) return std::numeric_limits<double>::infinity();
+    const Eigen::Vector3d w = from - ball_center;
+    const double b = w.dot(dir);
+    const double c = w.squaredNorm() - ball_radius * ball_radius;  // <= 0 inside
+    return -b + std::sqrt(std::max(0.0, b * b - c));
+  }
 
   // Classifies a homogeneous image point h = M X + m (h.z = depth) in view v; *phi gets the
   // signed distance (pixels) when the result is kInside/kOutside.

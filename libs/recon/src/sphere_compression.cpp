@@ -327,7 +327,7 @@ struct SphereCompression::Impl {
 
   // Inside every silhouette? Tests the point's blocking view first and remembers the rejecter.
   bool Inside(std::size_t i, const Eigen::Vector3d& p) {
-    if (!hull->AbovePlane(p)) return false;  // below the support plane: no view needed
+    if (!hull->WithinBounds(p)) return false;  // below the support plane or outside the ball: no view needed
     const int first = block[i];
     bool seen = false;
     for (int k = 0; k < num_views; ++k) {
@@ -447,6 +447,9 @@ struct SphereCompression::Impl {
         const double height_c = hull->plane_normal.dot(center) + hull->plane_offset;
         if (rise < 0.0 && t_start * -rise > height_c) t_start = height_c / -rise;
       }
+      // Outside the bounding ball is outside too: start where the ray leaves it (the centre is
+      // inside it).
+      if (hull->has_ball) t_start = std::min(t_start, hull->BallExit(center, u));
       blk.t0[j] = t_start;
       blk.t0f[j] = static_cast<float>(t_start * (1.0 - 1e-6));
       blk.s_best[j] = 0.0f;
@@ -794,6 +797,7 @@ SphereCompression::SphereCompression(std::shared_ptr<const VisualHullTest> hull,
   Require(radius > 0.0 && std::isfinite(radius), "sphere compression: radius must be positive and finite");
   Require(hull->NumViews() <= 64, "sphere compression: at most 64 views are supported");
   Require(hull->AboveSupportPlane(center), "sphere compression: the centre is below the support plane");
+  Require(hull->WithinBounds(center), "sphere compression: the centre is outside the hull's bounding ball");
   Impl& m = *impl_;
   m.hull_owner = std::move(hull);
   m.hull = &HullAccess::Get(*m.hull_owner);

@@ -1,5 +1,6 @@
 #include "fvg/recon/sphere_setup.h"
 
+#include <cmath>
 #include <limits>
 #include <sstream>
 
@@ -69,6 +70,47 @@ std::optional<KnownSphere> DatasetSphere(const Dataset& dataset) {
     return k;
   }
   return std::nullopt;
+}
+
+std::optional<Eigen::Vector4d> DatasetSupportPlane(const Dataset& dataset) {
+  if (!dataset.extra.contains("scene") || !dataset.extra["scene"].is_object()) return std::nullopt;
+  const Json& scene = dataset.extra["scene"];
+  if (!scene.contains("table")) return std::nullopt;
+  const std::string file = (dataset.root / "dataset.json").string();
+  const Json& table = scene["table"];
+  Require(table.is_object() && table.contains("plane_z") && table["plane_z"].is_number(),
+          file + ": scene.table needs a number 'plane_z' (the height of the table the object rests on)");
+  const double z = table["plane_z"].get<double>();
+  Require(std::isfinite(z), file + ": scene.table.plane_z is not finite");
+  return Eigen::Vector4d(0.0, 0.0, 1.0, -z);
+}
+
+TablePlaneChoice ParseTablePlaneChoice(const std::string& text) {
+  if (text == "auto") return TablePlaneChoice::kAuto;
+  if (text == "on") return TablePlaneChoice::kOn;
+  if (text == "off") return TablePlaneChoice::kOff;
+  throw Error("unknown table plane choice '" + text + "' (expected auto, on or off)");
+}
+
+std::string ToString(TablePlaneChoice choice) {
+  switch (choice) {
+    case TablePlaneChoice::kAuto: return "auto";
+    case TablePlaneChoice::kOn: return "on";
+    case TablePlaneChoice::kOff: return "off";
+  }
+  return "?";
+}
+
+std::optional<Eigen::Vector4d> ChooseSupportPlane(TablePlaneChoice choice, const Dataset& dataset) {
+  if (choice == TablePlaneChoice::kOff) return std::nullopt;
+  const auto stated = DatasetSupportPlane(dataset);
+  if (stated || choice == TablePlaneChoice::kAuto) return stated;
+  return Eigen::Vector4d(0.0, 0.0, 1.0, 0.0);
+}
+
+Eigen::Vector3d RaiseToSupportPlane(Eigen::Vector3d box_min, const std::optional<Eigen::Vector4d>& plane) {
+  if (plane && plane->head<3>() == Eigen::Vector3d::UnitZ()) box_min.z() = std::max(box_min.z(), -(*plane)[3]);
+  return box_min;
 }
 
 SphereSetup PrepareSphereSetup(std::vector<Camera> cameras, std::vector<cv::Mat> masks,
@@ -167,10 +209,24 @@ SphereSetup PrepareSphereSetup(std::vector<Camera> cameras, std::vector<cv::Mat>
       own_sphere_error = e.what();
     }
   }
+  s.region = s.sphere;
   if (shift > 0 && !reestimated) {
     std::ostringstream os;
     os << s.sphere.message << "; enlarged by " << shift << " m to be centred on the " << s.center_method;
     if (!own_sphere_error.empty()) os << " (no verified sphere of its own: " << own_sphere_error << ")";
+    // The sphere it was enlarged from holds the hull: outside it is outside, so the enlarged
+    // sphere's surplus (where views that all look from one side, or do not see a point under
+    // `ignore`, carve nothing) starts as carved. Only when the centre is clearly inside it.
+    const double centre_depth = s.region.radius - (s.center - s.region.center).norm();
+    if (centre_depth > 0.05 * s.region.radius) {
+      s.hull->SetBoundingBall(VisualHullTestOptions::Ball{s.region.center, s.region.radius});
+      s.region_bounds_hull = true;
+      os << "; outside the " << (s.sphere_source == "silhouettes" ? "verified sphere" : "dataset's sphere")
+         << " (radius " << s.region.radius << " m) is outside the hull";
+    } else {
+      s.region.center = s.center;
+      s.region.radius += shift;
+    }
     s.sphere.center = s.center;
     s.sphere.radius += shift;
     s.sphere.message = os.str();
@@ -191,7 +247,8 @@ SphereSetup PrepareSphereSetup(const Dataset& dataset, const SphereSetupOptions&
   }
   SphereSetupOptions o = options;
   if (!o.known_sphere) o.known_sphere = DatasetSphere(dataset);
-  return PrepareSphereSetup(options.use_true_poses ? dataset.TrueCameras() : dataset.GivenCameras(),
+  if (!o.hull.support_plane) o.hull.support_plane = ChooseSupportPlane(o.table_plane, dataset);
+  return PrepareSphereSetup(o.use_true_poses ? dataset.TrueCameras() : dataset.GivenCameras(),
                             std::move(masks), names, o);
 }
 

@@ -39,6 +39,11 @@ bool VisualHullTestOptions::Check(std::string* why) const {
       return false;
     }
   }
+  if (bounding_ball && !(bounding_ball->center.allFinite() && bounding_ball->radius > 0 &&
+                         std::isfinite(bounding_ball->radius))) {
+    if (why) *why = "bounding_ball must have a finite centre and a positive finite radius";
+    return false;
+  }
   return true;
 }
 
@@ -73,6 +78,7 @@ VisualHullTest::VisualHullTest(std::vector<Camera> cameras, const std::vector<cv
     impl_->plane_normal = options.support_plane->head<3>();
     impl_->plane_offset = (*options.support_plane)[3];
   }
+  SetBoundingBall(options.bounding_ball);
   const bool frame_is_object = options.outside_image != OutsideImagePolicy::kOutside;
   const std::uint8_t frame_value = frame_is_object ? 255 : 0;
   impl_->views.resize(cameras.size());
@@ -255,8 +261,23 @@ bool VisualHullTest::AboveSupportPlane(const Eigen::Vector3d& point_world) const
   return impl_->AbovePlane(point_world);
 }
 
+bool VisualHullTest::WithinBounds(const Eigen::Vector3d& point_world) const {
+  return impl_->WithinBounds(point_world);
+}
+
+void VisualHullTest::SetBoundingBall(const std::optional<VisualHullTestOptions::Ball>& ball) {
+  VisualHullTestOptions o = impl_->options;
+  o.bounding_ball = ball;
+  std::string why;
+  Require(o.Check(&why), "visual hull options: ", why);
+  impl_->options.bounding_ball = ball;
+  impl_->has_ball = ball.has_value();
+  impl_->ball_center = ball ? ball->center : Eigen::Vector3d::Zero();
+  impl_->ball_radius = ball ? ball->radius : 0.0;
+}
+
 bool VisualHullTest::Contains(const Eigen::Vector3d& point_world, std::uint64_t* projections) const {
-  if (!impl_->AbovePlane(point_world)) return false;
+  if (!impl_->WithinBounds(point_world)) return false;
   std::uint64_t n = 0;
   bool seen = false;
   bool inside = true;
@@ -329,9 +350,21 @@ double VisualHullTest::SupportPlaneSafeStep(const Eigen::Vector3d& point_world,
   return -height / rise * (1.0 - 1e-12);
 }
 
+double VisualHullTest::BoundingBallSafeStep(const Eigen::Vector3d& point_world,
+                                            const Eigen::Vector3d& direction) const {
+  if (impl_->InBall(point_world)) return 0.0;
+  const Eigen::Vector3d w = point_world - impl_->ball_center;
+  const double b = w.dot(direction);
+  const double c = w.squaredNorm() - impl_->ball_radius * impl_->ball_radius;  // > 0 outside
+  const double disc = b * b - c;
+  if (!(b < 0.0) || !(disc > 0.0)) return std::numeric_limits<double>::infinity();  // moves away or misses
+  // Strictly outside up to (not including) the entry point.
+  return (-b - std::sqrt(disc)) * (1.0 - 1e-12);
+}
+
 double VisualHullTest::SafeStepAll(const Eigen::Vector3d& point_world, const Eigen::Vector3d& direction,
                                    std::uint64_t* projections) const {
-  double best = SupportPlaneSafeStep(point_world, direction);
+  double best = std::max(SupportPlaneSafeStep(point_world, direction), BoundingBallSafeStep(point_world, direction));
   for (std::size_t i = 0; i < impl_->views.size(); ++i) best = std::max(best, SafeStep(i, point_world, direction));
   if (projections) *projections += impl_->views.size();
   return best;

@@ -76,6 +76,8 @@ CLI::Option* AddOutsideImageOption(CLI::App& app, std::string& policy);
 CLI::Option* AddThreadsOption(CLI::App& app, int& threads, const std::string& what);
 // --center-method deepest|centroid-rays: how the compression centre is found.
 CLI::Option* AddCenterMethodOption(CLI::App& app, std::string& method);
+// --table-plane auto|on|off: whether the table the object rests on bounds the visual hull.
+CLI::Option* AddTablePlaneOption(CLI::App& app, std::string& choice);
 // --suspect-views keep|drop|repair.
 CLI::Option* AddSuspectViewsOption(CLI::App& app, std::string& action);
 // --threshold auto|fixed|otsu|colour-key and --threshold-value N (the grey level of fixed).

@@ -4,6 +4,7 @@
 #include <Eigen/Core>
 #include <filesystem>
 #include <opencv2/core.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -15,6 +16,7 @@
 #include "fvg/hull/exact_hull.h"
 #include "fvg/io/dataset.h"
 #include "fvg/io/mesh_io.h"
+#include "fvg/recon/sphere_setup.h"
 #include "fvg/recon/visual_hull_test.h"
 
 namespace fvg {
@@ -34,6 +36,7 @@ struct EvalOptions {
   ExactHullAlgorithm exact_hull_algorithm = ExactHullAlgorithm::kViewingEdges;
   bool exact_hull_fallback = false;
   OutsideImagePolicy outside_image = OutsideImagePolicy::kIgnoreView;  // as fvg-reconstruct
+  TablePlaneChoice table_plane = TablePlaneChoice::kAuto;              // as fvg-reconstruct
   double simplify_px = 0.5;       // exact hull polygon tolerance
   int hull_threads = 0;           // exact hull threads (0 = all hardware threads)
   // exact-hull is skipped (status "skipped", with the reason) when the views' polygons have more
@@ -61,8 +64,14 @@ struct EvalInputs {
   Dataset dataset;
   std::vector<Camera> cameras;
   std::vector<cv::Mat> masks;
-  Eigen::Vector3d center = Eigen::Vector3d::Zero();  // bounding sphere (all views)
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();  // the compression's start sphere (SphereSetup::sphere)
   double radius = 0.0;
+  // A sphere holding the hull (SphereSetup::region): the cube of the exact hull and voxel
+  // carving; also every method's bounding ball when the set-up made it one.
+  Eigen::Vector3d region_center = Eigen::Vector3d::Zero();
+  double region_radius = 0.0;
+  std::optional<VisualHullTestOptions::Ball> bounding_ball;
+  std::optional<Eigen::Vector4d> support_plane;  // the table that bounds every method's hull
   std::string sphere_note;  // how the bounding sphere was obtained
   bool has_truth = false;
   TriangleMesh truth;

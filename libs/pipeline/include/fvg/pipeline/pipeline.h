@@ -86,8 +86,9 @@ struct PipelineOptions {
   // The object rests on the table z = 0: nothing below it is object. Cameras all look from above,
   // so without this the visual hull extends below the table (the cones go on through it) and the
   // sphere's lower half is fixed under the table. Implemented as the visual hull's support plane
-  // (VisualHullTestOptions::support_plane). Default: on for --object, off for --dataset (a real
-  // dataset's world frame need not have its table at z = 0).
+  // (VisualHullTestOptions::support_plane). Default: on for --object; for --dataset the table
+  // the dataset states (fvg-render's scene.table; DatasetSupportPlane), none otherwise (a real
+  // dataset's world frame need not have its table at z = 0); true: that, else z = 0.
   std::optional<bool> table_plane;
   VisualHullTestOptions hull;
   BoundingSphereOptions bounding;
@@ -155,7 +156,7 @@ struct PipelineResult {
   std::string center_message;
   BoundingSphere sphere;
   std::optional<SilhouetteConsistency> consistency;  // --dataset
-  bool table_plane = false;                  // the table z = 0 bounded the visual hull
+  bool table_plane = false;                  // a table plane bounded the visual hull
   HandModel hand;
   PlanningRun run;                           // the selected mode
   std::optional<GroundTruthScore> grasp_truth;  // run's grasp on the ground-truth mesh (when there is one)

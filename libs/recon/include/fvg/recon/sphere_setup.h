@@ -42,6 +42,25 @@ struct KnownSphere {
 // when it has neither. Throws fvg::Error naming the key when one is present but malformed.
 std::optional<KnownSphere> DatasetSphere(const Dataset& dataset);
 
+// The table the object rests on, when the dataset states it: fvg-render's scene.table.plane_z
+// (the object rests on z = plane_z, whether or not the table is drawn), as a support plane
+// (0, 0, 1, -plane_z) for VisualHullTestOptions. nullopt when the dataset states none (real
+// photo sets: their world frame need not have a table at a known height). Throws fvg::Error
+// naming the key when it is present but malformed.
+std::optional<Eigen::Vector4d> DatasetSupportPlane(const Dataset& dataset);
+
+// Whether a support plane bounds the visual hull (--table-plane): auto = the dataset's stated
+// table (DatasetSupportPlane) when there is one; on = that, else the table z = 0; off = none.
+// All cameras look from above, so without a plane the hull runs on below the object.
+enum class TablePlaneChoice { kAuto, kOn, kOff };
+// "auto" | "on" | "off"; throws fvg::Error otherwise.
+TablePlaneChoice ParseTablePlaneChoice(const std::string& text);
+std::string ToString(TablePlaneChoice choice);
+std::optional<Eigen::Vector4d> ChooseSupportPlane(TablePlaneChoice choice, const Dataset& dataset);
+// The lower corner of an axis-aligned box raised to a horizontal support plane (normal +z), so
+// the exact hull's and voxel carving's cube stops at the table; other planes leave it.
+Eigen::Vector3d RaiseToSupportPlane(Eigen::Vector3d box_min, const std::optional<Eigen::Vector4d>& plane);
+
 struct SphereSetupOptions {
   VisualHullTestOptions hull;
   BoundingSphereOptions sphere;
@@ -54,6 +73,9 @@ struct SphereSetupOptions {
   // The sphere used when the silhouettes bound none (PrepareSphereSetup(Dataset) fills it from
   // DatasetSphere unless one is given).
   std::optional<KnownSphere> known_sphere;
+  // PrepareSphereSetup(Dataset) sets hull.support_plane from it (ChooseSupportPlane) unless
+  // hull.support_plane is given.
+  TablePlaneChoice table_plane = TablePlaneChoice::kAuto;
   bool Check(std::string* why = nullptr) const;
 };
 
@@ -72,8 +94,16 @@ struct SphereSetup {
   Eigen::Vector3d centroid_rays_center = Eigen::Vector3d::Zero();
   double center_rms_ray_distance = 0.0;
   bool centroid_rays_ok = false;                     // false: the rays gave no centre (parallel)
+  // The compression's start sphere, centred on `center`.
   BoundingSphere sphere;
   std::string sphere_source;                         // "silhouettes" or the KnownSphere's source
+  // A sphere known to hold the hull: `sphere` itself when that is verified around the centre;
+  // else the verified (or the dataset's) sphere that `sphere` was enlarged from, which is then
+  // also the hull test's bounding ball (VisualHullTestOptions::bounding_ball), so the parts of
+  // the enlarged sphere outside it are outside the hull. The cube of the exact hull and of
+  // voxel carving is drawn around it.
+  BoundingSphere region;
+  bool region_bounds_hull = false;                   // true: hull->options().bounding_ball is `region`
   double time_ms = 0.0;  // hull test + centre + sphere (no file reading)
 };
 

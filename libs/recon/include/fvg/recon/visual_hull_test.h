@@ -65,6 +65,17 @@ struct VisualHullTestOptions {
   // from above cannot carve under the object; without it the cones run on through the table.
   std::optional<Eigen::Vector4d> support_plane;
 
+  // A ball known to hold the object: a verified bounding sphere (every point of its surface
+  // carved by some view), or a region the dataset states. Points outside it are outside the
+  // hull, whatever the views say. Views that all look from one side leave parts of the visual
+  // hull that no view carves (under the object, or beyond what a view sees under `ignore`);
+  // without the ball a sphere or voxel grid larger than the verified one keeps those parts.
+  struct Ball {
+    Eigen::Vector3d center = Eigen::Vector3d::Zero();
+    double radius = 0.0;
+  };
+  std::optional<Ball> bounding_ball;
+
   bool Check(std::string* why = nullptr) const;
 };
 
@@ -98,6 +109,13 @@ class VisualHullTest {
                      std::uint64_t* projections = nullptr) const;
   // Whether the point is on or above the support plane (true when there is none).
   bool AboveSupportPlane(const Eigen::Vector3d& point_world) const;
+  // Whether the point is within the bounds the views do not provide: on or above the support
+  // plane and inside the bounding ball (true when there are none).
+  bool WithinBounds(const Eigen::Vector3d& point_world) const;
+  // Sets (or, with nullopt, clears) options().bounding_ball after construction: the ball is
+  // often known only once the views have been tested (a verified sphere). Not thread-safe:
+  // call it before the test is shared.
+  void SetBoundingBall(const std::optional<VisualHullTestOptions::Ball>& ball);
   // Number of views whose silhouette holds the point (views with kOutsideImage count per policy;
   // the support plane is not a view and is not counted).
   int CountViewsContaining(const Eigen::Vector3d& point_world) const;
@@ -132,8 +150,12 @@ class VisualHullTest {
   // support plane: 0 when the point is on or above it (or there is none), +inf when the ray
   // never comes up.
   double SupportPlaneSafeStep(const Eigen::Vector3d& point_world, const Eigen::Vector3d& direction) const;
-  // max over views (and the support plane) of SafeStep: a segment outside any one silhouette,
-  // or below the support plane, is outside the hull.
+  // Largest s >= 0 such that the segment from the point along `direction` (unit) stays outside
+  // the bounding ball: 0 when the point is inside it (or there is none), +inf when the ray
+  // misses it.
+  double BoundingBallSafeStep(const Eigen::Vector3d& point_world, const Eigen::Vector3d& direction) const;
+  // max over views (and the support plane and bounding ball) of SafeStep: a segment outside any
+  // one silhouette, below the support plane or outside the ball is outside the hull.
   double SafeStepAll(const Eigen::Vector3d& point_world, const Eigen::Vector3d& direction,
                      std::uint64_t* projections = nullptr) const;
 
