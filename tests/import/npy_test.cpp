@@ -5,6 +5,7 @@
 #include <cstring>
 
 #include "fvg/core/error.h"
+#include "fvg/core/fs.h"
 #include "fvg/import/npy.h"
 #include "fvg_test.h"
 
@@ -89,6 +90,42 @@ TEST(Npz, ReadsAZipOfArrays) {
   EXPECT_EQ(arrays.at("world_mat_0").at(1, 0), 3);
   EXPECT_EQ(arrays.at("scale").data, std::vector<double>{9});
   EXPECT_THROW(ReadNpz(tmp.path() / "missing.npz"), Error);
+}
+
+// A member whose declared size is far beyond its data (a 2 kB file that claimed 750 MB took 15 s
+// and 785 MB to reject, found by fuzzing): memory follows the data, and the error says so.
+TEST(Npz, AMemberThatClaimsMoreThanItHoldsIsRejectedWithoutAllocatingIt) {
+  fvg::testing::TempDir tmp;
+  const std::string path = (tmp.path() / "claims.npz").string();
+  const std::string a = MakeNpy<double>("{'descr': '<f8', 'fortran_order': False, 'shape': (2, 2), }", {1, 2, 3, 4});
+  int err = 0;
+  zip_t* archive = zip_open(path.c_str(), ZIP_CREATE | ZIP_TRUNCATE, &err);
+  ASSERT_NE(archive, nullptr);
+  zip_source_t* source = zip_source_buffer(archive, a.data(), a.size(), 0);
+  const zip_int64_t index = zip_file_add(archive, "world_mat_0.npy", source, ZIP_FL_OVERWRITE);
+  ASSERT_GE(index, 0);
+  ASSERT_EQ(zip_set_file_compression(archive, static_cast<zip_uint64_t>(index), ZIP_CM_STORE, 0), 0);
+  ASSERT_EQ(zip_close(archive), 0);
+  // Patch the uncompressed size in the local header (offset 22) and the central directory entry
+  // (offset 24) to 750 000 000 bytes.
+  std::string bytes = fvg::ReadFile(path);
+  const std::uint32_t claimed = 750000000u;
+  ASSERT_EQ(bytes.compare(0, 4, "PK\x03\x04"), 0);
+  std::memcpy(bytes.data() + 22, &claimed, 4);
+  const std::size_t central = bytes.find("PK\x01\x02");
+  ASSERT_NE(central, std::string::npos);
+  std::memcpy(bytes.data() + central + 24, &claimed, 4);
+  fvg::WriteFileAtomic(path, bytes);
+  try {
+    ReadNpz(path);
+    ADD_FAILURE() << "expected an error";
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("world_mat_0.npy: the archive declares 750000000 bytes for a member stored in " +
+                        std::to_string(a.size())),
+              std::string::npos)
+        << what;
+  }
 }
 
 }  // namespace

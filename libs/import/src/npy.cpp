@@ -4,6 +4,7 @@
 // the three keys, float64/float32 little endian, and data whose length matches the shape.
 #include "fvg/import/npy.h"
 
+#include <algorithm>
 #include <zip.h>
 
 #include <cstdint>
@@ -231,14 +232,32 @@ std::map<std::string, NpyArray> ReadNpz(const std::filesystem::path& path) {
       throw Error(where + ": member is not a .npy array");
     total_bytes += static_cast<double>(st.size);
     if (!limits::kArrayBytes.Allows(total_bytes)) throw Error(where + ": " + limits::kArrayBytes.Message(total_bytes));
+    // A stored member's size is its compressed size; deflate expands at most 1032:1. A declared
+    // size beyond that is a corrupt (or hostile) archive: refused before anything is allocated.
+    if ((st.valid & ZIP_STAT_COMP_SIZE) && (st.valid & ZIP_STAT_COMP_METHOD)) {
+      const double most = st.comp_method == ZIP_CM_STORE ? static_cast<double>(st.comp_size)
+                                                         : 1032.0 * static_cast<double>(st.comp_size) + 1024.0;
+      if (static_cast<double>(st.size) > most)
+        throw Error(where + ": the archive declares " + std::to_string(st.size) + " bytes for a member stored in " +
+                    std::to_string(st.comp_size) + " (truncated or corrupt)");
+    }
     std::unique_ptr<zip_file_t, decltype(&zip_fclose)> file(zip_fopen_index(archive.get(), i, 0), &zip_fclose);
     if (!file) throw Error(where + ": cannot open member: " + zip_strerror(archive.get()));
-    std::string bytes(static_cast<std::size_t>(st.size), '\0');
-    std::size_t done = 0;
-    while (done < bytes.size()) {
-      const zip_int64_t n = zip_fread(file.get(), bytes.data() + done, bytes.size() - done);
-      if (n <= 0) throw Error(where + ": cannot read member: " + zip_file_strerror(file.get()));
-      done += static_cast<std::size_t>(n);
+    // The size the archive claims is not trusted for allocation (a 2 kB file can claim 750 MB):
+    // the member is read in chunks, so memory follows the data actually there, and a member that
+    // ends early is an error.
+    const std::size_t claimed = static_cast<std::size_t>(st.size);
+    std::string bytes;
+    bytes.reserve(std::min<std::size_t>(claimed, std::size_t{1} << 20));
+    char chunk[1 << 16];
+    while (bytes.size() < claimed) {
+      const zip_int64_t n =
+          zip_fread(file.get(), chunk, static_cast<zip_uint64_t>(std::min<std::size_t>(sizeof chunk, claimed - bytes.size())));
+      if (n < 0) throw Error(where + ": cannot read member: " + zip_file_strerror(file.get()));
+      if (n == 0)
+        throw Error(where + ": member ends after " + std::to_string(bytes.size()) + " of the " + std::to_string(claimed) +
+                    " bytes the archive declares (truncated or corrupt)");
+      bytes.append(chunk, static_cast<std::size_t>(n));
     }
     const std::string key = member.substr(0, member.size() - 4);
     if (arrays.count(key)) throw Error(where + ": duplicate member");
