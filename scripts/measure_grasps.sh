@@ -6,6 +6,7 @@
 # ground-truth mesh). Extra arguments go to fvg-plan (e.g. --objective penalized). Prints a
 # markdown table and the median of local / global epsilon.
 #   scripts/measure_grasps.sh BUILD_DIR OUT_DIR [fvg-plan options...]
+# FVG_RECONSTRUCT_OPTIONS (words) go to fvg-reconstruct, e.g. "--center-method centroid-rays".
 # Renders and reconstructions are kept in OUT_DIR and reused; about two minutes the first time.
 set -euo pipefail
 build=${1:?usage: $0 BUILD_DIR OUT_DIR [fvg-plan options]}
@@ -15,6 +16,7 @@ bin="$build/bin"
 here="$(cd "$(dirname "$0")/.." && pwd)"
 shared="${FVG_SHARED_DATASETS:-$here/../shared/datasets}"
 mkdir -p "$out"
+read -r -a reconstruct_options <<<"${FVG_RECONSTRUCT_OPTIONS:-}"
 tag=$(printf '%s' "${*:-defaults}" | tr -c 'A-Za-z0-9.=-' '_')
 
 objects=()
@@ -27,7 +29,8 @@ prepare() {  # name object [extra fvg-render options]
   fi
   [[ -f "$out/$name/dataset/dataset.json" ]] || "$bin/fvg-render" --quiet --object "$object" --out "$out/$name/dataset" "$@"
   [[ -f "$out/$name/reconstruction/surface.ply" ]] ||
-    "$bin/fvg-reconstruct" --quiet --dataset "$out/$name/dataset" --method sphere --out "$out/$name/reconstruction"
+    "$bin/fvg-reconstruct" --quiet --dataset "$out/$name/dataset" --method sphere \
+      ${reconstruct_options[@]+"${reconstruct_options[@]}"} --out "$out/$name/reconstruction"
   objects+=("$name")
 }
 prepare smooth-prism smooth-prism
@@ -50,14 +53,14 @@ done
 python3 - "$out" "$tag" "${objects[@]}" <<'EOF'
 import json, math, os, statistics, sys
 out, tag, names = sys.argv[1], sys.argv[2], sys.argv[3:]
-print("| object | status | CEI (deg) | EEGI (deg) | eps local | eps global | local / global | eps on object | "
+print("| object | status | source | CEI (deg) | EEGI (deg) | eps local | eps global | local / global | eps on object | "
       "force closure on object | largest gap (mm) | on air | planning (ms) | global search (ms) |")
-print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
 ratios = []
 for name in names:
     path = os.path.join(out, name, f"plan-{tag}", "grasp.json")
     if not os.path.exists(path):
-        print(f"| {name} | no plan |" + " |" * 11)
+        print(f"| {name} | no plan |" + " |" * 12)
         ratios.append(0.0)
         continue
     g = json.load(open(path))
@@ -70,7 +73,10 @@ for name in names:
     ratios.append(ratio if ratio is not None else 0.0)
     t = g.get("ground_truth", {})
     fmt = lambda v, p=3: "" if v is None else f"{v:.{p}f}"
-    print(f"| {name} | {g['status']}{'' if g['acceptable'] else ' (fails ' + str(g['rejection']) + ')'} | "
+    source = g.get("source", "local")
+    if "restart" in g:
+        source += f" (local fails {g['restart']['local_grasp']['rejection']})"
+    print(f"| {name} | {g['status']}{'' if g['acceptable'] else ' (fails ' + str(g['rejection']) + ')'} | {source} | "
           f"{g['cei_deg']:.2f} | {g['eegi_deg']:.2f} | {g['epsilon_l1']:.3f} | {fmt(eg)} | {fmt(ratio, 2)} | "
           f"{fmt(t.get('epsilon_l1'))} | {t.get('force_closure', '')} | {fmt(t.get('max_gap_mm'), 2)} | "
           f"{t.get('contacts_on_air', '')} | {g['planning_time_ms']:.0f} | "

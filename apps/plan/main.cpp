@@ -53,7 +53,7 @@ struct Args {
   bool paper = false;
   bool use_ground_truth = true;
   // Plain flags (a negated CLI11 flag does not read back from config.toml).
-  bool no_ground_truth = false, no_link_collisions = false, no_global_search = false;
+  bool no_ground_truth = false, no_link_collisions = false, no_global_search = false, no_restart = false;
   fvg::SurfacePlanOptions plan;
   fvg::GroundTruthOptions truth;
 };
@@ -140,6 +140,7 @@ void Run(Args& a) {
     if (a.no_ground_truth) a.use_ground_truth = false;
     if (a.no_link_collisions) planner.check_link_collisions = false;
     if (a.no_global_search) a.plan.global_search = false;
+    if (a.no_restart) a.plan.restart_from_global = false;
     if (a.paper) planner.ApplyPaperRule();
     if (a.objective_given || !a.paper) planner.objective = fvg::ParsePlannerObjective(a.objective);
     planner.min_contact_height = a.table_clearance;  // the table is z = 0 (stage 1)
@@ -218,7 +219,7 @@ void Run(Args& a) {
                                {"force_closure", truth_json["force_closure"]},
                                {"holds", truth_json["holds"]}};
   fvg::WriteSummary(out, "fvg-plan", summary);
-  fvg::LogInfo(std::string("status ") + fvg::ToString(result.status) + ": CEI " +
+  fvg::LogInfo(std::string("status ") + fvg::ToString(result.status) + ", grasp from " + fvg::ToString(result.source) + ": CEI " +
                std::to_string(result.grasp.geometry.cei_deg) + " deg, EEGI " +
                std::to_string(result.grasp.geometry.eegi_deg) + " deg, epsilon " +
                std::to_string(result.grasp.wrench.epsilon_l1) + (result.grasp.acceptable ? "" : " (" + result.message + ")"));
@@ -287,7 +288,11 @@ int main(int argc, char** argv) {
             ->capture_default_str();
         app.add_option("--global-normal-tolerance", a.plan.global.normal_tolerance_deg, "global search pruning: normal cone (deg)")
             ->capture_default_str();
-        app.add_flag("--no-global-search", a.no_global_search, "skip the global search on the final surface");
+        app.add_flag("--no-global-search", a.no_global_search,
+                     "skip the global search on the final surface (it still runs for a restart)");
+        app.add_flag("--no-restart", a.no_restart,
+                     "report the local grasp even when it fails on the final surface (default: restart the planner "
+                     "there from the global search's best grasp)");
       },
       [&] { Run(a); });
 }

@@ -58,6 +58,8 @@ TEST(PlanAppTest, WritesGraspJsonForASmoothPrismSurface) {
                           "objective", "criteria", "torque", "ground_truth"})
     EXPECT_TRUE(grasp.contains(key)) << key;
   EXPECT_EQ(grasp["objective"], "lexicographic");
+  EXPECT_EQ(grasp["source"], "local");  // acceptable on the final surface: no restart
+  EXPECT_FALSE(grasp.contains("restart"));
   ASSERT_GE(grasp["contacts"].size(), 3u);
   for (const auto& c : grasp["contacts"]) {
     EXPECT_EQ(c["position"].size(), 3u);

@@ -8,6 +8,7 @@
 #include "fvg/core/error.h"
 #include "fvg/grasp/global_search.h"
 #include "fvg/grasp/normals.h"
+#include "fvg/grasp/plan_surface.h"
 #include "fvg/grasp/planner.h"
 #include "fvg/grasp/synthetic.h"
 #include "fvg/grasp/trajectory.h"
@@ -274,6 +275,105 @@ TEST(PlannerTest, AfterAllDroppedTheGraspIsScoredOnTheFinalSurface) {
   const auto trajectories = PlanFingerTrajectories(r, MakeTriFingerHand());
   for (std::size_t f = 0; f < trajectories.size(); ++f)
     EXPECT_EQ(trajectories[f].Path().back(), final_surface.positions[r.grasp.contacts[f].grid_index]);
+}
+
+// The stuck case of AfterAllDroppedTheGraspIsScoredOnTheFinalSurface (the paper's rule, EEGI <= 4
+// deg, a 7 x 3.5 x 5 cm ellipsoid): the local grasp fails EEGI on the final surface. The ellipse
+// of its equator has a normal in every direction, so an acceptable grasp exists (three contacts
+// whose true normals are 120 deg apart in one plane); the restart from the global search's best
+// grasp must report one, acceptable on the final surface and on the true shape, with the figures
+// of a fresh evaluation there, and keep the local grasp's failure as its report.
+TEST(PlannerTest, RestartFromTheGlobalSearchFindsAnAcceptableGraspWhenTheLocalOneFails) {
+  const AnalyticShape ellipsoid = AnalyticShape::Ellipsoid(Eigen::Vector3d(0, 0, 0.05), Eigen::Vector3d(0.07, 0.035, 0.05));
+  const SurfaceSnapshot surface = SampleShapeSnapshot(ellipsoid, MakeSphereGridTopology(16));
+  SurfacePlanOptions options;
+  options.planner = LocalPlannerOptions::Paper();
+  options.planner.max_eegi_deg = 4.0;
+  options.replay_steps = 12;
+  options.global_search = false;
+  const HandModel hand = MakeTriFingerHand();
+
+  options.restart_from_global = false;
+  const SurfacePlan local = PlanOnSurface(hand, surface, options);
+  ASSERT_EQ(local.planner.status, PlannerStatus::kAllCandidatesDropped) << local.planner.message;
+  ASSERT_FALSE(local.planner.grasp.acceptable);
+  EXPECT_EQ(local.planner.source, GraspSource::kLocal);
+  EXPECT_FALSE(local.planner.restart);
+  EXPECT_FALSE(local.global);  // no restart, no global search asked for
+
+  options.restart_from_global = true;
+  const SurfacePlan plan = PlanOnSurface(hand, surface, options);
+  const PlannerResult& r = plan.planner;
+  ASSERT_TRUE(plan.global && plan.global->found) << "the global search runs for the restart";
+  ASSERT_TRUE(r.restart);
+  EXPECT_TRUE(r.restart->found);
+  EXPECT_EQ(r.source, GraspSource::kRestartedFromGlobal) << r.message;
+  EXPECT_EQ(r.restart->start, plan.global->best.indices());
+  EXPECT_NE(r.restart->reason.find("eegi"), std::string::npos) << r.restart->reason;
+  // The local failure stays as the report: the same grasp the run without restart ended with.
+  EXPECT_EQ(r.restart->local_grasp.indices(), local.planner.grasp.indices());
+  EXPECT_FALSE(r.restart->local_grasp.acceptable);
+  EXPECT_EQ(r.status, PlannerStatus::kAllCandidatesDropped);  // the local search's end
+  ASSERT_TRUE(r.grasp.acceptable) << r.message;
+  EXPECT_GE(r.grasp.score, plan.global->best.score);  // the climb only improves on its start
+
+  // A fresh evaluation on the final surface gives the reported figures.
+  const SurfaceSnapshot& final_surface = plan.final_surface;
+  EXPECT_EQ(r.grasp.snapshot_iteration, final_surface.iteration);
+  const Grasp fresh = EvaluateGraspOnSurface(hand, r.palm.world_from_palm, final_surface, PclNormals(final_surface),
+                                             r.grasp.indices(), options.planner);
+  EXPECT_TRUE(fresh.acceptable) << fresh.RejectionName();
+  EXPECT_NEAR(r.grasp.geometry.cei_deg, fresh.geometry.cei_deg, 1e-9);
+  EXPECT_NEAR(r.grasp.geometry.eegi_deg, fresh.geometry.eegi_deg, 1e-9);
+  EXPECT_NEAR(r.grasp.geometry.prism_area, fresh.geometry.prism_area, 1e-12);
+  EXPECT_NEAR(r.grasp.score, fresh.score, 1e-12);
+  EXPECT_NEAR(r.grasp.wrench.epsilon_l1, fresh.wrench.epsilon_l1, 1e-9);
+  EXPECT_EQ(r.grasp.wrench.force_closure, fresh.wrench.force_closure);
+  EXPECT_TRUE(r.grasp.wrench.force_closure);
+  EXPECT_NEAR(r.torque_scale, ObjectTorqueScale(final_surface), 1e-15);
+
+  // On the true shape (the contacts are exact surface samples; the true normals): within the
+  // thresholds up to the normal estimation's error on this grid (< 2 deg mean on an ellipsoid).
+  std::vector<Eigen::Vector3d> p, n;
+  for (const auto& c : r.grasp.contacts) {
+    EXPECT_NEAR((c.position - ellipsoid.center).norm(),
+                ellipsoid.RadialDistance((c.position - ellipsoid.center).normalized()), 1e-9);
+    p.push_back(c.position);
+    n.push_back(ellipsoid.Normal(c.position));
+  }
+  const GraspGeometry truth = EvaluateGraspGeometry(p, n);
+  EXPECT_LE(truth.cei_deg, options.planner.max_cei_deg + 2.0);
+  EXPECT_LE(truth.eegi_deg, options.planner.max_eegi_deg + 2.0);
+  EXPECT_TRUE(EvaluateWrenchQuality(p, n, final_surface.center, ScaledWrenchOptions(options.planner.wrench, final_surface))
+                  .force_closure);
+
+  // The trajectories end on the restarted grasp.
+  ASSERT_EQ(plan.trajectories.size(), r.grasp.contacts.size());
+  for (std::size_t f = 0; f < plan.trajectories.size(); ++f)
+    EXPECT_EQ(plan.trajectories[f].Path().back(), r.grasp.contacts[f].position);
+}
+
+// No acceptable grasp anywhere (EEGI <= 0 deg): the restart finds nothing to start from, the
+// local grasp and its failure are reported, and the restart says why it ran.
+TEST(PlannerTest, WithoutAnyAcceptableGraspTheFailureIsReported) {
+  const AnalyticShape ellipsoid = AnalyticShape::Ellipsoid(Eigen::Vector3d(0, 0, 0.05), Eigen::Vector3d(0.06, 0.045, 0.05));
+  SurfacePlanOptions options;
+  options.planner = LocalPlannerOptions::Paper();
+  options.planner.max_eegi_deg = 0.0;
+  options.replay_steps = 6;
+  const SurfacePlan plan = PlanOnSurface(MakeTriFingerHand(), SampleShapeSnapshot(ellipsoid, MakeSphereGridTopology(8)),
+                                         options);
+  const PlannerResult& r = plan.planner;
+  ASSERT_TRUE(plan.global);
+  EXPECT_FALSE(plan.global->found);
+  EXPECT_EQ(r.status, PlannerStatus::kAllCandidatesDropped);
+  EXPECT_EQ(r.source, GraspSource::kLocal);
+  ASSERT_TRUE(r.restart);
+  EXPECT_FALSE(r.restart->found);
+  EXPECT_TRUE(r.restart->start.empty());
+  EXPECT_FALSE(r.grasp.acceptable);
+  EXPECT_EQ(r.restart->local_grasp.indices(), r.grasp.indices());
+  EXPECT_NE(r.message.find("no acceptable grasp to restart from"), std::string::npos) << r.message;
 }
 
 // epsilon's torque scale is one length per object: the same for every grasp on a surface, so

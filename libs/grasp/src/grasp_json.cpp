@@ -112,6 +112,16 @@ Json PlannerResultToJson(const PlannerResult& result, const HandModel& hand, con
                   {"worst_finger_condition", Number(result.palm.worst_condition)}};
   json["center"] = ToJson(result.center);
   json["initial_grasp"] = GraspToJson(result.initial_grasp, hand, options);
+  json["source"] = ToString(result.source);
+  if (result.restart) {
+    const RestartRecord& r = *result.restart;
+    json["restart"] = {{"reason", r.reason},
+                       {"found", r.found},
+                       {"start_indices", r.start},
+                       {"moves", r.moves},
+                       {"time_ms", r.time_ms},
+                       {"local_grasp", GraspToJson(r.local_grasp, hand, options)}};
+  }
   json["dropped_at_iteration"] = result.dropped_at_iteration >= 0 ? Json(result.dropped_at_iteration) : Json(nullptr);
   json["last_acceptable_iteration"] =
       result.last_acceptable_iteration >= 0 ? Json(result.last_acceptable_iteration) : Json(nullptr);
@@ -212,6 +222,7 @@ Json TrajectoriesToJson(const std::vector<FingerTrajectory>& trajectories, const
 Json GraspSummaryJson(const PlannerResult& result, const LocalPlannerOptions& options) {
   const Grasp& g = result.grasp;
   return {{"status", ToString(result.status)},
+          {"source", ToString(result.source)},
           {"objective", ToString(options.objective)},
           {"acceptable", g.acceptable},
           {"cei_deg", g.geometry.cei_deg},

@@ -41,12 +41,17 @@ SurfacePlan PlanOnSurface(const HandModel& hand, const SurfaceSnapshot& surface,
     planner.Update(sequence[k]);
     if (progress) progress(static_cast<int>(k + 1), static_cast<int>(sequence.size()));
   }
-  plan.planner = planner.Result();
   plan.final_surface = sequence.back();
-  plan.trajectories = PlanFingerTrajectories(plan.planner, hand, options.trajectory);
-  if (options.global_search && !plan.planner.grasp.contacts.empty())
-    plan.global = GlobalGraspSearch(hand, plan.planner.palm.world_from_palm, plan.final_surface, options.planner,
+  const PlannerResult& local = planner.Result();
+  const bool restart = options.restart_from_global && !local.grasp.contacts.empty() && !GraspHolds(local.grasp);
+  if ((options.global_search || restart) && !local.grasp.contacts.empty())
+    plan.global = GlobalGraspSearch(hand, local.palm.world_from_palm, plan.final_surface, options.planner,
                                     options.global);
+  // Nothing to restart from when the global search found no acceptable grasp: the restart is
+  // recorded and the local grasp's failure stays the report.
+  if (restart) planner.RestartOnFinalSurface(plan.final_surface, plan.global->found ? &plan.global->best : nullptr);
+  plan.planner = planner.Result();
+  plan.trajectories = PlanFingerTrajectories(plan.planner, hand, options.trajectory);
   return plan;
 }
 

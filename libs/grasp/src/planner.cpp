@@ -54,6 +54,14 @@ const char* ToString(PlannerObjective objective) {
   return "unknown";
 }
 
+const char* ToString(GraspSource source) {
+  switch (source) {
+    case GraspSource::kLocal: return "local";
+    case GraspSource::kRestartedFromGlobal: return "restarted_from_global";
+  }
+  return "unknown";
+}
+
 std::vector<std::string> PlannerObjectiveNames() { return {"lexicographic", "paper-area", "penalized"}; }
 
 PlannerObjective ParsePlannerObjective(const std::string& text) {
@@ -410,6 +418,64 @@ PlannerStepResult LocalGraspPlanner::Update(const SurfaceSnapshot& snapshot) {
   m.result.total_time_ms += step.time_ms;
   return step;
 }
+
+bool LocalGraspPlanner::RestartOnFinalSurface(const SurfaceSnapshot& final_surface, const Grasp* start) {
+  Impl& m = *impl_;
+  Require(m.finished && m.result.status != PlannerStatus::kInitialGraspUnreachable,
+          "planner: a restart needs a planner that finished on a final surface");
+  Require(final_surface.final && final_surface.iteration == m.result.grasp.snapshot_iteration,
+          "planner: a restart must run on the final surface the planner finished on");
+  Require(!GraspHolds(m.result.grasp), "planner: the reported grasp is acceptable and force closure; there is nothing to restart");
+  Require(!start || static_cast<int>(start->contacts.size()) == m.hand.finger_count(),
+          "planner: the restart's start grasp needs one contact per finger");
+  Stopwatch watch;
+  RestartRecord record;
+  record.reason = (m.result.grasp.acceptable ? std::string("the local grasp is not force closure")
+                                              : "the local grasp fails " + m.result.grasp.RejectionName()) +
+                  " on the final surface (" + ToString(m.result.status) + ")";
+  record.local_grasp = m.result.grasp;
+  if (!start) {
+    m.result.message += "; no acceptable grasp to restart from on the final surface";
+    m.result.restart = std::move(record);
+    return false;
+  }
+  record.start = start->indices();
+  m.search.SetSurface(final_surface);
+  m.search.ResetIkSolves();
+  Grasp from = m.search.EvaluateIndices(record.start, SeedsOf(*start));
+  const int iteration = final_surface.iteration;
+  int move = m.result.targets.empty() ? 0 : m.result.targets.back().move;
+  std::vector<TargetRecord> records{MakeRecord(from, iteration, ++move)};
+  DiscardCounts discarded;
+  internal::NeighbourSearch::ClimbResult climb =
+      m.search.Climb(std::move(from), true, true, &discarded,
+                     [&](const Grasp& g) { records.push_back(MakeRecord(g, iteration, ++move)); });
+  record.moves = climb.moves;
+  m.Score(&climb.grasp, final_surface);
+  record.found = GraspHolds(climb.grasp);
+  m.result.ik_solves += m.search.ik_solves();
+  m.result.discarded.Merge(discarded);
+  if (record.found) {
+    m.target = std::move(climb.grasp);
+    m.result.grasp = m.target;
+    m.result.source = GraspSource::kRestartedFromGlobal;
+    m.result.moves += climb.moves;
+    for (auto& r : records) m.result.targets.push_back(std::move(r));
+    m.result.message += "; restarted on the final surface from the global search's best grasp (" +
+                        std::to_string(climb.moves) + " moves): passes every criterion, force closure";
+  } else {
+    m.result.message += "; a restart on the final surface from the global search's best grasp found no "
+                        "acceptable force-closure grasp (it " +
+                        (climb.grasp.acceptable ? std::string("is not force closure")
+                                                : "fails " + climb.grasp.RejectionName()) + ")";
+  }
+  record.time_ms = watch.ElapsedMs();
+  m.result.total_time_ms += record.time_ms;
+  m.result.restart = std::move(record);
+  return m.result.restart->found;
+}
+
+bool GraspHolds(const Grasp& grasp) { return grasp.acceptable && grasp.wrench.force_closure; }
 
 const PlannerResult& RunPlannerOnChannel(LocalGraspPlanner& planner, const SnapshotChannel& channel) {
   int last_iteration = std::numeric_limits<int>::min();

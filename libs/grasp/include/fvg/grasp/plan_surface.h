@@ -1,8 +1,9 @@
 #pragma once
 // Planning on a finished surface (fvg-plan, fvg-eval): the method's planner needs the
 // compression's sequence of snapshots, so the compression is replayed from a sphere around the
-// surface down to it (MakeCompressionSequence), the planner runs on every snapshot, then the
-// finger trajectories and, optionally, the global search on the final surface.
+// surface down to it (MakeCompressionSequence), the planner runs on every snapshot, then,
+// optionally, the global search on the final surface, a restart of the planner from the global
+// search's best grasp when the local grasp does not hold there, and the finger trajectories.
 #include <functional>
 #include <optional>
 #include <vector>
@@ -22,6 +23,12 @@ struct SurfacePlanOptions {
   double sphere_radius_factor = 1.15;
   bool global_search = true;
   GlobalSearchOptions global;
+  // Beyond the paper: when the local grasp does not hold on the final surface (GraspHolds:
+  // a criterion fails, or it is not force closure), the global
+  // search runs (even with global_search off) and the planner climbs again there from its best
+  // grasp (LocalGraspPlanner::RestartOnFinalSurface); PlannerResult::source says which search
+  // produced the reported grasp.
+  bool restart_from_global = true;
   bool Check(std::string* why = nullptr) const;
 };
 

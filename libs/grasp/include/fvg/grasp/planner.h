@@ -183,6 +183,24 @@ struct PlannerStepResult {
   double time_ms = 0.0;
 };
 
+// Which search produced the reported grasp.
+enum class GraspSource {
+  kLocal,                // the local planner, as the method runs it
+  kRestartedFromGlobal,  // the local grasp did not hold on the final surface; the planner climbed again
+                         // there from the global search's best grasp (LocalGraspPlanner::RestartOnFinalSurface)
+};
+const char* ToString(GraspSource source);  // "local" | "restarted_from_global"
+
+// A restart on the final surface (beyond the paper): why it ran, where from, what it found.
+struct RestartRecord {
+  std::string reason;      // the local grasp's failure on the final surface
+  bool found = false;      // a grasp that holds was reached (GraspHolds; it is then the reported one)
+  std::vector<int> start;  // grid indices climbed from (empty: there was no acceptable start)
+  int moves = 0;
+  double time_ms = 0.0;
+  Grasp local_grasp;       // the local search's grasp on the final surface (its failure report)
+};
+
 struct PlannerResult {
   PlannerStatus status = PlannerStatus::kNotStarted;
   std::string message;
@@ -191,6 +209,8 @@ struct PlannerResult {
   // one once it has finished): after kAllCandidatesDropped it is the last acceptable target
   // re-scored on that surface (it may then fail a criterion there: grasp.acceptable says so).
   Grasp grasp;
+  GraspSource source = GraspSource::kLocal;  // which search produced `grasp`
+  std::optional<RestartRecord> restart;      // when a restart ran (found or not)
   int dropped_at_iteration = -1; // kAllCandidatesDropped: the snapshot where the search ended
   int last_acceptable_iteration = -1;  // snapshot where the reported contacts last passed every criterion
   PalmSearchResult palm;
@@ -223,6 +243,17 @@ class LocalGraspPlanner {
   PlannerStepResult Update(const SurfaceSnapshot& snapshot);
   // True once a final snapshot has been planned (or the initial grasp was unreachable).
   bool Finished() const;
+  // Beyond the paper, once Finished() on `final_surface` (the snapshot the planner finished on):
+  // when the reported grasp does not hold there (GraspHolds: it fails a criterion, or passes them
+  // all without force closure), climbs again on that surface from `start`
+  // (a grasp on it, e.g. GlobalGraspSearch's best; its joints seed the IK) with the same
+  // criteria, objective and neighbour moves. A result that holds becomes the reported grasp
+  // (source kRestartedFromGlobal, scored on the final surface, the climb appended to the
+  // targets so the trajectories end on it); otherwise, or when `start` is null (no acceptable
+  // grasp to start from), the local grasp and its failure stay.
+  // Result().restart records either way. Returns true when the reported grasp changed. Throws
+  // fvg::Error before Finished(), for a non-final surface, or when the local grasp holds.
+  bool RestartOnFinalSurface(const SurfaceSnapshot& final_surface, const Grasp* start);
   // True once the search has ended (Finished, or every candidate dropped).
   bool SearchEnded() const;
   PlannerStatus status() const;
@@ -234,6 +265,11 @@ class LocalGraspPlanner {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+// A grasp to report: it passes every criterion of the planner and is force closure (its wrench
+// filled, as for a reported grasp). CEI/EEGI are proxies; a grasp that cannot resist every
+// wrench is no grasp.
+bool GraspHolds(const Grasp& grasp);
 
 // Threaded mode (stage 10): runs the planner on the newest snapshot of `channel` until a
 // final snapshot has been planned. Initialises it on the first snapshot when needed. Blocks.
