@@ -119,6 +119,8 @@ Json PlannerResultToJson(const PlannerResult& result, const HandModel& hand, con
                        {"found", r.found},
                        {"start_indices", r.start},
                        {"moves", r.moves},
+                       {"ik_solves", r.ik_solves},
+                       {"discarded", DiscardCountsToJson(r.discarded)},
                        {"time_ms", r.time_ms},
                        {"local_grasp", GraspToJson(r.local_grasp, hand, options)}};
   }

@@ -453,13 +453,13 @@ bool LocalGraspPlanner::RestartOnFinalSurface(const SurfaceSnapshot& final_surfa
   record.moves = climb.moves;
   m.Score(&climb.grasp, final_surface);
   record.found = GraspHolds(climb.grasp);
-  m.result.ik_solves += m.search.ik_solves();
-  m.result.discarded.Merge(discarded);
+  // Counted apart from the steps' totals (those sum the lock-step search's steps).
+  record.ik_solves = m.search.ik_solves();
+  record.discarded = discarded;
   if (record.found) {
     m.target = std::move(climb.grasp);
     m.result.grasp = m.target;
     m.result.source = GraspSource::kRestartedFromGlobal;
-    m.result.moves += climb.moves;
     for (auto& r : records) m.result.targets.push_back(std::move(r));
     m.result.message += "; restarted on the final surface from the global search's best grasp (" +
                         std::to_string(climb.moves) + " moves): passes every criterion, force closure";

@@ -197,7 +197,9 @@ struct RestartRecord {
   bool found = false;      // a grasp that holds was reached (GraspHolds; it is then the reported one)
   std::vector<int> start;  // grid indices climbed from (empty: there was no acceptable start)
   int moves = 0;
-  double time_ms = 0.0;
+  long long ik_solves = 0;
+  DiscardCounts discarded;  // of the restart's scans (not in PlannerResult::discarded)
+  double time_ms = 0.0;     // included in PlannerResult::total_time_ms
   Grasp local_grasp;       // the local search's grasp on the final surface (its failure report)
 };
 
