@@ -8,6 +8,7 @@
 #include <Eigen/Geometry>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <limits>
 #include <map>
@@ -21,6 +22,25 @@ namespace fvg {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
+
+// Each solver iteration to an fvg::Progress: "12/100 iterations, ...: cost 1.53e+03 (-2.1%)".
+class IterationProgress : public ceres::IterationCallback {
+ public:
+  explicit IterationProgress(Progress* progress) : progress_(progress) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary& summary) override {
+    if (progress_ != nullptr && progress_->Active()) {
+      char detail[96];
+      const double before = summary.cost + summary.cost_change;
+      std::snprintf(detail, sizeof(detail), "cost %.4g (%+.2g%%)%s", summary.cost,
+                    before > 0 ? -100.0 * summary.cost_change / before : 0.0, summary.step_is_successful ? "" : ", step rejected");
+      progress_->Step(static_cast<std::size_t>(summary.iteration), detail);
+    }
+    return ceres::SOLVER_CONTINUE;
+  }
+
+ private:
+  Progress* progress_;
+};
 
 // Reprojection of a free 3D point, residual in units of pixel_sigma on the (undistorted)
 // normalised plane scaled by the focal lengths.
@@ -519,6 +539,12 @@ BundleSummary BundleAdjust(const BundleOptions& options, BundleProblem* problem)
     return summary;
   }
 
+  IterationProgress iteration_progress(options.progress);
+  if (options.progress != nullptr) {
+    options.progress->SetTotal(static_cast<std::size_t>(options.max_iterations));
+    options.progress->SetTotalIsBound(true);  // the solver usually converges before the limit
+    solver_options.callbacks.push_back(&iteration_progress);
+  }
   ceres::Solver::Summary ceres_summary;
   ceres::Solve(solver_options, &ceres_problem, &ceres_summary);
 

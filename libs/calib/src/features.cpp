@@ -15,7 +15,7 @@
 #include <opencv2/features2d.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "fvg/calib/stage_progress.h"
+#include "fvg/core/progress.h"
 #include "fvg/core/error.h"
 #include "parallel.h"
 
@@ -494,7 +494,7 @@ int RemoveFeaturesNearContour(const cv::Mat& mask, double margin_px, ViewFeature
 
 std::vector<ViewFeatures> DetectViewFeatures(const std::vector<cv::Mat>& images, const std::vector<cv::Mat>& masks,
                                              const FeatureOptions& options, double contour_margin_px,
-                                             int num_threads, StageProgress* progress, int* first_octave_used) {
+                                             int num_threads, Progress* progress, int* first_octave_used) {
   std::string why;
   Require(options.Check(&why), "feature options: ", why);
   Require(masks.empty() || masks.size() == images.size(), "features: the masks must be none or one per image");
@@ -580,7 +580,7 @@ std::vector<ViewPair> SelectViewPairs(const std::vector<Camera>& given_cameras, 
 std::vector<PairMatches> MatchViewPairs(const std::vector<ViewFeatures>& features,
                                         const std::vector<Camera>& given_cameras,
                                         const std::vector<ViewPair>& pairs, const MatchOptions& options,
-                                        int num_threads, StageProgress* progress) {
+                                        int num_threads, Progress* progress) {
   std::string why;
   Require(options.Check(&why), "match options: ", why);
   Require(features.size() == given_cameras.size(), "matching: one feature set per camera is required");

@@ -9,7 +9,6 @@
 #include <random>
 #include <sstream>
 
-#include "fvg/calib/stage_progress.h"
 #include "fvg/core/error.h"
 #include "fvg/core/progress.h"
 #include "parallel.h"
@@ -433,7 +432,15 @@ PoseRefinementResult RefinePosesFromTracks(const std::vector<Camera>& given_came
   for (const Track& t : tracks) have_masks = have_masks || t.label != TrackLabel::kUnknown;
   const Stopwatch bundle_watch;
   double relocation_ms = 0.0;
-  StageProgress progress("bundle adjustment", static_cast<std::size_t>(options.rounds) + 1, "solves", options.progress);
+  Progress progress("pose refinement: bundle adjustment", static_cast<std::size_t>(options.rounds) + 1, options.progress,
+                    "solves");
+  // Each solve also reports its solver iterations (a solve of 50 views takes seconds).
+  auto solve_with_progress = [&](const BundleOptions& solve_options, const std::string& name) {
+    Progress iterations("pose refinement: bundle adjustment, " + name, 0, options.progress, "iterations");
+    BundleOptions with_progress = solve_options;
+    with_progress.progress = &iterations;
+    return BundleAdjust(with_progress, &problem);
+  };
   for (int round = 0; round < options.rounds; ++round) {
     if (round == 1 && options.use_table_plane) {
       // Table: candidates off the object near z = 0, then a RANSAC plane among them.
@@ -474,7 +481,8 @@ PoseRefinementResult RefinePosesFromTracks(const std::vector<Camera>& given_came
         summary.table_points = static_cast<int>(inliers.size());
       }
     }
-    const BundleSummary solve = BundleAdjust(round_bundle, &problem);
+    const BundleSummary solve =
+        solve_with_progress(round_bundle, "round " + std::to_string(round + 1) + "/" + std::to_string(options.rounds));
     progress.Add();
     summary.rounds.push_back(solve);
     summary.final_solve = solve;
@@ -520,7 +528,7 @@ PoseRefinementResult RefinePosesFromTracks(const std::vector<Camera>& given_came
       }
       relocation_ms = relocation_watch.ElapsedMs();
       summary.stages.relocation_ms = relocation_ms;
-      progress.Exclude(relocation_ms);
+      progress.Exclude(relocation_ms / 1000.0);
     }
   }
   // The last removal may have changed the problem slightly: one final solve on what is kept,
@@ -548,7 +556,7 @@ PoseRefinementResult RefinePosesFromTracks(const std::vector<Camera>& given_came
         return too_few("after holding the views that share no track with the others");
       }
     }
-    const BundleSummary solve = BundleAdjust(bundle, &problem);
+    const BundleSummary solve = solve_with_progress(bundle, "final solve");
     progress.Add();
     summary.rounds.push_back(solve);
     summary.final_solve = solve;

@@ -2,7 +2,6 @@
 #include <filesystem>
 
 #include "fvg/calib/pose_refinement.h"
-#include "fvg/calib/stage_progress.h"
 #include "fvg/core/error.h"
 #include "fvg/core/progress.h"
 #include "fvg/io/image_io.h"
@@ -38,7 +37,7 @@ PoseRefinementResult RefinePoses(const std::vector<Camera>& given_cameras, const
   std::vector<ViewFeatures> features;
   int first_octave = options.features.sift_first_octave;
   {
-    StageProgress progress("features", images.size(), "views", options.progress);
+    Progress progress("pose refinement: features", images.size(), options.progress, "views");
     features = DetectViewFeatures(images, masks, options.features, options.contour_margin_px, threads, &progress,
                                   &first_octave);
     times.features_ms = progress.ElapsedMs();
@@ -49,7 +48,7 @@ PoseRefinementResult RefinePoses(const std::vector<Camera>& given_cameras, const
   times.pairs_ms = stage.ElapsedMs();
   std::vector<PairMatches> matches;
   {
-    StageProgress progress("matching", pairs.size(), "pairs", options.progress);
+    Progress progress("pose refinement: matching", pairs.size(), options.progress, "pairs");
     matches = MatchViewPairs(features, given_cameras, pairs, options.matching, threads, &progress);
     times.matching_ms = progress.ElapsedMs();
     progress.Done(std::to_string(matches.size()) + " of " + std::to_string(pairs.size()) + " pairs matched");
@@ -63,8 +62,8 @@ PoseRefinementResult RefinePoses(const std::vector<Camera>& given_cameras, const
   // The ECC re-location runs inside RefinePosesFromTracks, on the observations that survive
   // its first round.
   const KeypointRelocation relocate = [&](std::vector<Track>* survivors) {
-    StageProgress progress("keypoint re-location", survivors->size(), "tracks",
-                           options.progress && options.keypoint_refinement.enabled);
+    Progress progress("pose refinement: keypoint re-location", survivors->size(),
+                      options.progress && options.keypoint_refinement.enabled, "tracks");
     const KeypointRefinementStats stats =
         RefineTrackKeypoints(images, features, options.keypoint_refinement, survivors, threads, &progress);
     progress.Done(std::to_string(stats.refined) + " of " + std::to_string(stats.observations) + " observations moved");

@@ -10,7 +10,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/video/tracking.hpp>
 
-#include "fvg/calib/stage_progress.h"
+#include "fvg/core/progress.h"
 #include "fvg/core/error.h"
 #include "parallel.h"
 
@@ -129,7 +129,7 @@ KeypointRefinementStats RefineTrackKeypoints(const std::vector<cv::Mat>& images,
                                              const std::vector<ViewFeatures>& features,
                                              const KeypointRefinementOptions& options,
                                              std::vector<Track>* tracks, int num_threads,
-                                             StageProgress* progress) {
+                                             Progress* progress) {
   std::string why;
   Require(options.Check(&why), why);
   Require(images.size() == features.size(), "keypoint refinement: one feature set per image is required");

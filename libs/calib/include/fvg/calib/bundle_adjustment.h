@@ -33,6 +33,8 @@
 
 namespace fvg {
 
+class Progress;
+
 enum class RobustLoss { kNone, kHuber, kCauchy };
 RobustLoss ParseRobustLoss(const std::string& name);  // "none", "huber", "cauchy"
 std::string RobustLossName(RobustLoss loss);
@@ -69,6 +71,9 @@ struct BundleOptions {
   int num_threads = 0;
   // Per-pose covariance and prior share at the solution (BundleProblem::uncertainty).
   bool compute_uncertainty = false;
+  // Receives every solver iteration (a ceres::IterationCallback): count against max_iterations,
+  // cost, trust region radius. nullptr = none. Not owned.
+  Progress* progress = nullptr;
 
   bool Check(std::string* why = nullptr) const;
 };

@@ -21,7 +21,7 @@
 
 namespace fvg {
 
-class StageProgress;
+class Progress;
 
 enum class FeatureDetector { kSift, kOrb };
 // "sift" or "orb"; throws fvg::Error for anything else.
@@ -72,7 +72,7 @@ int RemoveFeaturesNearContour(const cv::Mat& mask, double margin_px, ViewFeature
 // auto_first_octave the octave is chosen from the images' size; `first_octave_used` says which.
 std::vector<ViewFeatures> DetectViewFeatures(const std::vector<cv::Mat>& images, const std::vector<cv::Mat>& masks,
                                              const FeatureOptions& options, double contour_margin_px,
-                                             int num_threads = 0, StageProgress* progress = nullptr,
+                                             int num_threads = 0, Progress* progress = nullptr,
                                              int* first_octave_used = nullptr);
 
 struct MatchOptions {
@@ -140,7 +140,7 @@ struct PairMatches {
 std::vector<PairMatches> MatchViewPairs(const std::vector<ViewFeatures>& features,
                                         const std::vector<Camera>& given_cameras,
                                         const std::vector<ViewPair>& pairs, const MatchOptions& options,
-                                        int num_threads = 0, StageProgress* progress = nullptr);
+                                        int num_threads = 0, Progress* progress = nullptr);
 
 // SelectViewPairs then MatchViewPairs.
 std::vector<PairMatches> MatchOverlappingPairs(const std::vector<ViewFeatures>& features,

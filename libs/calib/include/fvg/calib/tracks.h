@@ -87,7 +87,7 @@ KeypointRefinementStats RefineTrackKeypoints(const std::vector<cv::Mat>& images,
                                              const std::vector<ViewFeatures>& features,
                                              const KeypointRefinementOptions& options,
                                              std::vector<Track>* tracks, int num_threads = 0,
-                                             StageProgress* progress = nullptr);
+                                             Progress* progress = nullptr);
 
 struct TriangulationOptions {
   double min_triangulation_angle_deg = 1.0;  // largest angle between the rays of the track
