@@ -120,6 +120,12 @@ def table(apps, by_name):
              "their defaults.",
              "`fvg-x --config OUT/config.toml --out OTHER` repeats the run (options on the command line",
              "override the file). A bad value exits 2 and names the allowed ones.", "",
+             "Work that can take more than a second reports progress on stderr (`fvg::Progress`), at most",
+             "four lines a second: `[task] done/total unit, elapsed, rate unit/s, eta T[: detail]`, e.g.",
+             "`[exact hull: viewing edges] 24/49 views, 12.0 s, 2.00 views/s, eta 12.5 s`. The eta is the",
+             "rate so far applied to what is left; `eta <=` when the total is a limit (solver iterations,",
+             "compression centres); no total, no eta (the hull's traced edges). The exact hull and voxel",
+             "carving print nothing when they end within a second. `-q` silences it.", "",
              "## Shared options", "", "| Option | Apps | Default |", "|---|---|---|"]
     for name, uses in sorted(by_name.items()):
         if len(uses) < 2 or name in ("help", "version"):

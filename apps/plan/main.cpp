@@ -165,7 +165,7 @@ void Run(Args& a) {
   fvg::LogInfo("surface " + a.surface + ": " + std::to_string(surface->positions.size()) + " grid points (" + how +
                "); objective " + fvg::ToString(planner.objective));
 
-  fvg::Progress progress("planning", a.plan.replay_steps + 1);
+  fvg::Progress progress("planning", a.plan.replay_steps + 1, true, "steps");
   if (a.plan.global_search) fvg::LogInfo("the global search on the final surface follows (--no-global-search skips it)");
   const fvg::SurfacePlan plan = fvg::PlanOnSurface(hand, *surface, a.plan, [&](int done, int) { progress.Step(done); });
   progress.Done();

@@ -173,12 +173,13 @@ void RunSphere(const Args& a, const fvg::Dataset& dataset, fvg::Json& summary) {
   std::vector<std::shared_ptr<const fvg::SurfaceSnapshot>> snapshots;
   if (a.figures) snapshots.push_back(compression.Snapshot());
   // Progress in centres (at most max_centers; usually far fewer are needed).
-  fvg::Progress progress("compressing", static_cast<std::size_t>(coverage.max_centers));
+  fvg::Progress progress("compressing", static_cast<std::size_t>(coverage.max_centers), true, "centres");
+  progress.SetTotalIsBound(true);
   while (compression.Step()) {
     if (a.figures) snapshots.push_back(compression.Snapshot());
     const fvg::MultiCenterSummary& now = compression.Summary();
     progress.Step(std::min(now.centers.size(), static_cast<std::size_t>(coverage.max_centers) - 1),
-                  "centres, iteration " + std::to_string(now.iterations));
+                  "iteration " + std::to_string(now.iterations));
   }
   const auto final = compression.Snapshot();
   if (a.figures) snapshots.push_back(final);

@@ -443,7 +443,7 @@ std::vector<MethodEvaluation> EvaluateDataset(const EvalInputs& in, const EvalOp
   std::string why;
   Require(options.Check(&why), "evaluation options: ", why);
   std::vector<MethodEvaluation> out;
-  Progress progress("eval " + in.name, options.methods.size());
+  Progress progress("eval " + in.name, options.methods.size(), true, "methods");
   std::size_t done = 0;
   for (const std::string& method : options.methods) {
     progress.Step(done, method);

@@ -161,7 +161,7 @@ TriangleMesh ComputeExactVisualHull(const std::vector<ViewPolygons>& views, cons
     }
   }
   if (options.algorithm == ExactHullAlgorithm::kCorefinement)
-    return ComputeExactVisualHullCorefinement(views, box, options.order_by_area, s);
+    return ComputeExactVisualHullCorefinement(views, box, options.order_by_area, s, options.progress);
   if (options.algorithm == ExactHullAlgorithm::kViewingEdges)
     return ComputeExactVisualHullViewingEdges(views, box, options, s);
   TriangleMesh mesh = ComputeExactVisualHullFaces(views, box, options, s);
@@ -173,7 +173,7 @@ TriangleMesh ComputeExactVisualHull(const std::vector<ViewPolygons>& views, cons
   ExactHullSummary slow;
   slow.polygon_edges = s->polygon_edges;
   slow.algorithm = ExactHullAlgorithm::kCorefinement;
-  mesh = ComputeExactVisualHullCorefinement(views, box, options.order_by_area, &slow);
+  mesh = ComputeExactVisualHullCorefinement(views, box, options.order_by_area, &slow, options.progress);
   slow.time_ms += faces_ms;
   if (slow.status == ExactHullStatus::kOk) slow.status = ExactHullStatus::kOkAfterFallback;
   slow.message = "the per-face mesh had " + std::to_string(open) + " open edges (" + why_fallback +

@@ -117,7 +117,7 @@ double PolygonArea(const ViewPolygons& v) {
 }  // namespace
 
 TriangleMesh ComputeExactVisualHullCorefinement(const std::vector<ViewPolygons>& views, const AxisBox& box,
-                                                bool order_by_area, ExactHullSummary* summary) {
+                                                bool order_by_area, ExactHullSummary* summary, bool progress) {
   const Stopwatch watch;
   ExactHullSummary& s = *summary;
   Mesh result = BoxMesh(box);
@@ -143,7 +143,10 @@ TriangleMesh ComputeExactVisualHullCorefinement(const std::vector<ViewPolygons>&
   if (order_by_area)
     std::stable_sort(order.begin(), order.end(),
                      [&](std::size_t x, std::size_t y) { return PolygonArea(views[x]) < PolygonArea(views[y]); });
+  Progress cone_progress("exact hull: corefinement", order.size(), progress, "cones");
+  cone_progress.SetFirstLineAfter(1.0);
   for (std::size_t idx : order) {
+    cone_progress.Add();
     const ViewPolygons& v = views[idx];
     if (v.polygons.empty()) continue;  // inverted with no background: nothing carved
     bool cuts = false;
@@ -160,6 +163,7 @@ TriangleMesh ComputeExactVisualHullCorefinement(const std::vector<ViewPolygons>&
     }
     if (result.number_of_faces() == 0) break;
   }
+  cone_progress.Done();
   TriangleMesh mesh;
   std::vector<int> index(result.number_of_vertices() + result.number_of_removed_vertices(), -1);
   for (auto vtx : result.vertices()) {

@@ -857,7 +857,7 @@ class Builder {
 
   // Follows the edge of vertex v in slot k to its other end.
   void Trace(int v, int k);
-  void TraceAll(ExactHullSummary* s);
+  void TraceAll(ExactHullSummary* s, Progress* progress);
   std::vector<HullVertex>& vertices() { return vertices_; }
 
  private:
@@ -968,7 +968,7 @@ void Builder::Trace(int v, int k) {
   Link(v, w, x, y, delta);
 }
 
-void Builder::TraceAll(ExactHullSummary* s) {
+void Builder::TraceAll(ExactHullSummary* s, Progress* progress) {
   std::deque<std::pair<int, int>> queue;
   for (int v = 0; v < static_cast<int>(vertices_.size()); ++v)
     for (int k = 0; k < 3; ++k)
@@ -982,6 +982,8 @@ void Builder::TraceAll(ExactHullSummary* s) {
     const std::size_t before = vertices_.size();
     Trace(v, k);
     ++traced;
+    // The number of hull edges is not known in advance: the count, the rate and what is queued.
+    if ((traced & 255) == 0 && progress->Active()) progress->Step(traced, std::to_string(queue.size()) + " open ends queued");
     if (vertices_.size() > (std::size_t{1} << 28)) throw Inconsistency("the hull's vertex count does not stay finite");
     for (std::size_t w = before; w < vertices_.size(); ++w)
       for (int m = 0; m < 3; ++m)
@@ -1156,12 +1158,17 @@ TriangleMesh ComputeExactVisualHullViewingEdges(const std::vector<ViewPolygons>&
     // Viewing edges (views in parallel) and the segments on the bounding region's edges.
     std::vector<std::vector<Segment>> per_view(pb.views.size());
     tbb::enumerable_thread_specific<Context> contexts([&] { return Context(pb); });
+    std::size_t active_views = 0;
+    for (const ViewInfo& v : pb.views) active_views += v.active;
+    Progress view_progress("exact hull: viewing edges", active_views, options.progress, "views");
+    view_progress.SetFirstLineAfter(1.0);
     auto run_view = [&](int i) {
       Context& ctx = contexts.local();
       LineClipper clipper(pb, &ctx);
       CGAL::Protect_FPU_rounding<true> guard;
       const ViewInfo& v = pb.views[i];
       for (int vertex = 0; vertex < v.NumEdges(); ++vertex) ViewingEdgesOfRay(pb, &ctx, &clipper, i, vertex, &per_view[i]);
+      view_progress.Add();
     };
     const int threads = options.num_threads > 0 ? options.num_threads : static_cast<int>(tbb::this_task_arena::max_concurrency());
     if (threads == 1) {
@@ -1189,7 +1196,14 @@ TriangleMesh ComputeExactVisualHullViewingEdges(const std::vector<ViewPolygons>&
       s.viewing_edges += bound_segments.size();
       for (const Segment& seg : bound_segments) builder.AddSegment(seg);
     }
-    builder.TraceAll(&s);
+    view_progress.Done();
+    {
+      Progress trace_progress("exact hull: tracing", 0, options.progress, "edges");
+      trace_progress.SetFirstLineAfter(1.0);
+      builder.TraceAll(&s, &trace_progress);
+      trace_progress.Step(s.traced_edges);
+      trace_progress.Done();
+    }
     // Faces: per plane, the cycles of the edges on it, counter-clockwise seen from outside.
     std::vector<HullVertex>& hv = builder.vertices();
     TriangleMesh mesh;

@@ -675,8 +675,11 @@ TriangleMesh ComputeExactVisualHullFaces(const std::vector<ViewPolygons>& views,
   }
   s.cone_faces = candidates.size();
   std::vector<FaceOutput> outputs(candidates.size());
+  Progress progress("exact hull: faces", candidates.size(), options.progress, "faces");
+  progress.SetFirstLineAfter(1.0);
   auto run = [&](std::size_t begin, std::size_t end) {
     for (std::size_t c = begin; c < end; ++c) outputs[c] = ProcessFace(pb, candidates[c]);
+    progress.Add(end - begin);
   };
   if (num_threads == 1) {
     run(0, candidates.size());
@@ -686,6 +689,7 @@ TriangleMesh ComputeExactVisualHullFaces(const std::vector<ViewPolygons>& views,
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, candidates.size(), 8),
                       [&](const tbb::blocked_range<std::size_t>& r) { run(r.begin(), r.end()); });
   }
+  progress.Done();
   // Stitch by exact vertex coordinates (see LiftExact; `keys` only count local vertices).
   TriangleMesh mesh;
   // Vertices are identified by their exact coordinates (rounded once, see LiftExact): the set

@@ -51,7 +51,7 @@ bool VoxelCarvingOptions::Check(std::string* why) const {
 TriangleMesh MarchingTetrahedra(const std::vector<std::uint8_t>& occ, int nx, int ny, int nz,
                                 const Eigen::Vector3d& origin, double spacing,
                                 const std::function<Eigen::Vector3d(const Eigen::Vector3d&, const Eigen::Vector3d&)>& refine,
-                                int num_threads) {
+                                int num_threads, Progress* progress) {
   Require(occ.size() == static_cast<std::size_t>(nx) * ny * nz, "MarchingTetrahedra: grid size mismatch");
   TriangleMesh mesh;
   auto index = [&](int i, int j, int k) { return (static_cast<std::int64_t>(k) * ny + j) * nx + i; };
@@ -119,11 +119,13 @@ TriangleMesh MarchingTetrahedra(const std::vector<std::uint8_t>& occ, int nx, in
       }
   // Pass 2: the vertices on their edges.
   mesh.vertices.resize(ends.size());
+  if (progress != nullptr) progress->SetTotal(ends.size());
   ParallelRange(ends.size(), refine ? num_threads : 1, 256, [&](std::size_t begin, std::size_t end) {
     for (std::size_t v = begin; v < end; ++v) {
       const Eigen::Vector3d pa = position(ends[v][0]), pb = position(ends[v][1]);
       mesh.vertices[v] = refine ? refine(pa, pb) : Eigen::Vector3d(0.5 * (pa + pb));
     }
+    if (progress != nullptr) progress->Add(end - begin);
   });
   // Pass 3: triangles oriented from inside to outside, decided on the edge midpoints (where
   // marching tetrahedra's triangles are never degenerate, so the orientation is consistent
@@ -164,6 +166,8 @@ TriangleMesh CarveVoxels(const VisualHullTest& hull, const AxisBox& box, const V
   std::vector<std::uint8_t> occ(static_cast<std::size_t>(nx) * ny * nz, 0);
   tbb::combinable<std::uint64_t> projections([] { return std::uint64_t{0}; });
   tbb::combinable<std::uint64_t> occupied([] { return std::uint64_t{0}; });
+  Progress grid_progress("voxel carving: grid", static_cast<std::size_t>(nz - 2), options.progress, "slabs");
+  grid_progress.SetFirstLineAfter(1.0);
   ParallelRange(static_cast<std::size_t>(nz - 2), options.num_threads, 1, [&](std::size_t begin, std::size_t end) {
     std::uint64_t& p = projections.local();
     std::uint64_t& o = occupied.local();
@@ -175,8 +179,10 @@ TriangleMesh CarveVoxels(const VisualHullTest& hull, const AxisBox& box, const V
           occ[(static_cast<std::size_t>(k) * ny + j) * nx + i] = in;
           o += in;
         }
+      grid_progress.Add();
     }
   });
+  grid_progress.Done();
   s.occupied = occupied.combine(std::plus<std::uint64_t>());
   s.occupied_volume = static_cast<double>(s.occupied) * spacing * spacing * spacing;
   std::function<Eigen::Vector3d(const Eigen::Vector3d&, const Eigen::Vector3d&)> refine;
@@ -194,7 +200,10 @@ TriangleMesh CarveVoxels(const VisualHullTest& hull, const AxisBox& box, const V
       return Eigen::Vector3d(0.5 * (in + out));
     };
   }
-  TriangleMesh mesh = MarchingTetrahedra(occ, nx, ny, nz, origin, spacing, refine, options.num_threads);
+  Progress surface_progress("voxel carving: surface", 0, options.progress, "vertices");
+  surface_progress.SetFirstLineAfter(1.0);
+  TriangleMesh mesh = MarchingTetrahedra(occ, nx, ny, nz, origin, spacing, refine, options.num_threads, &surface_progress);
+  surface_progress.Done();
   s.projections = projections.combine(std::plus<std::uint64_t>());
   s.num_vertices = mesh.vertices.size();
   s.num_faces = mesh.faces.size();

@@ -274,7 +274,7 @@ ImportSummary ImportDataset(const ImportOptions& options, Dataset* dataset_out) 
 
   Writer writer(options);
   std::vector<ViewResult> results(plan.views.size());
-  Progress progress("importing " + summary.format, plan.views.size(), options.progress);
+  Progress progress("importing " + summary.format, plan.views.size(), options.progress, "views");
   std::atomic<std::size_t> done{0};
   std::mutex progress_mutex;
   try {

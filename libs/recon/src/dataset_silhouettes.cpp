@@ -104,7 +104,8 @@ DatasetSilhouettes ComputeDatasetSilhouettes(const Dataset& dataset, const Datas
   }
   SilhouetteOptions image_options = options.image;
   const bool relative = image_options.closing_fraction > 0 || image_options.margin_fraction > 0;
-  Progress progress("silhouettes", n + (relative && options.dataset_scale ? from_image.size() : 0), options.progress);
+  Progress progress("silhouettes", n + (relative && options.dataset_scale ? from_image.size() : 0), options.progress,
+                    "images");
   std::size_t done = 0;
   if (relative && options.dataset_scale && image_options.object_scale_px == 0 && from_image.size() > 1) {
     // The object's scale over the views: threshold and blobs only.

@@ -198,6 +198,8 @@ SilhouetteConsistency CheckSilhouetteConsistency(const std::vector<Camera>& came
   };
   std::vector<double> carved;
   std::vector<std::uint8_t> attached(box.size(), 0);
+  Progress progress("silhouette consistency", views, true, "views");
+  progress.SetFirstLineAfter(1.0);
   for (std::size_t v = 0; v < views; ++v) {
     const HullView& hv = impl.views[v];
     ViewConsistency vc;
@@ -274,7 +276,9 @@ SilhouetteConsistency CheckSilhouetteConsistency(const std::vector<Camera>& came
     out.views.push_back(std::move(vc));
     out.others_hull.push_back(projection);
     out.own_hull.push_back(own);
+    progress.Add();
   }
+  progress.Done();
   std::vector<double> sorted = carved;
   std::sort(sorted.begin(), sorted.end());
   out.median_carved_fraction = sorted.empty() ? 0.0 : sorted[sorted.size() / 2];

@@ -238,13 +238,17 @@ SphereSetup PrepareSphereSetup(std::vector<Camera> cameras, std::vector<cv::Mat>
 SphereSetup PrepareSphereSetup(const Dataset& dataset, const SphereSetupOptions& options) {
   std::vector<cv::Mat> masks;
   std::vector<std::string> names;
+  Progress progress("reading masks", dataset.views.size(), true, "views");
+  progress.SetFirstLineAfter(1.0);
   for (std::size_t i = 0; i < dataset.views.size(); ++i) {
     const DatasetView& v = dataset.views[i];
     Require(dataset.HasMask(i), (dataset.root / "dataset.json").string() + ": view '" + v.name +
                                     "' has no mask (run fvg-silhouettes on the dataset first)");
     masks.push_back(ReadViewMask(dataset, i));
     names.push_back(v.name);
+    progress.Add();
   }
+  progress.Done();
   SphereSetupOptions o = options;
   if (!o.known_sphere) o.known_sphere = DatasetSphere(dataset);
   if (!o.hull.support_plane) o.hull.support_plane = ChooseSupportPlane(o.table_plane, dataset);

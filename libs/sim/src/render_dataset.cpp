@@ -83,7 +83,7 @@ RenderDatasetSummary RenderDataset(const Renderer& renderer, const std::vector<S
   std::mt19937_64 pose_rng(DeriveSeed(options.seed, 1, 0));
   const Rigid3d hand_eye = DrawHandEyeOffset(options.pose_error, &pose_rng);
 
-  Progress progress("rendering", stations.size(), options.progress);
+  Progress progress("rendering", stations.size(), options.progress, "views");
   for (std::size_t i = 0; i < stations.size(); ++i) {
     const Station& station = stations[i];
     DatasetView view;

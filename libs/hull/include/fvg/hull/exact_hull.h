@@ -66,6 +66,10 @@ struct ExactHullOptions {
   // kFaces: when its mesh is not closed, compute the corefinement instead (status
   // kOkAfterFallback, the message says why).
   bool fallback_to_corefinement = false;
+  // Progress with rate and eta on stderr (fvg::Progress) for hulls that run over a second:
+  // kViewingEdges per view of viewing edges, then per traced edge; kFaces per face;
+  // kCorefinement per cone.
+  bool progress = true;
   bool Check(std::string* why = nullptr) const;
 };
 
@@ -119,7 +123,7 @@ TriangleMesh ComputeExactVisualHullFaces(const std::vector<ViewPolygons>& views,
                                          const ExactHullOptions& options, ExactHullSummary* summary);
 TriangleMesh ComputeExactVisualHullCorefinement(const std::vector<ViewPolygons>& views,
                                                 const AxisBox& box, bool order_by_area,
-                                                ExactHullSummary* summary);
+                                                ExactHullSummary* summary, bool progress = false);
 
 namespace hull_detail {
 // Depth (along the optical axis) of the near plane that clips the box for camera `camera`, and

@@ -20,6 +20,8 @@
 
 namespace fvg {
 
+class Progress;
+
 struct VoxelCarvingOptions {
   int resolution = 128;   // grid points along the box's longest side
   // Bisection steps per surface vertex along its grid edge (0: the midpoint). 10 steps put a
@@ -27,6 +29,9 @@ struct VoxelCarvingOptions {
   // 128^3), far below a pixel.
   int refine_steps = 10;
   int num_threads = 0;    // grid slices and surface vertices in parallel (0 = all hardware threads)
+  // Progress with rate and eta on stderr (fvg::Progress) when carving runs over a second: per
+  // grid slab, then per surface vertex.
+  bool progress = true;
   bool Check(std::string* why = nullptr) const;
 };
 
@@ -52,10 +57,11 @@ TriangleMesh CarveVoxels(const VisualHullTest& hull, const AxisBox& box, const V
 // origin + spacing * (i, j, k). `refine(a, b)` (optional) returns the surface point on the segment
 // from inside point a to outside point b; default the midpoint. It is called once per surface
 // vertex, from up to `num_threads` threads at once (0 = all) when num_threads != 1. The grid's
-// outer layer should be empty for a closed surface.
+// outer layer should be empty for a closed surface. `progress` (optional) counts the surface
+// vertices as they are placed (its total is set to their number).
 TriangleMesh MarchingTetrahedra(const std::vector<std::uint8_t>& occupancy, int nx, int ny, int nz,
                                 const Eigen::Vector3d& origin, double spacing,
                                 const std::function<Eigen::Vector3d(const Eigen::Vector3d&, const Eigen::Vector3d&)>& refine = {},
-                                int num_threads = 1);
+                                int num_threads = 1, Progress* progress = nullptr);
 
 }  // namespace fvg
