@@ -4,9 +4,13 @@
 // side 0.04, rounded vertical edges of radius 0.015, height 0.12).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <iomanip>
+#include <sstream>
 
 #include "fvg/core/error.h"
+#include "fvg/core/fs.h"
 #include "fvg/pipeline/pipeline.h"
 #include "fvg/sim/render_dataset.h"
 #include "fvg_test.h"
@@ -107,6 +111,101 @@ TEST(EndToEnd, WritesEveryOutput) {
   const Json summary = ReadJsonFile(options.out_dir / "summary.json");
   EXPECT_GT(summary.at("total_ms").get<double>(), 0.0);
   EXPECT_TRUE(summary.at("stage_ms").contains("reconstruction_and_planning"));
+}
+
+// The accuracy section: with the true mesh known (the simulated sphere, then the rendered
+// dataset whose dataset.json names object.ply), summary.json and report.html hold the final
+// surface's distances to it. Truth: the analytic sphere (radius 0.05 at (0, 0, 0.05)): a fixed
+// point p is | |p - c| - R | from the sphere, and the tessellated mesh differs from the sphere by
+// at most its largest sagitta; completeness from uniform (Fibonacci) points of the sphere to
+// their nearest fixed point, by brute force.
+TEST(EndToEnd, AccuracyAgainstTheTrueMeshInSummaryAndReport) {
+  testing::TempDir dir;
+  PipelineOptions options = SmallRun("sphere", ExecutionMode::kLockStep);
+  options.out_dir = dir.path() / "run";
+  const PipelineResult r = RunPipeline(options);
+  ASSERT_TRUE(r.ground_truth.has_value());
+  ASSERT_TRUE(r.accuracy.has_value());
+  const Eigen::Vector3d c(0, 0, 0.05);
+  const double radius = 0.05;
+  double sagitta = 0.0;
+  for (const auto& f : r.ground_truth->faces) {
+    const Eigen::Vector3d centroid = (r.ground_truth->vertices[f[0]] + r.ground_truth->vertices[f[1]] +
+                                      r.ground_truth->vertices[f[2]]) / 3.0;
+    sagitta = std::max(sagitta, radius - (centroid - c).norm());
+  }
+  ASSERT_LT(sagitta, 1e-3);
+  std::vector<Eigen::Vector3d> fixed;
+  std::vector<double> to_sphere;
+  const SurfaceSnapshot& surface = *r.run.stats.final_snapshot;
+  for (std::size_t i = 0; i < surface.positions.size(); ++i) {
+    if (surface.states[i] != PointState::kFixed) continue;
+    fixed.push_back(surface.positions[i]);
+    to_sphere.push_back(std::abs((surface.positions[i] - c).norm() - radius));
+  }
+  ASSERT_GT(fixed.size(), 1000u);
+  std::sort(to_sphere.begin(), to_sphere.end());
+  double mean = 0.0;
+  for (const double d : to_sphere) mean += d;
+  mean /= to_sphere.size();
+  const double median = to_sphere[to_sphere.size() / 2];
+  const double tolerance_mm = 1e3 * sagitta + 1e-3;
+
+  const Json summary = ReadJsonFile(options.out_dir / "summary.json");
+  ASSERT_TRUE(summary.contains("accuracy"));
+  const Json& a = summary.at("accuracy");
+  EXPECT_EQ(a.at("points").get<std::size_t>(), fixed.size());
+  const Json& acc = a.at("surface_to_truth_mm");
+  EXPECT_EQ(acc.at("count").get<std::size_t>(), fixed.size());
+  EXPECT_NEAR(acc.at("mean").get<double>(), 1e3 * mean, tolerance_mm);
+  EXPECT_NEAR(acc.at("median").get<double>(), 1e3 * median, tolerance_mm);
+  EXPECT_NEAR(acc.at("max").get<double>(), 1e3 * to_sphere.back(), tolerance_mm);
+  EXPECT_GT(acc.at("max").get<double>(), acc.at("mean").get<double>());
+  EXPECT_LT(acc.at("max").get<double>(), 10.0);  // the hull of 13 views bulges by millimetres, not centimetres
+
+  // Completeness: uniform points of the sphere to the nearest fixed point.
+  const int samples = 3000;
+  double completeness = 0.0;
+  for (int k = 0; k < samples; ++k) {
+    const double z = 1.0 - (2.0 * k + 1.0) / samples, rho = std::sqrt(1.0 - z * z);
+    const double phi = k * M_PI * (3.0 - std::sqrt(5.0));
+    const Eigen::Vector3d q = c + radius * Eigen::Vector3d(rho * std::cos(phi), rho * std::sin(phi), z);
+    double best = 1e9;
+    for (const auto& p : fixed) best = std::min(best, (p - q).squaredNorm());
+    completeness += std::sqrt(best);
+  }
+  completeness /= samples;
+  const double completeness_mm = a.at("truth_to_surface_mm").at("mean").get<double>();
+  EXPECT_NEAR(completeness_mm, 1e3 * completeness, 0.1 * 1e3 * completeness + tolerance_mm);
+  ASSERT_EQ(a.at("fscore").size(), options.accuracy_tau_m.size());
+  for (const Json& f : a.at("fscore")) {
+    EXPECT_GE(f.at("recall").get<double>(), 0.0);
+    EXPECT_LE(f.at("recall").get<double>(), 1.0);
+  }
+  // At 5 mm every point of the hull of a sphere is within reach of the truth.
+  const Json& at5 = a.at("fscore").back();
+  EXPECT_EQ(at5.at("tau_mm").get<double>(), 5.0);
+  const double within_5mm =
+      static_cast<double>(std::upper_bound(to_sphere.begin(), to_sphere.end(), 0.005 - sagitta) - to_sphere.begin()) /
+      to_sphere.size();
+  EXPECT_GE(at5.at("precision").get<double>(), within_5mm);
+
+  const std::string html = ReadFile(options.out_dir / "report.html");
+  EXPECT_NE(html.find("Accuracy against the ground truth"), std::string::npos);
+  std::ostringstream mean_text;
+  mean_text << std::fixed << std::setprecision(3) << acc.at("mean").get<double>();
+  EXPECT_NE(html.find("<td>" + mean_text.str() + "</td>"), std::string::npos) << mean_text.str();
+
+  // The same surface from the rendered dataset folder: its dataset.json names object.ply.
+  PipelineOptions from_dataset = SmallRun("", ExecutionMode::kLockStep);
+  from_dataset.dataset = options.out_dir / "dataset";
+  from_dataset.out_dir = dir.path() / "from_dataset";
+  const PipelineResult d = RunPipeline(from_dataset);
+  ASSERT_TRUE(d.accuracy.has_value());
+  EXPECT_NE(d.accuracy->truth.find("object.ply"), std::string::npos) << d.accuracy->truth;
+  const Json ds = ReadJsonFile(from_dataset.out_dir / "summary.json");
+  ASSERT_TRUE(ds.contains("accuracy"));
+  EXPECT_LT(ds.at("accuracy").at("surface_to_truth_mm").at("mean").get<double>(), 5.0);
 }
 
 TEST(EndToEnd, MissingDatasetIsAClearError) {

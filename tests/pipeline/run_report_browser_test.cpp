@@ -1,7 +1,7 @@
 // fvg-run's report.html (RunPipeline with an output folder, the analytic sphere of radius 0.05 at
 // (0, 0, 0.05), small images) in headless chromium: it loads with no console message or uncaught
 // error, its 3D view draws at least every face of surface_mesh.ply (read back from the folder)
-// and shows the surface and the red contact markers.
+// and shows the surface and the red contact markers; the accuracy section is on the page.
 #include <gtest/gtest.h>
 
 #include "fvg/io/mesh_io.h"
@@ -44,6 +44,9 @@ TEST(RunReportBrowser, ThreeDViewShowsTheSurfaceAndContacts) {
   ASSERT_FALSE(view.empty());
   EXPECT_GE(std::stoul(view.at("data-triangles")), mesh.faces.size());  // surface + markers + arrow heads
   EXPECT_GT(std::stoul(view.at("data-lines")), 0u);                      // trajectories, arrow shafts
+  // The simulated sphere's mesh is the ground truth: the page has the accuracy section.
+  ASSERT_TRUE(result.accuracy.has_value());
+  EXPECT_NE(page.dom.find("Accuracy against the ground truth"), std::string::npos);
 
   int x = 0, y = 0, w = 0, h = 0;
   ASSERT_EQ(std::sscanf(view.at("data-rect").c_str(), "%d,%d,%d,%d", &x, &y, &w, &h), 4);

@@ -183,6 +183,25 @@ Json CompareRuns(const PlanningRun& a, const PlanningRun& b) {
           {"same_contacts", a.planner.grasp.indices() == b.planner.grasp.indices()}};
 }
 
+Json ReconstructionAccuracy::ToJson() const {
+  auto mm = [](const DistanceStats& d) {
+    return Json{{"count", d.count},          {"mean", 1e3 * d.mean}, {"median", 1e3 * d.median},
+                {"p95", 1e3 * d.p95},        {"max", 1e3 * d.max},   {"rms", 1e3 * d.rms}};
+  };
+  Json fscore = Json::array();
+  for (const AtDistance& at : at_distance)
+    fscore.push_back({{"tau_mm", 1e3 * at.tau_m}, {"precision", at.precision}, {"recall", at.recall}, {"fscore", at.fscore}});
+  return {{"truth", truth},
+          {"points", points},
+          {"surface_to_truth_mm", mm(comparison.result_to_truth)},
+          {"truth_to_surface_mm", mm(comparison.truth_to_result)},
+          {"chamfer_mm", 1e3 * comparison.chamfer},
+          {"hausdorff_mm", 1e3 * comparison.hausdorff},
+          {"normal_error_mean_deg", comparison.normal_error_mean_deg},
+          {"normal_error_median_deg", comparison.normal_error_median_deg},
+          {"fscore", fscore}};
+}
+
 Json RunSummaryJson(const PipelineResult& result, const PipelineOptions& options) {
   Json j;
   j["input"] = result.input;
@@ -224,6 +243,7 @@ Json RunSummaryJson(const PipelineResult& result, const PipelineOptions& options
                                   {"force_closure", truth["force_closure"]},
                                   {"holds", truth["holds"]}};
   }
+  if (result.accuracy) j["accuracy"] = result.accuracy->ToJson();
   j["time_to_final_grasp_ms"] = result.run.stats.time_to_final_grasp_ms;
   if (result.other_run) {
     j["other_run"] = result.other_run->ToJson(result.hand);
@@ -339,6 +359,38 @@ void WriteRunReport(const PipelineResult& result, const PipelineOptions& options
                       "triangle, sequence of grasp points (blue) and finger trajectories (green) (paper Figs. 7/8).");
   figure("grasp_top.png", "The same, from the top.");
   figure("indices.png", "Quality indices of the target grasp over the planner's sequence of targets.");
+
+  if (result.accuracy) {
+    const ReconstructionAccuracy& a = *result.accuracy;
+    const SurfaceComparison& c = a.comparison;
+    report.AddSection("Accuracy against the ground truth");
+    report.AddParagraph(
+        "The " + std::to_string(a.points) + " fixed points of the final surface against " + a.truth +
+        ": each point's distance to the true surface (accuracy), and the distance of " +
+        std::to_string(c.truth_to_result.count) +
+        " area samples of the true surface to the nearest fixed point (completeness). The surface samples the "
+        "visual hull, which contains the object: accuracy measures how far the hull bulges where no view carves.");
+    auto row = [](const std::string& what, const DistanceStats& d) {
+      return Json{{"distances", what},           {"mean (mm)", Fixed(1e3 * d.mean, 3)},
+                  {"median (mm)", Fixed(1e3 * d.median, 3)}, {"p95 (mm)", Fixed(1e3 * d.p95, 3)},
+                  {"max (mm)", Fixed(1e3 * d.max, 3)},       {"rms (mm)", Fixed(1e3 * d.rms, 3)}};
+    };
+    report.AddTable(Json::array({row("surface -> truth (accuracy)", c.result_to_truth),
+                                 row("truth -> surface (completeness)", c.truth_to_result)}),
+                    "distances (Chamfer " + Fixed(1e3 * c.chamfer, 3) + " mm, Hausdorff " + Fixed(1e3 * c.hausdorff, 3) +
+                        " mm; normal error mean " + Fixed(c.normal_error_mean_deg, 1) + " deg, median " +
+                        Fixed(c.normal_error_median_deg, 1) + " deg)",
+                    true, {"distances", "mean (mm)", "median (mm)", "p95 (mm)", "max (mm)", "rms (mm)"});
+    Json fscore = Json::array();
+    for (const auto& at : a.at_distance)
+      fscore.push_back({{"tau (mm)", Fixed(1e3 * at.tau_m, 1)},
+                        {"precision", Fixed(at.precision, 4)},
+                        {"completeness (recall)", Fixed(at.recall, 4)},
+                        {"F-score", Fixed(at.fscore, 4)}});
+    report.AddTable(fscore, "F-score at distance tau (precision: surface within tau of the truth; completeness: "
+                            "true surface within tau of the surface)",
+                    true, {"tau (mm)", "precision", "completeness (recall)", "F-score"});
+  }
 
   report.AddSection("Wall time per stage");
   Json stages = Json::array();

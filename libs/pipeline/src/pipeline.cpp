@@ -65,6 +65,9 @@ bool PipelineOptions::Check(std::string* why) const {
   if (!planner.Check(&s)) return fail("planner: " + s);
   if (!trajectories.Check(&s)) return fail("trajectories: " + s);
   if (!grasp_truth.Check(&s)) return fail(s);
+  if (!accuracy.Check(&s)) return fail("accuracy: " + s);
+  for (const double tau : accuracy_tau_m)
+    if (!(tau > 0)) return fail("accuracy: F-score distances must be > 0");
   if (figures && (figure_width < 320 || figure_height < 240)) return fail("figures must be at least 320 x 240");
   if (figures && (figure_width > 16384 || figure_height > 16384)) return fail("figures must be at most 16384 x 16384");
   return true;
@@ -171,12 +174,14 @@ PlanningRun RunPlanning(ExecutionMode mode, const std::shared_ptr<const VisualHu
   concurrent.keep_snapshots = keep_snapshots;
   // Progress in centres (at most max_centers; usually far fewer are needed).
   const std::size_t max_centers = static_cast<std::size_t>(std::max(1, options.coverage.max_centers));
-  auto progress = std::make_shared<Progress>(std::string("reconstruct, ") + ToString(mode), max_centers, options.progress);
+  auto progress =
+      std::make_shared<Progress>(std::string("reconstruct, ") + ToString(mode), max_centers, options.progress, "centres");
+  progress->SetTotalIsBound(true);
   concurrent.on_published = [progress, max_centers](const SurfaceSnapshot& s) {
     std::size_t fixed = 0;
     for (const auto state : s.states) fixed += state == PointState::kFixed;
     progress->Step(std::min(std::max<std::size_t>(1, s.centers.size()), max_centers) - 1,
-                   "centres; " + std::to_string(fixed) + " points fixed after iteration " + std::to_string(s.iteration));
+                   std::to_string(fixed) + " points fixed after iteration " + std::to_string(s.iteration));
   };
   PlanningRun run;
   run.mode = mode;
@@ -190,6 +195,37 @@ PlanningRun RunPlanning(ExecutionMode mode, const std::shared_ptr<const VisualHu
   run.trajectories = PlanFingerTrajectories(run.planner, hand, options.trajectories);
   for (const auto& t : run.trajectories) run.finger_paths.push_back(t.Path());
   return run;
+}
+
+bool run_has_fixed_points(const PlanningRun& run) {
+  if (run.stats.final_snapshot == nullptr) return false;
+  for (const auto state : run.stats.final_snapshot->states)
+    if (state == PointState::kFixed) return true;
+  return false;
+}
+
+// The fixed points of the final surface (with their normals) against the true mesh.
+ReconstructionAccuracy MeasureAccuracy(const SurfaceSnapshot& surface, const TriangleMesh& truth,
+                                       const std::string& truth_name, const PipelineOptions& options) {
+  std::vector<Eigen::Vector3d> points, normals;
+  const bool with_normals = surface.normals.size() == surface.positions.size();
+  for (std::size_t i = 0; i < surface.positions.size(); ++i) {
+    if (surface.states[i] != PointState::kFixed) continue;
+    points.push_back(surface.positions[i]);
+    if (with_normals) normals.push_back(surface.normals[i]);
+  }
+  ReconstructionAccuracy a;
+  a.truth = truth_name;
+  a.points = points.size();
+  a.comparison = ComparePoints(points, normals, truth, options.accuracy);
+  for (const double tau : options.accuracy_tau_m) {
+    ReconstructionAccuracy::AtDistance at;
+    at.tau_m = tau;
+    at.fscore = FScore(a.comparison.result_to_truth_distances, a.comparison.truth_to_result_distances, tau,
+                       &at.precision, &at.recall);
+    a.at_distance.push_back(at);
+  }
+  return a;
 }
 
 }  // namespace
@@ -314,7 +350,7 @@ PipelineResult RunPipeline(const PipelineOptions& options) {
       }
       result.dataset = std::move(kept);
     } else {
-      Progress progress("silhouettes", ds.views.size(), options.progress);
+      Progress progress("silhouettes", ds.views.size(), options.progress, "views");
       for (std::size_t i = 0; i < ds.views.size(); ++i) {
         const auto& view = ds.views[i];
         Silhouette s;
@@ -422,6 +458,22 @@ PipelineResult RunPipeline(const PipelineOptions& options) {
       line << "grasp on the ground truth: largest contact gap " << 1e3 * result.grasp_truth->max_gap << " mm, "
            << result.grasp_truth->contacts_on_air << " on air, epsilon " << result.grasp_truth->wrench.epsilon_l1
            << (result.grasp_truth->wrench.force_closure ? ", force closure" : ", no force closure");
+      log(line.str());
+    });
+  }
+  if (result.ground_truth && run_has_fixed_points(result.run)) {
+    stage("accuracy", [&] {
+      result.accuracy = MeasureAccuracy(*result.run.stats.final_snapshot, *result.ground_truth,
+                                        options.object.empty() ? result.dataset.GroundTruthMeshPath().string()
+                                                               : "the rendered object (" + options.object + ")",
+                                        options);
+      const DistanceStats& d = result.accuracy->comparison.result_to_truth;
+      const DistanceStats& c = result.accuracy->comparison.truth_to_result;
+      std::ostringstream line;
+      line.setf(std::ios::fixed);
+      line.precision(2);
+      line << "accuracy against the ground truth: surface -> truth mean " << 1e3 * d.mean << " mm, max " << 1e3 * d.max
+           << " mm; truth -> surface mean " << 1e3 * c.mean << " mm";
       log(line.str());
     });
   }

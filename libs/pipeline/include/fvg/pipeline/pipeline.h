@@ -18,6 +18,7 @@
 #include "fvg/core/camera.h"
 #include "fvg/core/json.h"
 #include "fvg/core/surface.h"
+#include "fvg/eval/metrics.h"
 #include "fvg/grasp/ground_truth.h"
 #include "fvg/grasp/planner.h"
 #include "fvg/grasp/trajectory.h"
@@ -105,6 +106,10 @@ struct PipelineOptions {
   GroundTruthOptions grasp_truth;       // scoring the grasp on the ground-truth mesh, when there is one
   TrajectoryOptions trajectories;       // δf, low-pass filter, final approach
 
+  // ---- Accuracy (when the true mesh is known: --object, or a dataset naming its mesh) ----
+  SurfaceComparisonOptions accuracy;    // samples of the true surface, seed
+  std::vector<double> accuracy_tau_m{0.001, 0.002, 0.005};  // F-score distances (as fvg-eval's)
+
   // ---- Concurrency ----
   ExecutionMode mode = ExecutionMode::kThreaded;
   // Also run the other mode on the same input (fresh reconstruction and planner) and report the
@@ -121,6 +126,24 @@ struct PipelineOptions {
 
   PipelineOptions();
   bool Check(std::string* why = nullptr) const;
+};
+
+// The reconstruction against the ground-truth mesh, by libs/eval's measures (ComparePoints,
+// FScore): the fixed surface points to the true surface (accuracy; one-sided for a visual hull,
+// which contains the object: it bulges where no view carves) and area samples of the true
+// surface to the nearest fixed point (completeness).
+struct ReconstructionAccuracy {
+  std::string truth;       // which mesh
+  std::size_t points = 0;  // fixed surface points compared
+  SurfaceComparison comparison;
+  struct AtDistance {
+    double tau_m = 0.0;
+    double precision = 0.0;  // fraction of surface points within tau of the truth
+    double recall = 0.0;     // fraction of the true surface within tau of a surface point
+    double fscore = 0.0;
+  };
+  std::vector<AtDistance> at_distance;  // one per PipelineOptions::accuracy_tau_m
+  Json ToJson() const;                  // distances in mm (summary.json "accuracy")
 };
 
 struct StageTiming {
@@ -160,6 +183,7 @@ struct PipelineResult {
   HandModel hand;
   PlanningRun run;                           // the selected mode
   std::optional<GroundTruthScore> grasp_truth;  // run's grasp on the ground-truth mesh (when there is one)
+  std::optional<ReconstructionAccuracy> accuracy;  // the final surface against it (when there is one)
   std::optional<PlanningRun> other_run;      // compare_modes: the other mode
   std::vector<StageTiming> stages;
   double total_ms = 0.0;
