@@ -347,7 +347,8 @@ TEST(Eval, SphereMethodMeshGivesVolumeIoU) {
 // sphere method and voxel carving): every result kept as PLY, the per-vertex error PLY holding
 // each point's distance to the truth (for the sphere: | |p - c| - R | up to the icosphere's
 // 0.2 mm approximation), each figure as PNG + SVG + CSV, and the page in headless chromium
-// with no console message or error, a dataset selector with both datasets and a drawn 3D view.
+// with no console message or error, a dataset selector with both datasets and a drawn 3D view
+// (not blank in the screenshot); then the box's report alone, drawn the same way.
 TEST(EvalReport, TwoDatasetsWithKeptResultsErrorsFiguresAndA3DView) {
   const Eigen::Vector3d c(0.0, 0.0, 0.05);
   const double radius = 0.05;
@@ -389,8 +390,10 @@ TEST(EvalReport, TwoDatasetsWithKeptResultsErrorsFiguresAndA3DView) {
 
   const std::filesystem::path chromium = testing::ChromiumPath();
   if (chromium.empty()) GTEST_SKIP() << "chromium not found (Debian package chromium, or set FVG_CHROMIUM)";
+  // The view follows the metrics table and the figures: a window tall enough to hold it.
+  const int window_height = 7000;
   const testing::BrowserPage page = testing::OpenInHeadlessChromium(chromium, out / "report.html", tmp.path() / "browser",
-                                                                    1200, 900);
+                                                                    1200, window_height);
   const auto view = testing::CheckReportPage(page, "fvg-viewer-0");
   ASSERT_FALSE(view.empty());
   // The first scene opens with the truth and the sphere method's mesh: at least both their faces.
@@ -398,6 +401,19 @@ TEST(EvalReport, TwoDatasetsWithKeptResultsErrorsFiguresAndA3DView) {
             sphere.truth.faces.size() + rows[0].result.mesh.faces.size());
   EXPECT_NE(page.dom.find(">sphere</option>"), std::string::npos);
   EXPECT_NE(page.dom.find(">box</option>"), std::string::npos);
+
+  // The box's own report (one dataset, no selector): its view draws the box's truth and results.
+  const std::filesystem::path box_out = tmp.path() / "eval_box";
+  const std::vector<MethodEvaluation> box_rows(rows.begin() + 2, rows.end());
+  ASSERT_EQ(box_rows.front().dataset, "box");
+  WriteEvaluationReport(box_out, {&box}, box_rows, "fvg-eval (test, box)");
+  const testing::BrowserPage box_page =
+      testing::OpenInHeadlessChromium(chromium, box_out / "report.html", tmp.path() / "browser_box", 1200,
+                                      window_height);
+  const auto box_view = testing::CheckReportPage(box_page, "fvg-viewer-0");
+  ASSERT_FALSE(box_view.empty());
+  EXPECT_GE(std::stoul(box_view.at("data-triangles")), box.truth.faces.size() + box_rows[0].result.mesh.faces.size());
+  EXPECT_EQ(box_page.dom.find(">sphere</option>"), std::string::npos);
 }
 
 }  // namespace

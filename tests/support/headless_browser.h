@@ -4,6 +4,8 @@
 // ran, a screenshot of the window, and every console message the page logged.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -75,8 +77,20 @@ inline std::map<std::string, std::string> TagAttributes(const std::string& dom, 
   return attributes;
 }
 
+// Fraction of the pixels of `canvas` (BGR) that differ from the viewer's white background.
+inline double DrawnFraction(const cv::Mat& canvas) {
+  std::size_t drawn = 0;
+  for (int r = 0; r < canvas.rows; ++r)
+    for (int c = 0; c < canvas.cols; ++c) {
+      const cv::Vec3b p = canvas.at<cv::Vec3b>(r, c);
+      drawn += std::min({p[0], p[1], p[2]}) < 240;
+    }
+  return canvas.total() > 0 ? static_cast<double>(drawn) / canvas.total() : 0.0;
+}
+
 // The checks every report page must pass: chromium exited cleanly, no console message, the
-// viewer script ran with no uncaught error. Returns the attributes of the 3D view `view_id`
+// viewer script ran with no uncaught error, and the view's canvas, inside the window, is not
+// blank (over 1% of its pixels drawn). Returns the attributes of the 3D view `view_id`
 // (empty, with a failure recorded, when it did not draw).
 inline std::map<std::string, std::string> CheckReportPage(const BrowserPage& page, const std::string& view_id) {
   EXPECT_EQ(page.exit_code, 0) << page.log;
@@ -94,6 +108,18 @@ inline std::map<std::string, std::string> CheckReportPage(const BrowserPage& pag
     return {};
   }
   EXPECT_GE(std::stoi(view.at("data-rendered")), 1);
+  // The canvas in the screenshot holds a drawing, not only the viewer's white background.
+  int x = 0, y = 0, w = 0, h = 0;
+  if (!view.count("data-rect") || std::sscanf(view.at("data-rect").c_str(), "%d,%d,%d,%d", &x, &y, &w, &h) != 4 ||
+      w <= 0 || h <= 0) {
+    ADD_FAILURE() << view_id << " has no data-rect";
+    return {};
+  }
+  if (page.screenshot.empty() || x < 0 || y < 0 || x + w > page.screenshot.cols || y + h > page.screenshot.rows) {
+    ADD_FAILURE() << view_id << " (" << view.at("data-rect") << ") is not inside the screenshot";
+    return {};
+  }
+  EXPECT_GT(DrawnFraction(page.screenshot(cv::Rect(x, y, w, h))), 0.01) << view_id << ": the canvas is blank";
   return view;
 }
 
