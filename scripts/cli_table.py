@@ -124,8 +124,9 @@ def table(apps, by_name):
              "four lines a second: `[task] done/total unit, elapsed, rate unit/s, eta T[: detail]`, e.g.",
              "`[exact hull: viewing edges] 24/49 views, 12.0 s, 2.00 views/s, eta 12.5 s`. The eta is the",
              "rate so far applied to what is left; `eta <=` when the total is a limit (solver iterations,",
-             "compression centres); no total, no eta (the hull's traced edges). The exact hull and voxel",
-             "carving print nothing when they end within a second. `-q` silences it.", "",
+             "compression centres); no total, no eta (the hull's traced edges). Steps that are often quick",
+             "(the exact hull, voxel carving, the visual hull's per-view tables, the silhouette consistency",
+             "check, reading masks) print nothing when they end within a second. `-q` silences it.", "",
              "## Shared options", "", "| Option | Apps | Default |", "|---|---|---|"]
     for name, uses in sorted(by_name.items()):
         if len(uses) < 2 or name in ("help", "version"):

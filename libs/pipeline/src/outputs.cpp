@@ -22,6 +22,16 @@ namespace fvg {
 
 namespace fs = std::filesystem;
 
+void FixedSurfacePoints(const SurfaceSnapshot& surface, std::vector<Eigen::Vector3d>* points,
+                        std::vector<Eigen::Vector3d>* normals) {
+  const bool with_normals = surface.normals.size() == surface.positions.size();
+  for (std::size_t i = 0; i < surface.positions.size(); ++i) {
+    if (surface.states[i] != PointState::kFixed) continue;
+    points->push_back(surface.positions[i]);
+    if (with_normals) normals->push_back(surface.normals[i]);
+  }
+}
+
 void WriteSilhouetteDataset(const Dataset& input, const std::vector<Silhouette>& silhouettes,
                             const fs::path& dir) {
   Require(silhouettes.size() == input.views.size(), "silhouettes: one per view expected");
@@ -111,11 +121,7 @@ void WriteRunFigures(PipelineResult* result, const PipelineOptions& options, con
   const auto& run = result->run;
   const SurfaceSnapshot& final_surface = *run.stats.final_snapshot;
   std::vector<Eigen::Vector3d> surface_points, surface_normals;
-  for (std::size_t i = 0; i < final_surface.positions.size(); ++i) {
-    if (final_surface.states[i] != PointState::kFixed) continue;
-    surface_points.push_back(final_surface.positions[i]);
-    if (final_surface.normals.size() == final_surface.positions.size()) surface_normals.push_back(final_surface.normals[i]);
-  }
+  FixedSurfacePoints(final_surface, &surface_points, &surface_normals);
   auto add = [&](const std::string& name) { result->figures.push_back("figures/" + name); };
 
   WriteSilhouettesFigure(dir / "figures/silhouettes.png", *result);

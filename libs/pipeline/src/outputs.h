@@ -7,6 +7,11 @@
 
 namespace fvg {
 
+// The fixed points of `surface` and, when the snapshot has normals, theirs (else `normals` is
+// left empty).
+void FixedSurfacePoints(const SurfaceSnapshot& surface, std::vector<Eigen::Vector3d>* points,
+                        std::vector<Eigen::Vector3d>* normals);
+
 // DIR/dataset.json whose masks are the silhouettes (DIR/masks/*.png) and whose images point to
 // the input's; DIR/summary.json with each mask's centroid and area.
 void WriteSilhouetteDataset(const Dataset& input, const std::vector<Silhouette>& silhouettes,

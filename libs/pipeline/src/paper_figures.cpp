@@ -11,6 +11,7 @@
 #include "fvg/figures/plot.h"
 #include "fvg/figures/scene_figure.h"
 #include "fvg/io/image_io.h"
+#include "outputs.h"
 
 namespace fvg {
 
@@ -160,12 +161,7 @@ void WriteGraspFigure(const fs::path& path, const SurfaceSnapshot& surface, cons
   figure.SetTitle(title);
   const SceneExtent extent = ExtentOf(surface);
   std::vector<Eigen::Vector3d> points, normals;
-  const bool have_normals = surface.normals.size() == surface.positions.size();
-  for (std::size_t i = 0; i < surface.positions.size(); ++i) {
-    if (surface.states[i] != PointState::kFixed) continue;
-    points.push_back(surface.positions[i]);
-    if (have_normals) normals.push_back(surface.normals[i]);
-  }
+  FixedSurfacePoints(surface, &points, &normals);
   figure.AddShadedPoints(points, normals, cv::Scalar(190, 175, 160), 2, "reconstructed surface");
   // Sequence of grasp points (every target), small blue markers.
   std::vector<Eigen::Vector3d> sequence;

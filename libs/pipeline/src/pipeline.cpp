@@ -208,12 +208,7 @@ bool run_has_fixed_points(const PlanningRun& run) {
 ReconstructionAccuracy MeasureAccuracy(const SurfaceSnapshot& surface, const TriangleMesh& truth,
                                        const std::string& truth_name, const PipelineOptions& options) {
   std::vector<Eigen::Vector3d> points, normals;
-  const bool with_normals = surface.normals.size() == surface.positions.size();
-  for (std::size_t i = 0; i < surface.positions.size(); ++i) {
-    if (surface.states[i] != PointState::kFixed) continue;
-    points.push_back(surface.positions[i]);
-    if (with_normals) normals.push_back(surface.normals[i]);
-  }
+  FixedSurfacePoints(surface, &points, &normals);
   ReconstructionAccuracy a;
   a.truth = truth_name;
   a.points = points.size();

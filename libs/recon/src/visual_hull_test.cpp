@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "fvg/core/error.h"
+#include "fvg/core/progress.h"
 #include "hull_internal.h"
 
 namespace fvg {
@@ -82,7 +83,11 @@ VisualHullTest::VisualHullTest(std::vector<Camera> cameras, const std::vector<cv
   const bool frame_is_object = options.outside_image != OutsideImagePolicy::kOutside;
   const std::uint8_t frame_value = frame_is_object ? 255 : 0;
   impl_->views.resize(cameras.size());
+  // Distance transforms and blurs of large masks (1600 x 1200 on DTU) take a while per view.
+  Progress progress("visual hull: per-view tables", cameras.size(), true, "views");
+  progress.SetFirstLineAfter(1.0);
   for (std::size_t i = 0; i < cameras.size(); ++i) {
+    progress.Step(i);
     const Camera& cam = cameras[i];
     Require(cam.IsValid(&why), "visual hull: camera " + std::to_string(i) + ": ", why);
     const cv::Mat& in = masks[i];
@@ -249,6 +254,8 @@ VisualHullTest::VisualHullTest(std::vector<Camera> cameras, const std::vector<cv
       }
     }
   }
+  progress.Step(cameras.size());
+  progress.Done();
 }
 
 VisualHullTest::~VisualHullTest() = default;
