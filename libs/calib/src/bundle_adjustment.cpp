@@ -31,8 +31,11 @@ class IterationProgress : public ceres::IterationCallback {
     if (progress_ != nullptr && progress_->Active()) {
       char detail[96];
       const double before = summary.cost + summary.cost_change;
-      std::snprintf(detail, sizeof(detail), "cost %.4g (%+.2g%%)%s", summary.cost,
-                    before > 0 ? -100.0 * summary.cost_change / before : 0.0, summary.step_is_successful ? "" : ", step rejected");
+      if (summary.iteration == 0 || !(before > 0))
+        std::snprintf(detail, sizeof(detail), "cost %.4g", summary.cost);
+      else
+        std::snprintf(detail, sizeof(detail), "cost %.4g (%+.2g%%)%s", summary.cost, -100.0 * summary.cost_change / before,
+                      summary.step_is_successful ? "" : ", step rejected");
       progress_->Step(static_cast<std::size_t>(summary.iteration), detail);
     }
     return ceres::SOLVER_CONTINUE;

@@ -437,6 +437,7 @@ PoseRefinementResult RefinePosesFromTracks(const std::vector<Camera>& given_came
   // Each solve also reports its solver iterations (a solve of 50 views takes seconds).
   auto solve_with_progress = [&](const BundleOptions& solve_options, const std::string& name) {
     Progress iterations("pose refinement: bundle adjustment, " + name, 0, options.progress, "iterations");
+    iterations.SetFirstLineAfter(1.0);  // most solves take a fraction of a second
     BundleOptions with_progress = solve_options;
     with_progress.progress = &iterations;
     return BundleAdjust(with_progress, &problem);
@@ -556,7 +557,9 @@ PoseRefinementResult RefinePosesFromTracks(const std::vector<Camera>& given_came
         return too_few("after holding the views that share no track with the others");
       }
     }
-    const BundleSummary solve = solve_with_progress(bundle, "final solve");
+    // A view held after a final solve costs one more solve than planned.
+    if (pass > 0) progress.SetTotal(static_cast<std::size_t>(options.rounds) + 1 + pass);
+    const BundleSummary solve = solve_with_progress(bundle, pass == 0 ? "final solve" : "final solve " + std::to_string(pass + 1));
     progress.Add();
     summary.rounds.push_back(solve);
     summary.final_solve = solve;
