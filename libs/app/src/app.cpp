@@ -7,6 +7,7 @@
 #include <memory>
 #include <sstream>
 
+#include "fvg/core/demand.h"
 #include "fvg/core/error.h"
 #include "fvg/core/fs.h"
 #include "fvg/core/limits.h"
@@ -133,7 +134,7 @@ int RunApp(const std::string& name, const std::string& description, int argc, ch
 }
 
 std::filesystem::path OpenOutputFolder(const std::filesystem::path& out) {
-  Require(g_output == nullptr, "internal: the output folder was opened twice");
+  FVG_DEMAND(g_output == nullptr, "the output folder was opened twice");
   g_output = std::make_unique<OutputFolder>(out, g_app_name);
   return g_output->path();
 }
@@ -150,7 +151,7 @@ void WriteSummary(const std::filesystem::path& out_dir, const std::string& app, 
 }
 
 void WriteResolvedConfig(const std::filesystem::path& file) {
-  Require(g_app != nullptr, "internal: no parsed command line to write as a configuration");
+  FVG_DEMAND(g_app != nullptr, "no parsed command line to write as a configuration");
   // The options given (on the command line or by --config) are settings; the others are written
   // as comments with their defaults, so the file shows every value and reads back as the same run
   // (apps tell a given option from a default one, e.g. fvg-silhouettes --dilate). An option with

@@ -18,6 +18,7 @@
 #include <unordered_map>
 
 #include "faces_exact_points.h"
+#include "fvg/core/demand.h"
 #include "fvg/core/error.h"
 #include "fvg/core/progress.h"
 #include "fvg/hull/exact_hull.h"
@@ -277,8 +278,7 @@ bool ClipFaceRegion(FaceWork& f) {
     Clip(&W, Restrict(ch, wedge[1].n, wedge[1].h, prev_plane, pb.aux_base + 2 * f.cand.plane + 1));
     if (W.empty()) return false;
   }
-  for (const Line2& e : W.edges)
-    if (e.label == -1) throw Error("exact hull: internal error (face not bounded by the box)");
+  for (const Line2& e : W.edges) FVG_DEMAND(e.label != -1, "exact hull: a face is not bounded by the box");
   // Every other view's region lies inside the cone of its polygons' convex hull. Only hull planes
   // that are polygon edges clip W (docs/exact-hull.md: the other supporting planes of the convex
   // hull leave cracks in near-degenerate configurations); a double test with a wide margin skips
