@@ -25,35 +25,6 @@ bool CoverageOptions::Check(std::string* why) const {
   return true;
 }
 
-Json CenterSummary::ToJson() const {
-  return {{"center", {center.x(), center.y(), center.z()}},
-          {"radius", radius},
-          {"inside_distance_m", depth_m},
-          {"rays", rays},
-          {"surface_points", surface},
-          {"hidden", hidden},
-          {"lost", lost},
-          {"duplicates", duplicates},
-          {"main_points_covered", covered},
-          {"iterations", compression.iterations},
-          {"projections", compression.projections_tested},
-          {"compression_ms", compression.time_ms}};
-}
-
-Json MultiCenterSummary::ToJson() const {
-  Json list = Json::array();
-  for (const auto& c : centers) list.push_back(c.ToJson());
-  return {{"centers", list},
-          {"points_total", points_total},
-          {"points_fixed", points_fixed},
-          {"points_lost", points_lost},
-          {"lost_fraction", lost_fraction},
-          {"points_lost_why",
-           {{"never_entered_the_hull", lost_never_entered}, {"hidden_and_seen_by_no_centre", lost_hidden}}},
-          {"main_rays", main_rays},
-          {"classify_ms", classify_ms}};
-}
-
 namespace {
 
 enum Class : std::uint8_t { kPending = 0, kSurface = 1, kHidden = 2, kLostRay = 3, kDuplicate = 4 };

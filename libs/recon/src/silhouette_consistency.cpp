@@ -25,38 +25,6 @@ bool ConsistencyOptions::Check(std::string* why) const {
   return true;
 }
 
-Json ViewConsistency::ToJson() const {
-  Json j = {{"name", name},
-            {"mask_px", mask_px},
-            {"others_hull_px", others_hull_px},
-            {"covered_fraction", covered_fraction},
-            {"missed_fraction", missed_fraction},
-            {"carved_fraction", carved_fraction},
-            {"carved_px", carved_px},
-            {"carved_depth_px", carved_depth_px},
-            {"voxel_footprint_px", footprint_px},
-            {"suspect_depth_px", suspect_depth_px},
-            {"suspect", suspect}};
-  if (carved_px > 0) j["carved_centroid"] = {carved_centroid.x(), carved_centroid.y()};
-  if (suspect) j["reason"] = reason;
-  return j;
-}
-
-Json SilhouetteConsistency::ToJson() const {
-  Json views_json = Json::array();
-  for (const auto& v : views) views_json.push_back(v.ToJson());
-  Json suspect_names = Json::array();
-  for (std::size_t s : suspects) suspect_names.push_back(views[s].name);
-  return {{"views", views_json},
-          {"suspect_views", suspect_names},
-          {"voxel_m", voxel_m},
-          {"voxels", {nx, ny, nz}},
-          {"hull_voxels", hull_voxels},
-          {"median_carved_fraction", median_carved_fraction},
-          {"time_ms", time_ms},
-          {"message", message}};
-}
-
 namespace {
 
 using recon_detail::CoarseCarve;
@@ -348,15 +316,6 @@ cv::Mat RepairedMask(const SilhouetteConsistency& consistency, std::size_t view,
   cv::dilate(thick, thick, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * r + 1, 2 * r + 1)));
   cv::Mat out = binary | (thick & missed);
   return out;
-}
-
-Json HoleResolution::ToJson(const std::vector<std::string>& names) const {
-  Json views = Json::array();
-  for (std::size_t v = 0; v < holes_kept.size(); ++v)
-    views.push_back({{"name", v < names.size() ? names[v] : "view " + std::to_string(v)},
-                     {"holes_kept", holes_kept[v]},
-                     {"holes_filled", holes_filled[v]}});
-  return {{"views", views}, {"time_ms", time_ms}};
 }
 
 HoleResolution ResolveHoles(const std::vector<Camera>& cameras, const std::vector<cv::Mat>& masks,

@@ -231,12 +231,6 @@ void CountHoles(const TriangleMesh& mesh, SurfaceMeshSummary* summary) {
 
 }  // namespace
 
-Json SurfaceMeshSummary::ToJson() const {
-  return {{"vertices", vertices},         {"faces", faces},           {"closed", closed},
-          {"holes", holes},               {"boundary_edges", boundary_edges},
-          {"points_not_fixed", points_not_fixed}};
-}
-
 TriangleMesh SnapshotToMesh(const SurfaceSnapshot& snapshot, SurfaceMeshSummary* summary,
                             std::vector<int>* vertex_grid_index) {
   Require(snapshot.topology != nullptr && snapshot.topology->grid_resolution >= 2,
