@@ -74,7 +74,7 @@ set(FVG_SHARED_DATASETS "${CMAKE_SOURCE_DIR}/../shared/datasets" CACHE PATH "Sha
 set(FVG_SOURCE_DATASETS "${CMAKE_SOURCE_DIR}/datasets")
 
 # One library per stage or concern; each folder is optional so the tree builds while it grows.
-foreach(lib core io import sim silhouette recon hull eval hand grasp calib pipeline figures app)
+foreach(lib core io import sim silhouette recon hull methods eval hand grasp calib pipeline figures app)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/libs/${lib}/CMakeLists.txt")
     add_subdirectory(libs/${lib})
   endif()

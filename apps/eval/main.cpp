@@ -7,7 +7,7 @@
 #include "fvg/core/error.h"
 #include "fvg/core/progress.h"
 #include "fvg/eval/evaluation.h"
-#include "fvg/hull/exact_hull.h"
+#include "fvg/methods/method_flags.h"
 #include "fvg/recon/visual_hull_test.h"
 
 namespace fs = std::filesystem;
@@ -17,8 +17,10 @@ int main(int argc, char** argv) {
   std::vector<double> fscore_tau_mm{1.0, 2.0, 5.0};
   fvg::EvalOptions options;
   bool no_grasp = !options.grasp;
-  std::string out, methods = "sphere,sphere-paper,exact-hull,voxel", outside = fvg::ToString(options.outside_image), table_plane = fvg::ToString(options.table_plane),
-                   hull_algorithm = fvg::ToString(options.exact_hull_algorithm);
+  fvg::MethodFlags method_flags;
+  std::string methods, out, outside = fvg::ToString(options.outside_image),
+              table_plane = fvg::ToString(options.table_plane);
+  for (const std::string& m : options.methods) methods += (methods.empty() ? "" : ",") + m;
   std::ostringstream command;
   for (int i = 0; i < argc; ++i) command << (i ? " " : "") << argv[i];
   return fvg::RunApp(
@@ -28,28 +30,19 @@ int main(int argc, char** argv) {
       argc, argv,
       [&](CLI::App& app) {
         app.add_option("--dataset", datasets, "Dataset folder with masks (repeatable)")->required();
-        app.add_option("--methods", methods, "Comma-separated: sphere, sphere-paper, exact-hull, voxel")->capture_default_str();
+        std::string names;
+        for (const std::string& name : fvg::ReconstructorNames()) names += (names.empty() ? "" : ", ") + name;
+        app.add_option("--methods", methods, "Comma-separated: " + names)->capture_default_str();
         app.add_option("--out", out, "Output folder")->required();
-        app.add_option("--ns", options.ns, "Sphere points")
-            ->check(fvg::WithinLimit(6, fvg::limits::kSpherePoints))->capture_default_str();
-        app.add_option("--voxel-resolution", options.voxel_resolution, "voxel: grid points along the box's longest side")
-            ->check(CLI::Range(4, 1024))->capture_default_str();
         app.add_option("--folds", options.folds, "k of the k-fold held-out silhouette IoU (0 = off)")->capture_default_str();
-        app.add_flag("--kfold-exact-hull", options.kfold_exact_hull, "Also run the k-fold silhouette IoU for exact-hull (k more hulls)");
-        app.add_option("--exact-hull-algorithm", hull_algorithm,
-                       "exact-hull: viewing-edges | faces | corefinement (slower references)")
-            ->check(CLI::IsMember({"viewing-edges", "faces", "corefinement"}))->capture_default_str();
-        app.add_flag("--exact-hull-fallback", options.exact_hull_fallback,
-                     "exact-hull with faces: the (slow) corefinement when the per-face mesh is not closed");
+        app.add_flag("--kfold-exact-hull", options.kfold_slow,
+                     "Also run the k-fold silhouette IoU for the slow methods (exact-hull: k more hulls)");
         app.add_option("--samples", options.compare.samples, "Surface samples per side")
             ->check(fvg::WithinLimit(10, fvg::limits::kSamples))->capture_default_str();
         app.add_option("--iou-samples", options.compare.iou_samples, "Monte-Carlo points for volume IoU")
             ->check(fvg::WithinLimit(10, fvg::limits::kSamples))->capture_default_str();
         fvg::AddOutsideImageOption(app, outside);
         fvg::AddTablePlaneOption(app, table_plane);
-        app.add_option("--simplify-px", options.simplify_px, "exact-hull: polygon simplification tolerance (px; 0 = none)")
-            ->check(CLI::NonNegativeNumber)->capture_default_str();
-        fvg::AddThreadsOption(app, options.hull_threads, "exact-hull and voxel");
         app.add_flag("--true-poses", options.use_true_poses, "Reconstruct with cam_from_world_true where present");
         app.add_flag("--no-grasp", no_grasp,
                      "Do not plan a grasp on the sphere methods' surfaces (and score it on the ground truth)");
@@ -57,16 +50,14 @@ int main(int argc, char** argv) {
                        "NAME=PATH: also score a mesh or point cloud made by another tool (PLY/OBJ/OFF/STL; "
                        "repeatable; needs a single --dataset)");
         app.add_option("--fscore-tau", fscore_tau_mm, "F-score distances (mm)")->capture_default_str()->delimiter(',');
-        app.add_option("--exact-hull-max-edges", options.exact_hull_max_edges,
-                       "Skip exact-hull (row status 'skipped') above this many polygon edges in all views (0 = no limit)")
-            ->capture_default_str();
+        method_flags.Add(app);  // every registered method's options (--ns, --threads, --voxel-resolution, ...)
       },
       [&] {
         std::vector<std::pair<std::string, std::string>> externals;
         fvg::ParseOptionValues([&] {
           options.methods = fvg::ParseMethodList(methods);
           options.grasp = !no_grasp;
-          options.exact_hull_algorithm = fvg::ParseExactHullAlgorithm(hull_algorithm);
+          options.method_options = method_flags.Values();
           options.outside_image = fvg::ParseOutsideImagePolicy(outside);
           options.table_plane = fvg::ParseTablePlaneChoice(table_plane);
           options.fscore_tau_m.clear();
@@ -114,14 +105,14 @@ int main(int argc, char** argv) {
             rows = fvg::ErrorRows(name, options, e.what());
           }
           for (auto& r : rows) {
-            fvg::LogInfo(r.dataset + " / " + r.method + ": " + r.result.status + ", " +
-                         std::to_string(r.result.time_ms) + " ms" +
-                         (r.result.status == "ok" ? "" : " (" + r.result.message + ")"));
+            const bool ok = r.result.status == fvg::ReconstructionStatus::kOk;
+            fvg::LogInfo(r.dataset + " / " + r.method + ": " + fvg::ToString(r.result.status) + ", " +
+                         std::to_string(r.result.time_ms) + " ms" + (ok ? "" : " (" + r.result.message + ")"));
             results.push_back(std::move(r));
           }
         }
         std::size_t errors = 0;
-        for (const auto& r : results) errors += r.result.status == "error";
+        for (const auto& r : results) errors += r.result.status == fvg::ReconstructionStatus::kError;
         // Nothing worked: a plain failure (one line naming the first failure), no outputs.
         fvg::Require(!results.empty(), "nothing to evaluate (no dataset or method)");
         if (errors == results.size())

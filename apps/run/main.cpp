@@ -11,6 +11,7 @@
 #include "fvg/app/app.h"
 #include "fvg/core/error.h"
 #include "fvg/core/progress.h"
+#include "fvg/methods/method_flags.h"
 #include "fvg/pipeline/pipeline.h"
 
 int main(int argc, char** argv) {
@@ -41,7 +42,8 @@ int main(int argc, char** argv) {
                  "Also run the other mode on the same input and report the differences");
     app.add_option("--ns", ns, "Points of the reconstruction sphere")
         ->check(fvg::WithinLimit(6, fvg::limits::kSpherePoints))->capture_default_str();
-    fvg::AddMethodOption(app, compression_mode);
+    // The planner follows the surface step by step: the methods that grow it so (the sphere methods).
+    fvg::AddMethodOption(app, compression_mode, [](const fvg::Reconstructor& m) { return m.GetTraits().progressive; });
     app.add_option("--hand", options.hand_file, "Hand description (JSON; default: three-finger hand)");
     app.add_option("--max-cei", options.planner.max_cei_deg, "Phi_CEI (deg)")->capture_default_str();
     app.add_option("--max-eegi", options.planner.max_eegi_deg, "Phi_EEGI (deg)")->capture_default_str();

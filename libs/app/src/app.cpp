@@ -245,13 +245,4 @@ std::pair<CLI::Option*, CLI::Option*> AddThresholdOptions(CLI::App& app, std::st
   return {mode_option, value_option};
 }
 
-CLI::Option* AddMethodOption(CLI::App& app, std::string& method, const std::vector<std::string>& more) {
-  std::vector<std::string> names{"sphere", "sphere-paper"};
-  names.insert(names.end(), more.begin(), more.end());
-  std::string help = "Reconstruction method: sphere (sphere compression, fast), sphere-paper (the paper as written)";
-  for (const std::string& name : more)
-    help += ", " + name + (name == "exact-hull" ? " (the exact polyhedral hull)" : name == "voxel" ? " (voxel carving)" : "");
-  return app.add_option("--method", method, help)->check(CLI::IsMember(names))->capture_default_str();
-}
-
 }  // namespace fvg

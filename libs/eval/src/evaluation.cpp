@@ -13,15 +13,10 @@
 #include "fvg/core/limits.h"
 #include "fvg/core/progress.h"
 #include "fvg/eval/grasp_truth.h"
-#include "fvg/hull/polygons.h"
-#include "fvg/hull/voxel_carving.h"
 #include "fvg/io/image_io.h"
 #include "fvg/io/mesh_io.h"
 #include "fvg/recon/center.h"
 #include "fvg/recon/sphere_setup.h"
-#include "fvg/recon/multi_center.h"
-#include "fvg/recon/sphere_compression.h"
-#include "fvg/recon/surface_io.h"
 
 namespace fvg {
 
@@ -29,20 +24,6 @@ double PeakRssMb() {
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
   return usage.ru_maxrss / 1024.0;  // kB on Linux
-}
-
-std::vector<std::string> ParseMethodList(const std::string& text) {
-  std::vector<std::string> out;
-  std::stringstream ss(text);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    if (item.empty()) continue;
-    if (item != "sphere" && item != "sphere-paper" && item != "exact-hull" && item != "voxel")
-      throw Error("unknown method '" + item + "' (expected sphere, sphere-paper, exact-hull, voxel)");
-    out.push_back(item);
-  }
-  Require(!out.empty(), "no method given (expected a comma-separated list of sphere, sphere-paper, exact-hull, voxel)");
-  return out;
 }
 
 SurfacePlanOptions EvalOptions::DefaultGraspPlan() {
@@ -58,13 +39,13 @@ bool EvalOptions::Check(std::string* why) const {
     return false;
   };
   if (methods.empty()) return fail("no methods");
-  if (ns < 6) return fail("ns must be >= 6");
-  if (!limits::kSpherePoints.Allows(ns)) return fail("ns: " + limits::kSpherePoints.Message(ns));
-  if (voxel_resolution < 4 || voxel_resolution > 1024) return fail("voxel resolution must be in [4, 1024]");
-  if (hull_threads < 0) return fail("hull threads must be >= 0");
-  if (!limits::kThreads.Allows(hull_threads)) return fail("hull threads: " + limits::kThreads.Message(hull_threads));
+  try {
+    CheckMethodOptionNames(method_options);
+    for (const std::string& method : methods) MakeReconstructor(method, method_options);
+  } catch (const Error& e) {
+    return fail(e.what());
+  }
   if (folds < 0 || folds == 1) return fail("folds must be 0 (off) or >= 2");
-  if (!(simplify_px >= 0)) return fail("simplify_px must be >= 0");
   std::string sub;
   if (grasp && !grasp_plan.Check(&sub)) return fail("grasp: " + sub);
   if (grasp && !grasp_truth.Check(&sub)) return fail(sub);
@@ -103,108 +84,26 @@ EvalInputs LoadEvalInputs(const std::filesystem::path& dir, const EvalOptions& o
   return in;
 }
 
-Reconstruction RunMethod(const std::string& method, const EvalInputs& in, const std::vector<std::size_t>& subset,
+Reconstruction RunMethod(const Reconstructor& method, const EvalInputs& in, const std::vector<std::size_t>& subset,
                          const EvalOptions& options) {
-  std::vector<Camera> cams;
-  std::vector<cv::Mat> masks;
+  ReconstructionInput input;
   if (subset.empty()) {
-    cams = in.cameras;
-    masks = in.masks;
+    input.cameras = in.cameras;
+    input.masks = in.masks;
   } else {
     for (std::size_t i : subset) {
-      cams.push_back(in.cameras.at(i));
-      masks.push_back(in.masks.at(i));
+      input.cameras.push_back(in.cameras.at(i));
+      input.masks.push_back(in.masks.at(i));
     }
   }
-  Reconstruction r;
-  r.method = method;
-  AxisBox box = AxisBox::AroundSphere(in.region_center, in.region_radius);
-  box.min = RaiseToSupportPlane(box.min, in.support_plane);
-  const Stopwatch watch;
-  VisualHullTestOptions vo;
-  vo.outside_image = options.outside_image;
-  vo.bounding_ball = in.bounding_ball;
-  vo.support_plane = in.support_plane;
-  if (method == "sphere" || method == "sphere-paper") {
-    auto hull = std::make_shared<const VisualHullTest>(cams, masks, vo);
-    const double setup_ms = watch.ElapsedMs();
-    SphereCompressionOptions so;
-    so.mode = ParseCompressionMode(method);
-    so.ns = options.ns;
-    MultiCenterSummary summary;
-    const auto snap = CompressSphereCovered(hull, in.center, in.radius, so, CoverageOptions{}, &summary);
-    r.time_ms = watch.ElapsedMs();
-    r.snapshot = snap;
-    for (std::size_t i = 0; i < snap->positions.size(); ++i) {
-      if (snap->states[i] != PointState::kFixed) continue;
-      r.points.push_back(snap->positions[i]);
-      if (snap->normals.size() == snap->positions.size()) r.normals.push_back(snap->normals[i]);
-    }
-    if (r.normals.size() != r.points.size()) r.normals.clear();
-    // The points meshed on their grid (surface_mesh.ply of fvg-reconstruct): a closed mesh when
-    // no point is lost, which gives the method a volume IoU.
-    SurfaceMeshSummary mesh_summary;
-    r.mesh = SnapshotToMesh(*snap, &mesh_summary);
-    r.details = {{"surface_mesh", mesh_summary.ToJson()},
-                 {"setup_ms", setup_ms},
-                 {"compression_ms", summary.time_ms},
-                 {"points_fixed", summary.points_fixed},
-                 {"points_lost", summary.points_lost},
-                 {"centers", summary.centers.size()},
-                 {"iterations", summary.iterations},
-                 {"projections", summary.projections_tested}};
-    r.message = summary.message;
-    if (r.points.empty()) r.status = "empty";
-  } else if (method == "exact-hull") {
-    SilhouettePolygonOptions po;
-    po.outside_image = options.outside_image;
-    po.simplify_px = options.simplify_px;
-    std::vector<ViewPolygons> views;
-    for (std::size_t i = 0; i < cams.size(); ++i) views.push_back(PolygonsFromMask(cams[i], masks[i], po));
-    const double polygons_ms = watch.ElapsedMs();
-    std::size_t edges = 0;
-    for (const ViewPolygons& v : views) edges += v.NumEdges();
-    if (options.exact_hull_max_edges > 0 && edges > options.exact_hull_max_edges) {
-      r.is_mesh = true;
-      r.time_ms = watch.ElapsedMs();
-      r.status = "skipped";
-      r.message = "too slow to run here: " + std::to_string(views.size()) + " views with " + std::to_string(edges) +
-                  " polygon edges > --exact-hull-max-edges " + std::to_string(options.exact_hull_max_edges) +
-                  " (time grows with edges x crossing segments)";
-      r.details = {{"polygons_ms", polygons_ms}, {"polygon_edges", edges}};
-      return r;
-    }
-    ExactHullOptions ho;
-    ho.algorithm = options.exact_hull_algorithm;
-    ho.num_threads = options.hull_threads;
-    ho.fallback_to_corefinement = options.exact_hull_fallback;
-    ExactHullSummary s;
-    r.is_mesh = true;
-    r.mesh = ComputeExactVisualHull(views, box, ho, &s);
-    r.time_ms = watch.ElapsedMs();
-    r.status = ToString(s.status);
-    r.message = s.message;
-    r.details = {{"algorithm", ToString(s.algorithm)}, {"polygons_ms", polygons_ms}, {"hull_ms", s.time_ms},
-                 {"polygon_edges", s.polygon_edges},   {"candidate_faces", s.cone_faces}, {"faces_on_hull", s.faces_on_hull},
-                 {"segments", s.segments},             {"viewing_edges", s.viewing_edges}, {"traced_edges", s.traced_edges},
-                 {"perturbed_predicates", s.perturbed_predicates}, {"open_edges", s.open_edges}};
-  } else if (method == "voxel") {
-    const VisualHullTest hull(cams, masks, vo);
-    VoxelCarvingOptions vco;
-    vco.resolution = options.voxel_resolution;
-    vco.num_threads = options.hull_threads;
-    VoxelCarvingSummary s;
-    r.is_mesh = true;
-    r.mesh = CarveVoxels(hull, box, vco, &s);
-    r.time_ms = watch.ElapsedMs();
-    r.message = s.message;
-    r.status = r.mesh.empty() ? "empty" : (s.closed ? "ok" : "not-closed");
-    r.details = {{"voxel_size", s.voxel_size}, {"grid", {s.nx, s.ny, s.nz}}, {"occupied", s.occupied},
-                 {"carve_ms", s.time_ms}};
-  } else {
-    throw Error("unknown method '" + method + "'");
-  }
-  return r;
+  input.hull_options.outside_image = options.outside_image;
+  input.hull_options.bounding_ball = in.bounding_ball;
+  input.hull_options.support_plane = in.support_plane;
+  input.center = in.center;
+  input.radius = in.radius;
+  input.region_center = in.region_center;
+  input.region_radius = in.region_radius;
+  return method.Run(input);
 }
 
 namespace {
@@ -266,7 +165,7 @@ std::vector<MethodEvaluation> ErrorRows(const std::string& dataset, const EvalOp
     ev.dataset = dataset;
     ev.method = method;
     ev.result.method = method;
-    ev.result.status = "error";
+    ev.result.status = ReconstructionStatus::kError;
     ev.result.message = message;
     Json& m = ev.metrics;
     m["dataset"] = dataset;
@@ -291,7 +190,7 @@ void Measure(const EvalInputs& in, const EvalOptions& options, MethodEvaluation&
     Json& m = ev.metrics;
     m["dataset"] = in.name;
     m["method"] = method;
-    m["status"] = r.status;
+    m["status"] = ToString(r.status);
     m["message"] = r.message;
     m["views"] = in.cameras.size();
     m["sphere"] = in.sphere_note;
@@ -349,16 +248,17 @@ void Measure(const EvalInputs& in, const EvalOptions& options, MethodEvaluation&
   }
 }
 
-MethodEvaluation EvaluateMethod(const EvalInputs& in, const std::string& method, const EvalOptions& options) {
+MethodEvaluation EvaluateMethod(const EvalInputs& in, const std::string& name, const EvalOptions& options) {
   {
+    const std::unique_ptr<Reconstructor> method = MakeReconstructor(name, options.method_options);
     MethodEvaluation ev;
     ev.dataset = in.name;
-    ev.method = method;
-    ev.result = RunMethod(method, in, {}, options);
+    ev.method = name;
+    ev.result = RunMethod(*method, in, {}, options);
     Measure(in, options, ev);
     const Reconstruction& r = ev.result;
     Json& m = ev.metrics;
-    if (options.folds >= 2 && in.cameras.size() >= 3 && !r.empty() && (method != "exact-hull" || options.kfold_exact_hull)) {
+    if (options.folds >= 2 && in.cameras.size() >= 3 && !r.empty() && (!method->GetTraits().slow || options.kfold_slow)) {
       const int k = std::min<int>(options.folds, static_cast<int>(in.cameras.size()));
       double sum = 0.0, worst = 1.0;
       int count = 0;
@@ -366,7 +266,7 @@ MethodEvaluation EvaluateMethod(const EvalInputs& in, const std::string& method,
         std::vector<std::size_t> train, held;
         for (std::size_t i = 0; i < in.cameras.size(); ++i) (static_cast<int>(i % k) == f ? held : train).push_back(i);
         if (train.size() < 2 || held.empty()) continue;
-        const Reconstruction rf = RunMethod(method, in, train, options);
+        const Reconstruction rf = RunMethod(*method, in, train, options);
         for (std::size_t i : held) {
           const double iou = rf.empty() ? 0.0 : MaskIoU(RenderResultMask(rf, in.cameras[i]), in.masks[i]);
           sum += iou;
@@ -456,12 +356,14 @@ std::vector<MethodEvaluation> EvaluateDataset(const EvalInputs& in, const EvalOp
       out.push_back(ErrorRows(in.name, one, e.what()).front());
       out.back().metrics["views"] = in.cameras.size();
     }
-    progress.Step(++done, method + " " + out.back().result.status);
+    progress.Step(++done, method + " " + ToString(out.back().result.status));
   }
   // Sphere points against the exact hull of the same silhouettes.
   const MethodEvaluation* exact = nullptr;
   for (const auto& ev : out)
-    if (ev.method == "exact-hull" && ev.result.is_mesh && !ev.result.mesh.empty()) exact = &ev;
+    if (HasReconstructor(ev.method) && MakeReconstructor(ev.method)->GetTraits().exact_visual_hull &&
+        ev.result.is_mesh && !ev.result.mesh.empty())
+      exact = &ev;
   if (exact) {
     for (auto& ev : out) {
       if (ev.result.is_mesh || ev.result.points.empty()) continue;

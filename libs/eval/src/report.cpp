@@ -42,12 +42,11 @@ std::string Cell(const Json& v) {
   return v.dump();
 }
 
+// The registered method's colour; grey for another tool's result.
 cv::Scalar MethodColour(const std::string& m) {
-  if (m == "sphere") return {40, 40, 220};
-  if (m == "sphere-paper") return {40, 160, 240};
-  if (m == "exact-hull") return {60, 160, 40};
-  if (m == "voxel") return {200, 80, 40};
-  return {120, 120, 120};
+  if (!HasReconstructor(m)) return {120, 120, 120};
+  const std::array<int, 3> bgr = MakeReconstructor(m)->Colour();
+  return {static_cast<double>(bgr[0]), static_cast<double>(bgr[1]), static_cast<double>(bgr[2])};
 }
 
 std::string Fmt(double v, int prec = 3) {
@@ -212,7 +211,7 @@ Scene3D DatasetScene(const EvalInputs& in, const std::vector<const MethodEvaluat
     LayerStyle style;
     style.color = MethodColour(e->method);
     style.visible = first;
-    style.flat = e->method == "exact-hull";
+    style.flat = HasReconstructor(e->method) && MakeReconstructor(e->method)->GetTraits().exact_visual_hull;
     std::vector<cv::Scalar> colours;
     const bool coloured = max_error > 0 && !e->vertex_errors.empty();
     if (coloured)

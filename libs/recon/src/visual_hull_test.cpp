@@ -28,6 +28,16 @@ std::string ToString(OutsideImagePolicy policy) {
   return "?";
 }
 
+SilhouetteBoundary ParseSilhouetteBoundary(const std::string& text) {
+  if (text == "subpixel") return SilhouetteBoundary::kSubpixel;
+  if (text == "pixel") return SilhouetteBoundary::kPixel;
+  throw Error("--boundary: expected subpixel or pixel, got '" + text + "'");
+}
+
+std::string ToString(SilhouetteBoundary boundary) {
+  return boundary == SilhouetteBoundary::kPixel ? "pixel" : "subpixel";
+}
+
 bool VisualHullTestOptions::Check(std::string* why) const {
   if (!(boundary_sigma_px >= 0.3 && boundary_sigma_px <= 5.0)) {
     if (why) *why = "boundary_sigma_px must be in [0.3, 5]";

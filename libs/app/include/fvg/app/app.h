@@ -82,7 +82,6 @@ CLI::Option* AddTablePlaneOption(CLI::App& app, std::string& choice);
 CLI::Option* AddSuspectViewsOption(CLI::App& app, std::string& action);
 // --threshold auto|fixed|otsu|colour-key and --threshold-value N (the grey level of fixed).
 std::pair<CLI::Option*, CLI::Option*> AddThresholdOptions(CLI::App& app, std::string& mode, double& value);
-// --method sphere|sphere-paper (plus `more`, e.g. the hull methods).
-CLI::Option* AddMethodOption(CLI::App& app, std::string& method, const std::vector<std::string>& more = {});
+// --method: fvg/methods/method_flags.h (the registry's names).
 
 }  // namespace fvg

@@ -13,35 +13,24 @@
 #include "fvg/eval/metrics.h"
 #include "fvg/grasp/ground_truth.h"
 #include "fvg/grasp/plan_surface.h"
-#include "fvg/hull/exact_hull.h"
 #include "fvg/io/dataset.h"
 #include "fvg/io/mesh_io.h"
 #include "fvg/recon/sphere_setup.h"
+#include "fvg/methods/reconstructor.h"
 #include "fvg/recon/visual_hull_test.h"
 
 namespace fvg {
 
-// Methods: "sphere", "sphere-paper", "exact-hull", "voxel".
-std::vector<std::string> ParseMethodList(const std::string& comma_separated);
-
 struct EvalOptions {
+  // Registered reconstruction methods (fvg/methods/reconstructor.h), run in this order.
   std::vector<std::string> methods{"sphere", "sphere-paper", "exact-hull", "voxel"};
-  int ns = 6000;                  // sphere methods
-  int voxel_resolution = 128;     // grid points along the longest box side
+  // Their options, by option name ({"ns": 1500, "voxel-resolution": 64}; the others keep the
+  // methods' defaults): Reconstructor::Configure.
+  Json method_options = Json::object();
   int folds = 3;                  // k-fold silhouette IoU over the views (0 = off)
-  bool kfold_exact_hull = false;  // also for exact-hull (k more hulls: slow)
-  // exact-hull: the algorithm (viewing edges by default; faces and corefinement are the slower
-  // references) and, for faces, the corefinement when its mesh is not closed (slow; status
-  // "ok-fallback"); off: the per-face mesh as it is (status "not-closed", open_edges).
-  ExactHullAlgorithm exact_hull_algorithm = ExactHullAlgorithm::kViewingEdges;
-  bool exact_hull_fallback = false;
+  bool kfold_slow = false;        // also for slow methods (exact-hull: k more hulls)
   OutsideImagePolicy outside_image = OutsideImagePolicy::kIgnoreView;  // as fvg-reconstruct
   TablePlaneChoice table_plane = TablePlaneChoice::kAuto;              // as fvg-reconstruct
-  double simplify_px = 0.5;       // exact hull polygon tolerance
-  int hull_threads = 0;           // exact hull threads (0 = all hardware threads)
-  // exact-hull is skipped (status "skipped", with the reason) when the views' polygons have more
-  // edges than this in total (0 = no limit): its time grows with edges x crossings.
-  std::size_t exact_hull_max_edges = 0;
   bool use_true_poses = false;    // reconstruct with cam_from_world_true when present
   SurfaceComparisonOptions compare;
   // Sphere methods: plan a grasp on the result (as fvg-plan does, default hand) and, with a
@@ -82,22 +71,10 @@ struct EvalInputs {
 // own, e.g. source.unit_sphere_world written by fvg-import for DTU).
 EvalInputs LoadEvalInputs(const std::filesystem::path& dataset_dir, const EvalOptions& options);
 
-// One reconstruction: a mesh (exact-hull, voxel) or oriented points (sphere methods, which also
-// fill `mesh` with the points meshed on their grid, recon/surface_io.h SnapshotToMesh).
-struct Reconstruction {
-  std::string method;
-  bool is_mesh = false;
-  TriangleMesh mesh;
-  std::vector<Eigen::Vector3d> points, normals;
-  std::shared_ptr<const SurfaceSnapshot> snapshot;  // sphere methods: the final compression snapshot
-  double time_ms = 0.0;
-  std::string status = "ok";
-  std::string message;
-  Json details = Json::object();  // method-specific summary
-  bool empty() const { return is_mesh ? mesh.empty() : points.empty(); }
-};
+// One reconstruction (a method's result, or another tool's read by LoadExternalResult).
+using Reconstruction = ReconstructionResult;
 // Runs `method` on the views listed in `views` (all when empty) with the inputs' sphere.
-Reconstruction RunMethod(const std::string& method, const EvalInputs& inputs, const std::vector<std::size_t>& views,
+Reconstruction RunMethod(const Reconstructor& method, const EvalInputs& inputs, const std::vector<std::size_t>& views,
                          const EvalOptions& options);
 
 struct MethodEvaluation {
@@ -117,8 +94,8 @@ Reconstruction LoadExternalResult(const std::string& name, const std::filesystem
 // in every view instead (sil_iou_views_mean / _min, also given for the methods).
 MethodEvaluation EvaluateResult(const EvalInputs& inputs, Reconstruction result, const EvalOptions& options);
 
-// Runs every method on the dataset and measures it; exact-hull results, when present, also give
-// the sphere methods' distance to the exact hull. Progress on stderr. A method that throws gets
+// Runs every method on the dataset and measures it; an exact visual hull's result (exact-hull),
+// when present, also gives the point methods' distance to the exact hull. Progress on stderr. A method that throws gets
 // a row with status "error" and the exception's message (no metrics); the others still run.
 std::vector<MethodEvaluation> EvaluateDataset(const EvalInputs& inputs, const EvalOptions& options);
 

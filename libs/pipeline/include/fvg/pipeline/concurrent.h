@@ -20,20 +20,15 @@
 
 #include "fvg/core/json.h"
 #include "fvg/core/surface.h"
+#include "fvg/core/surface_producer.h"
 
 namespace fvg {
 
 class SphereCompression;
 class MultiCenterCompression;
 
-// The reconstruction side: one iteration per Step(), a snapshot of the current state.
-class SurfaceProducer {
- public:
-  virtual ~SurfaceProducer() = default;
-  virtual bool Done() const = 0;
-  virtual void Step() = 0;
-  virtual std::shared_ptr<const SurfaceSnapshot> Snapshot() const = 0;
-};
+// The reconstruction side is a SurfaceProducer (fvg/core/surface_producer.h): one iteration per Step(), a
+// snapshot of the current state.
 
 // The planner side: Initialize with the first snapshot (always the initial sphere, taken before
 // the threads start), then Update with newer ones; the last one has final = true. When the

@@ -48,6 +48,8 @@ OutsideImagePolicy ParseOutsideImagePolicy(const std::string& text);
 std::string ToString(OutsideImagePolicy policy);
 
 enum class SilhouetteBoundary { kSubpixel, kPixel };
+SilhouetteBoundary ParseSilhouetteBoundary(const std::string& text);  // "subpixel" | "pixel"; fvg::Error otherwise
+std::string ToString(SilhouetteBoundary boundary);
 
 struct VisualHullTestOptions {
   OutsideImagePolicy outside_image = OutsideImagePolicy::kIgnoreView;
