@@ -138,7 +138,9 @@ fvg::ReconstructionResult RunMethod(const Args& a, const fvg::Reconstructor& met
     return r;
   }
   if (a.figures) snapshots->push_back(run->Snapshot());
-  fvg::Progress progress("compressing", run->Now().total);
+  // Progress in centres (at most max_centers; usually far fewer are needed).
+  fvg::Progress progress("compressing", run->Now().total, true, "centres");
+  progress.SetTotalIsBound(true);
   while (!run->Done()) {
     run->Step();
     if (a.figures) snapshots->push_back(run->Snapshot());
