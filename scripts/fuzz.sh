@@ -5,7 +5,8 @@
 # one core at low priority. Seeds: tests/fuzz/corpus/<target>/ plus, when ../shared/datasets is
 # there, real files of that kind (the dino's par file, lego's transforms, DTU's npz, YCB meshes).
 # The growing corpus is kept in the build folder between runs. A finding (crash, sanitizer
-# report, exception other than fvg::Error, leak, > 2 GB, > 10 s per input) stops that target
+# report, exception other than fvg::Error, leak, > 2 GB, > FVG_FUZZ_TIMEOUT s (default 10; raise it on a
+# loaded machine) per input) stops that target
 # with a non-zero exit; its input is in BUILD/findings/<target>/: fix the bug, then add the file
 # to tests/fuzz/regressions/<target>/ so the test suite replays it from then on.
 #
@@ -47,7 +48,7 @@ for t in "${targets[@]}"; do
   cp -n "$root/tests/fuzz/corpus/$t"/* "$corpus"/ 2>/dev/null || true
   for f in $(extra_seeds "$t"); do cp -n "$f" "$corpus/shared-$(basename "$f")"; done
   echo "[fuzz] $t: ${seconds}s" >&2
-  if ! nice -n 10 "$build/fuzz/fuzz_$t" -max_total_time="$seconds" -rss_limit_mb=2048 -timeout=10 -max_len=65536 \
+  if ! nice -n 10 "$build/fuzz/fuzz_$t" -max_total_time="$seconds" -rss_limit_mb=2048 -timeout="${FVG_FUZZ_TIMEOUT:-10}" -max_len=65536 \
       -print_final_stats=1 -artifact_prefix="$findings/" "$corpus" 2>"$build/fuzz-$t.log"; then
     echo "[fuzz] $t: FINDING, see $build/fuzz-$t.log and $findings/" >&2
     tail -40 "$build/fuzz-$t.log" >&2

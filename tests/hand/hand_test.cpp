@@ -55,6 +55,16 @@ TEST(HandModelTest, RoundTripsThroughJsonAndRejectsBadFiles) {
   Json bad = HandModelToJson(hand);
   bad["fingers"][1]["joints"][2]["lower_deg"] = 200.0;  // above upper
   EXPECT_THROW(ParseHandModel(bad, "bad.json"), Error);
+  // A name that is not a string names the key (JSON's own type error would name nothing).
+  Json named = HandModelToJson(hand);
+  named["fingers"][0]["name"] = Json{{"azimuth_deg", 0}};
+  try {
+    ParseHandModel(named, "named.json");
+    ADD_FAILURE() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("named.json: fingers[0]: \"name\" must be a string"), std::string::npos)
+        << e.what();
+  }
   testing::TempDir dir;
   const auto path = dir.path() / "broken.json";
   std::ofstream(path) << "{ \"fingers\": [ { \"joints\": [] } ] }";

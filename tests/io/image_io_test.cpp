@@ -33,6 +33,13 @@ TEST(ImageIo, ErrorsNameTheFile) {
   }
   EXPECT_THROW(ReadImage(tmp.path() / "missing.png"), Error);
   EXPECT_THROW(WriteImageAtomic(tmp.path() / "empty.png", cv::Mat()), Error);
+  WriteFileAtomic(tmp.path() / "zero.png", "");
+  try {
+    ReadMask(tmp.path() / "zero.png");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("zero.png: empty file (not an image)"), std::string::npos) << e.what();
+  }
 }
 
 TEST(ImageIo, HeadersClaimingMoreThanTheFileHoldsAreRefusedBeforeDecoding) {

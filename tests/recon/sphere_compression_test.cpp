@@ -181,7 +181,8 @@ TEST_P(SphereScene, BoundingBallCarvesWhatAnEnlargedSphereReaches) {
   reference.Run();
   const auto& dirs = bounded.Topology()->directions;
   for (std::size_t i = 0; i < dirs.size(); ++i) {
-    EXPECT_LE(std::abs(SphereHullDeviationPx(scene.cameras, S, R, bounded.Positions()[i])), 0.5) << "point " << i;
+    // (binary masks: within tolerance + their quantisation, as in BinaryMasksWithinTheirQuantisation)
+    EXPECT_LE(std::abs(SphereHullDeviationPx(scene.cameras, S, R, bounded.Positions()[i])), 0.75) << "point " << i;
     const double ppm = scene.hull->PixelsPerMetre(bounded.Positions()[i], dirs[i]);
     EXPECT_LE(std::abs(bounded.Distances()[i] - reference.Distances()[i]) * ppm, 2 * tol * 1.1) << "point " << i;
   }

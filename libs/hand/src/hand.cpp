@@ -37,6 +37,14 @@ Eigen::Vector3d Vector3At(const Json& object, const std::string& key, const std:
   return v;
 }
 
+// An optional string member: its default when absent, an error naming the key when not a string.
+std::string StringAt(const Json& object, const std::string& key, const std::string& fallback, const std::string& where) {
+  const auto it = object.find(key);
+  if (it == object.end()) return fallback;
+  Require(it->is_string(), where + ": \"" + key + "\" must be a string");
+  return it->get<std::string>();
+}
+
 Json Vec(const Eigen::Vector3d& v) { return Json::array({v.x(), v.y(), v.z()}); }
 
 // Base frame from "azimuth_deg"/"radius"/"height": x radial outward, y tangential, z = palm z.
@@ -129,7 +137,7 @@ HandModel ParseHandModel(const Json& json, const std::string& where) {
             where + ": unsupported \"version\" (this reader knows version 1)");
   }
   HandModel hand;
-  hand.name = json.value("name", std::string("hand"));
+  hand.name = StringAt(json, "name", "hand", where);
   if (json.contains("palm")) {
     const Json& palm = json["palm"];
     Require(palm.is_object(), where + ": \"palm\" must be an object");
@@ -142,7 +150,7 @@ HandModel ParseHandModel(const Json& json, const std::string& where) {
     const std::string fwhere = where + ": fingers[" + std::to_string(fi) + "]";
     Require(fj.is_object(), fwhere + " must be an object");
     FingerModel finger;
-    finger.name = fj.value("name", "finger_" + std::to_string(fi));
+    finger.name = StringAt(fj, "name", "finger_" + std::to_string(fi), fwhere);
     const auto base_it = fj.find("base");
     Require(base_it != fj.end() && base_it->is_object(), fwhere + ": missing object \"base\"");
     if (base_it->contains("rotation_wxyz")) {
@@ -160,7 +168,7 @@ HandModel ParseHandModel(const Json& json, const std::string& where) {
       const std::string jwhere = fwhere + ".joints[" + std::to_string(ji) + "]";
       Require(jj.is_object(), jwhere + " must be an object");
       RevoluteJoint joint;
-      joint.name = jj.value("name", "joint_" + std::to_string(ji));
+      joint.name = StringAt(jj, "name", "joint_" + std::to_string(ji), jwhere);
       if (jj.contains("type")) Require(jj["type"] == "revolute", jwhere + ": only \"revolute\" joints are supported");
       joint.origin = jj.contains("origin") ? Vector3At(jj, "origin", jwhere) : Eigen::Vector3d::Zero();
       const Eigen::Vector3d axis = Vector3At(jj, "axis", jwhere);

@@ -80,6 +80,8 @@ cv::Mat DecodeImageFile(const fs::path& path, int flags) {
   std::error_code ec;
   if (!fs::exists(path, ec)) throw Error(path.string() + ": image not found");
   const std::string bytes = ReadFile(path);
+  // (OpenCV's decoder asserts on an empty buffer)
+  if (bytes.empty()) throw Error(path.string() + ": empty file (not an image)");
   const HeaderInfo header = ReadHeader(bytes);
   const double pixels = static_cast<double>(header.width) * header.height;
   const std::string size = std::to_string(header.width) + "x" + std::to_string(header.height);

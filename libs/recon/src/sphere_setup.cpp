@@ -167,6 +167,11 @@ SphereSetup PrepareSphereSetup(std::vector<Camera> cameras, std::vector<cv::Mat>
     from_known(rays_error);
   }
 
+  // The first sphere holds the hull: outside it is outside (the bounding ball), so the deepest
+  // point is searched inside it and not in its cube's corners, where views that do not see a
+  // point carve nothing. Cleared again below if a sphere is verified around the centre.
+  s.region = s.sphere;
+  s.hull->SetBoundingBall(VisualHullTestOptions::Ball{s.region.center, s.region.radius});
   if (options.center == CenterChoice::kDeepest) {
     const Eigen::Vector3d r = Eigen::Vector3d::Constant(s.sphere.radius);
     const DeepestPoint deepest =
@@ -202,6 +207,7 @@ SphereSetup PrepareSphereSetup(std::vector<Camera> cameras, std::vector<cv::Mat>
   bool reestimated = false;
   std::string own_sphere_error;
   if (shift > 0 && s.sphere_source == "silhouettes") {
+    s.hull->SetBoundingBall(std::nullopt);  // the views alone verify the new sphere
     try {
       s.sphere = EstimateBoundingSphere(*s.hull, s.center, s.contours, options.sphere);
       reestimated = true;
@@ -209,7 +215,8 @@ SphereSetup PrepareSphereSetup(std::vector<Camera> cameras, std::vector<cv::Mat>
       own_sphere_error = e.what();
     }
   }
-  s.region = s.sphere;
+  s.hull->SetBoundingBall(std::nullopt);
+  if (reestimated) s.region = s.sphere;
   if (shift > 0 && !reestimated) {
     std::ostringstream os;
     os << s.sphere.message << "; enlarged by " << shift << " m to be centred on the " << s.center_method;
