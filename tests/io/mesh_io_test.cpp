@@ -174,6 +174,10 @@ TEST(MeshIo, PlyHeadersAreValidatedBeforeTheyAreRead) {
                                     face + body)
                 .find("the PLY vertex element has no scalar property 'z'"),
             std::string::npos);
+  EXPECT_NE(error_of("intz.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                                     "property int32 z\n" + face + body)
+                .find("the PLY vertex property 'z' is int32 (expected float or double)"),
+            std::string::npos);
   EXPECT_NE(error_of("noformat.ply", "ply\n" + vertex + face + body).find("format line must come before"),
             std::string::npos);
   EXPECT_NE(error_of("junk.ply", "ply\nformat ascii 1.0\nelemnt vertex 3\n" + vertex + face + body)

@@ -120,16 +120,21 @@ void CheckMeshHeader(const fs::path& path, const std::string& ext, std::uint64_t
     std::size_t header_bytes = 0;
     std::string element;
     double count = 0, record_min = 0;
-    std::vector<std::string> names;  // the current element's property names
+    std::vector<std::string> names, types;  // the current element's scalar properties
     bool face_has_indices = false;
     auto close_element = [&](const std::string& here) {
       if (element.empty()) return;
       need += count * record_min;
       if (element == "vertex") {
         vertices += count;
-        for (const char* c : {"x", "y", "z"})
-          if (std::find(names.begin(), names.end(), c) == names.end())
-            throw Error(here + ": the PLY vertex element has no scalar property '" + c + "'");
+        // (CGAL reads the coordinates as float or double only, whatever their declared type)
+        for (const char* c : {"x", "y", "z"}) {
+          const auto it = std::find(names.begin(), names.end(), c);
+          if (it == names.end()) throw Error(here + ": the PLY vertex element has no scalar property '" + c + "'");
+          const std::string& t = types[static_cast<std::size_t>(it - names.begin())];
+          if (t != "float" && t != "float32" && t != "double" && t != "float64")
+            throw Error(here + ": the PLY vertex property '" + c + "' is " + t + " (expected float or double)");
+        }
       } else if (element == "face") {
         faces += count;
         if (count > 0 && !face_has_indices)
@@ -166,6 +171,7 @@ void CheckMeshHeader(const fs::path& path, const std::string& ext, std::uint64_t
           throw Error(here + ": malformed PLY element line '" + line + "'");
         record_min = 0;
         names.clear();
+        types.clear();
         face_has_indices = false;
       } else if (word == "property") {
         if (element.empty()) throw Error(here + ": PLY property line before any element line");
@@ -185,6 +191,7 @@ void CheckMeshHeader(const fs::path& path, const std::string& ext, std::uint64_t
           if (PlyTypeSize(type) == 0 || name.empty())
             throw Error(here + ": malformed PLY property line '" + line + "' (unknown type or no name)");
           names.push_back(name);
+          types.push_back(type);
           record_min += ascii ? 2 : PlyTypeSize(type);
         }
       } else if (word == "end_header") {
