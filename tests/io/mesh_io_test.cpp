@@ -178,6 +178,10 @@ TEST(MeshIo, PlyHeadersAreValidatedBeforeTheyAreRead) {
                                      "property int32 z\n" + face + body)
                 .find("the PLY vertex property 'z' is int32 (expected float or double)"),
             std::string::npos);
+  EXPECT_NE(error_of("count.ply", "ply\nformat ascii 1.0\n" + vertex +
+                                      "element face 1\nproperty list int int vertex_indices\nend_header\n" + body)
+                .find("count.ply:8: PLY list count type int is not supported"),
+            std::string::npos);
   EXPECT_NE(error_of("noformat.ply", "ply\n" + vertex + face + body).find("format line must come before"),
             std::string::npos);
   EXPECT_NE(error_of("junk.ply", "ply\nformat ascii 1.0\nelemnt vertex 3\n" + vertex + face + body)

@@ -184,6 +184,11 @@ void CheckMeshHeader(const fs::path& path, const std::string& ext, std::uint64_t
           if (PlyTypeSize(count_type) == 0 || PlyTypeSize(item_type) == 0 || name.empty() ||
               count_type == "float" || count_type == "double" || count_type == "float32" || count_type == "float64")
             throw Error(here + ": malformed PLY list property '" + line + "'");
+          // CGAL allocates a list's items from its count before reading them: a 4-byte count lets
+          // one record ask for gigabytes (found by fuzzing), so counts are at most 2 bytes.
+          if (PlyTypeSize(count_type) > 2)
+            throw Error(here + ": PLY list count type " + count_type +
+                        " is not supported (lists of at most 65535 items: write the count as uchar or ushort)");
           if (name == "vertex_indices" || name == "vertex_index") face_has_indices = true;
           record_min += ascii ? 2 : PlyTypeSize(count_type);
         } else {
