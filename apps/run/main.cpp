@@ -18,7 +18,7 @@ int main(int argc, char** argv) {
   fvg::PipelineOptions options;
   std::string mode = "threaded", masks, compression_mode = fvg::ToString(options.compression.mode), threshold_mode,
               outside = fvg::ToString(options.hull.outside_image), center = fvg::ToString(options.center),
-              suspects = "keep", table_plane = "auto";
+              suspects = "keep", table_plane = fvg::ToString(options.table_plane);
   std::string objective = fvg::ToString(options.planner.objective);
   std::vector<double> offset;
   bool no_centring = false, no_figures = false;
@@ -139,7 +139,7 @@ int main(int argc, char** argv) {
     } else {
       options.mask_source = options.object.empty() ? fvg::MaskSource::kAuto : fvg::MaskSource::kExtract;
     }
-    if (table_plane != "auto") options.table_plane = table_plane == "on";
+    options.table_plane = fvg::ParseTablePlaneChoice(table_plane);
     std::string why;
     fvg::Require(options.Check(&why), "", why);
     });

@@ -211,10 +211,22 @@ TEST(MultiCenter, UShape) {
   EXPECT_LT(Covered(*single.surface, samples), 0.9);  // one centre does not see them
 }
 
+// Two boxes joined by a thin bar: no single centre sees all of its hull.
+const Box kLeftBox{{-0.07, -0.02, 0.03}, {-0.03, 0.02, 0.07}}, kRightBox{{0.03, -0.02, 0.03}, {0.07, 0.02, 0.07}};
+const Box kBar{{-0.03, -0.004, 0.046}, {0.03, 0.004, 0.054}};
+RayHit TwoBoxesJoinedByABar() { return BoxesHit({kLeftBox, kRightBox, kBar}); }
+
+// Its multi-centre surface from the deepest centre (240 x 180 views) at grid resolution n.
+auto TwoBoxesSurface(int n) {
+  const AnalyticScene scene = MakeScene(TwoBoxesJoinedByABar(), Eigen::Vector3d(0, 0, 0.05), 240, 180, 300);
+  SphereCompressionOptions o;
+  o.grid_resolution = n;
+  const Eigen::Vector3d c = DeepestCenter(scene);
+  return CompressSphereCovered(scene.hull, c, scene.sphere.radius + (c - scene.sphere.center).norm(), o, {});
+}
+
 TEST(MultiCenter, TwoBoxesJoinedByAThinBar) {
-  const Box a{{-0.07, -0.02, 0.03}, {-0.03, 0.02, 0.07}}, b{{0.03, -0.02, 0.03}, {0.07, 0.02, 0.07}};
-  const Box bar{{-0.03, -0.004, 0.046}, {0.03, 0.004, 0.054}};
-  const RayHit hit = BoxesHit({a, b, bar});
+  const RayHit hit = TwoBoxesJoinedByABar();
   const AnalyticScene scene = MakeScene(hit, Eigen::Vector3d(0, 0, 0.05), 320, 240, 400, 0.5, true);
   const Eigen::Vector3d c = DeepestCenter(scene);
   EXPECT_TRUE(InHull(hit, scene.cameras, c));
@@ -224,10 +236,10 @@ TEST(MultiCenter, TwoBoxesJoinedByAThinBar) {
   EXPECT_GT(single.summary.lost_fraction, 0.015);
   EXPECT_LE(r.summary.lost_fraction, 0.005);
   // Both boxes' outer faces and tops.
-  std::vector<Eigen::Vector3d> samples = FaceSamples(a, 0, false);
-  for (const auto& p : FaceSamples(b, 0, true)) samples.push_back(p);
-  for (const auto& p : FaceSamples(a, 2, true)) samples.push_back(p);
-  for (const auto& p : FaceSamples(b, 2, true)) samples.push_back(p);
+  std::vector<Eigen::Vector3d> samples = FaceSamples(kLeftBox, 0, false);
+  for (const auto& p : FaceSamples(kRightBox, 0, true)) samples.push_back(p);
+  for (const auto& p : FaceSamples(kLeftBox, 2, true)) samples.push_back(p);
+  for (const auto& p : FaceSamples(kRightBox, 2, true)) samples.push_back(p);
   EXPECT_GE(Covered(*r.surface, samples), 0.95);
   EXPECT_LT(Covered(*single.surface, samples), 0.9);  // one centre does not see them
 }
@@ -273,13 +285,7 @@ TEST(MultiCenter, StarShapedHullIsThePlainCompression) {
 }
 
 TEST(MultiCenter, MergedSurfaceRoundTripsThroughPly) {
-  const Box a{{-0.07, -0.02, 0.03}, {-0.03, 0.02, 0.07}}, b{{0.03, -0.02, 0.03}, {0.07, 0.02, 0.07}};
-  const Box bar{{-0.03, -0.004, 0.046}, {0.03, 0.004, 0.054}};
-  const AnalyticScene scene = MakeScene(BoxesHit({a, b, bar}), Eigen::Vector3d(0, 0, 0.05), 240, 180, 300);
-  SphereCompressionOptions o;
-  o.grid_resolution = 8;
-  const Eigen::Vector3d c = DeepestCenter(scene);
-  const auto surface = CompressSphereCovered(scene.hull, c, scene.sphere.radius + (c - scene.sphere.center).norm(), o, {});
+  const auto surface = TwoBoxesSurface(8);
   ASSERT_GE(surface->topology->grid_count, 2);
   testing::TempDir tmp;
   WriteSurfacePly(tmp.path() / "surface.ply", *surface);
@@ -300,13 +306,7 @@ TEST(MultiCenter, MergedSurfaceRoundTripsThroughPly) {
 // a few grid spacings at its distance from that centre), every block with surface points meshed,
 // and the seams between blocks left open.
 TEST(MultiCenter, MergedSurfaceMeshesEachCentresPatchOnItsGrid) {
-  const Box a{{-0.07, -0.02, 0.03}, {-0.03, 0.02, 0.07}}, b{{0.03, -0.02, 0.03}, {0.07, 0.02, 0.07}};
-  const Box bar{{-0.03, -0.004, 0.046}, {0.03, 0.004, 0.054}};
-  const AnalyticScene scene = MakeScene(BoxesHit({a, b, bar}), Eigen::Vector3d(0, 0, 0.05), 240, 180, 300);
-  SphereCompressionOptions o;
-  o.grid_resolution = 12;
-  const Eigen::Vector3d c = DeepestCenter(scene);
-  const auto surface = CompressSphereCovered(scene.hull, c, scene.sphere.radius + (c - scene.sphere.center).norm(), o, {});
+  const auto surface = TwoBoxesSurface(12);
   ASSERT_GE(surface->topology->grid_count, 2);
   const std::size_t per_grid = 6u * 12u * 12u;
   ASSERT_EQ(surface->positions.size(), per_grid * surface->topology->grid_count);

@@ -399,12 +399,9 @@ PipelineResult RunPipeline(const PipelineOptions& options) {
     // (fvg-render's scene.table), or z = 0 with --table-plane on.
     std::optional<Eigen::Vector4d> plane;
     if (!options.object.empty()) {
-      if (options.table_plane.value_or(true)) plane = Eigen::Vector4d(0.0, 0.0, 1.0, 0.0);
+      if (options.table_plane != TablePlaneChoice::kOff) plane = Eigen::Vector4d(0.0, 0.0, 1.0, 0.0);
     } else {
-      const TablePlaneChoice choice = !options.table_plane ? TablePlaneChoice::kAuto
-                                      : *options.table_plane ? TablePlaneChoice::kOn
-                                                             : TablePlaneChoice::kOff;
-      plane = ChooseSupportPlane(choice, result.dataset);
+      plane = ChooseSupportPlane(options.table_plane, result.dataset);
     }
     result.table_plane = plane.has_value();
     if (plane) table_z = -(*plane)[3];

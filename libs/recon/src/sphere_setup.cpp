@@ -206,8 +206,8 @@ SphereSetup PrepareSphereSetup(std::vector<Camera> cameras, std::vector<cv::Mat>
   const double shift = (s.center - s.sphere.center).norm();
   bool reestimated = false;
   std::string own_sphere_error;
+  s.hull->SetBoundingBall(std::nullopt);  // the views alone verify a new sphere
   if (shift > 0 && s.sphere_source == "silhouettes") {
-    s.hull->SetBoundingBall(std::nullopt);  // the views alone verify the new sphere
     try {
       s.sphere = EstimateBoundingSphere(*s.hull, s.center, s.contours, options.sphere);
       reestimated = true;
@@ -215,7 +215,6 @@ SphereSetup PrepareSphereSetup(std::vector<Camera> cameras, std::vector<cv::Mat>
       own_sphere_error = e.what();
     }
   }
-  s.hull->SetBoundingBall(std::nullopt);
   if (reestimated) s.region = s.sphere;
   if (shift > 0 && !reestimated) {
     std::ostringstream os;

@@ -87,10 +87,10 @@ struct PipelineOptions {
   // The object rests on the table z = 0: nothing below it is object. Cameras all look from above,
   // so without this the visual hull extends below the table (the cones go on through it) and the
   // sphere's lower half is fixed under the table. Implemented as the visual hull's support plane
-  // (VisualHullTestOptions::support_plane). Default: on for --object; for --dataset the table
-  // the dataset states (fvg-render's scene.table; DatasetSupportPlane), none otherwise (a real
-  // dataset's world frame need not have its table at z = 0); true: that, else z = 0.
-  std::optional<bool> table_plane;
+  // (VisualHullTestOptions::support_plane). auto (default): z = 0 for --object; for --dataset
+  // the table the dataset states (fvg-render's scene.table; DatasetSupportPlane), none otherwise
+  // (a real dataset's world frame need not have its table at z = 0). on: that, else z = 0.
+  TablePlaneChoice table_plane = TablePlaneChoice::kAuto;
   VisualHullTestOptions hull;
   BoundingSphereOptions bounding;
   CenterChoice center = CenterChoice::kDeepest;  // compression centre (fvg/recon/sphere_setup.h)
