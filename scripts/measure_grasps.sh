@@ -65,6 +65,8 @@ for name in names:
         continue
     g = json.load(open(path))
     glob = g.get("global_search", {})
+    if g.get("restart", {}).get("palm_rechosen"):
+        glob = g["surface_palm"]["global_search"]  # the restart's palm: compare with its own global search
     best = glob.get("best")
     eg = best["epsilon_l1"] if best else None
     ratio = g["epsilon_l1"] / eg if eg else (0.0 if g["epsilon_l1"] == 0 or not g["acceptable"] else None)

@@ -53,7 +53,8 @@ struct Args {
   bool paper = false;
   bool use_ground_truth = true;
   // Plain flags (a negated CLI11 flag does not read back from config.toml).
-  bool no_ground_truth = false, no_link_collisions = false, no_global_search = false, no_restart = false;
+  bool no_ground_truth = false, no_link_collisions = false, no_global_search = false, no_restart = false,
+       no_rechoose_palm = false;
   fvg::SurfacePlanOptions plan;
   fvg::GroundTruthOptions truth;
 };
@@ -141,6 +142,7 @@ void Run(Args& a) {
     if (a.no_link_collisions) planner.check_link_collisions = false;
     if (a.no_global_search) a.plan.global_search = false;
     if (a.no_restart) a.plan.restart_from_global = false;
+    if (a.no_rechoose_palm) a.plan.rechoose_palm = false;
     if (a.paper) planner.ApplyPaperRule();
     if (a.objective_given || !a.paper) planner.objective = fvg::ParsePlannerObjective(a.objective);
     planner.min_contact_height = a.table_clearance;  // the table is z = 0 (stage 1)
@@ -179,6 +181,15 @@ void Run(Args& a) {
   if (plan.global) {
     global_json = fvg::GlobalSearchToJson(*plan.global, result.grasp, hand, planner);
     grasp["global_search"] = global_json;
+  }
+  if (plan.surface_palm) {
+    grasp["surface_palm"] = {{"found", plan.surface_palm->found},
+                             {"message", plan.surface_palm->message},
+                             {"world_from_palm", fvg::ToJson(plan.surface_palm->world_from_palm)},
+                             {"height_above_center", plan.surface_palm->height}};
+    if (plan.surface_palm_global)
+      grasp["surface_palm"]["global_search"] =
+          fvg::GlobalSearchToJson(*plan.surface_palm_global, result.grasp, hand, planner);
   }
   fvg::Json truth_json = nullptr;
   if (truth) {
@@ -293,6 +304,9 @@ int main(int argc, char** argv) {
         app.add_flag("--no-restart", a.no_restart,
                      "report the local grasp even when it fails on the final surface (default: restart the planner "
                      "there from the global search's best grasp)");
+        app.add_flag("--no-rechoose-palm", a.no_rechoose_palm,
+                     "restart only with the palm kept from the sphere (default: when nothing holds with it, also "
+                     "try a palm chosen for the final surface)");
       },
       [&] { Run(a); });
 }

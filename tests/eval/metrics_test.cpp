@@ -209,6 +209,7 @@ TEST(GraspTruth, EvalScoresTheSphereMethodsGraspOnTheObject) {
   ASSERT_EQ(rows.size(), 1u);
   const Json& m = rows[0].metrics;
   EXPECT_EQ(m.at("grasp_status"), "converged") << m.dump();
+  EXPECT_EQ(m.at("grasp_source"), "local");
   EXPECT_TRUE(m.at("grasp_force_closure").get<bool>());
   EXPECT_TRUE(m.at("grasp_gt_force_closure").get<bool>());
   EXPECT_LT(m.at("grasp_gt_max_gap_mm").get<double>(), 3.0);

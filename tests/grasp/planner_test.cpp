@@ -353,6 +353,65 @@ TEST(PlannerTest, RestartFromTheGlobalSearchFindsAnAcceptableGraspWhenTheLocalOn
     EXPECT_EQ(plan.trajectories[f].Path().back(), r.grasp.contacts[f].position);
 }
 
+// A tall object reconstructed around a centre low inside it (as the deepest point of a visual
+// hull often is): a smooth prism 21 cm tall and 10 cm wide on the table, sampled along the grid's
+// rays from 2 cm above the table. The replay's sphere around that centre has a radius of 0.23 m;
+// the palm the local search keeps from it lies inside the prism on the final surface (15.5 cm
+// up), so no grasp holds with it (link_surface: every finger's links start inside). A palm chosen
+// for the final surface (ChoosePalmForSurface) must give a grasp that holds there and on the true
+// prism, with the palm above the prism's top.
+TEST(PlannerTest, ARestartWithAPalmChosenForTheSurfaceHoldsATallObject) {
+  const AnalyticShape prism = AnalyticShape::SmoothPrism(Eigen::Vector3d(0, 0, 0.105), 0.05, 0.01, 0.105);
+  const Eigen::Vector3d low_center(0, 0, 0.02);
+  auto topology = MakeSphereGridTopology(24);
+  SurfaceSnapshot surface;
+  surface.center = low_center;
+  surface.topology = topology;
+  surface.final = true;
+  for (const Eigen::Vector3d& d : topology->directions) {
+    double inside = 0.0, outside = 0.5;  // the ray leaves the convex prism once: bisect its exit
+    for (int k = 0; k < 60; ++k) {
+      const double mid = 0.5 * (inside + outside);
+      (prism.Contains(low_center + mid * d) ? inside : outside) = mid;
+    }
+    surface.positions.push_back(low_center + inside * d);
+    surface.states.push_back(PointState::kFixed);
+  }
+  SurfacePlanOptions options;
+  options.planner.min_contact_height = kDefaultTableClearance;
+  options.replay_steps = 10;
+  const HandModel hand = MakeTriFingerHand();
+
+  options.rechoose_palm = false;
+  const SurfacePlan kept = PlanOnSurface(hand, surface, options);
+  ASSERT_TRUE(kept.planner.restart) << kept.planner.message;
+  EXPECT_FALSE(GraspHolds(kept.planner.grasp)) << kept.planner.message;
+  EXPECT_FALSE(kept.surface_palm);
+  EXPECT_LT(kept.planner.palm.world_from_palm.translation.z(), 0.21);  // inside the prism
+  EXPECT_EQ(kept.planner.grasp.RejectionName(), "link_surface");
+
+  options.rechoose_palm = true;
+  const SurfacePlan plan = PlanOnSurface(hand, surface, options);
+  const PlannerResult& r = plan.planner;
+  ASSERT_TRUE(plan.surface_palm && plan.surface_palm->found) << r.message;
+  ASSERT_TRUE(r.restart);
+  EXPECT_TRUE(r.restart->found) << r.message;
+  EXPECT_TRUE(r.restart->palm_rechosen);
+  EXPECT_EQ(r.source, GraspSource::kRestartedFromGlobal);
+  ASSERT_TRUE(GraspHolds(r.grasp)) << r.message;
+  EXPECT_TRUE(r.palm.world_from_palm.translation.isApprox(plan.surface_palm->world_from_palm.translation));
+  EXPECT_GT(r.palm.world_from_palm.translation.z(), 0.21);  // above the top, not inside the prism
+  // On the true prism: the contacts are on it (exact samples) and hold with its true normals.
+  std::vector<Eigen::Vector3d> p, n;
+  for (const auto& c : r.grasp.contacts) {
+    EXPECT_GE(c.position.z(), kDefaultTableClearance);
+    p.push_back(c.position);
+    n.push_back(prism.Normal(c.position));
+  }
+  EXPECT_TRUE(EvaluateWrenchQuality(p, n, surface.center, ScaledWrenchOptions(options.planner.wrench, surface))
+                  .force_closure);
+}
+
 // No acceptable grasp anywhere (EEGI <= 0 deg): the restart finds nothing to start from, the
 // local grasp and its failure are reported, and the restart says why it ran.
 TEST(PlannerTest, WithoutAnyAcceptableGraspTheFailureIsReported) {
@@ -361,8 +420,9 @@ TEST(PlannerTest, WithoutAnyAcceptableGraspTheFailureIsReported) {
   options.planner = LocalPlannerOptions::Paper();
   options.planner.max_eegi_deg = 0.0;
   options.replay_steps = 6;
-  const SurfacePlan plan = PlanOnSurface(MakeTriFingerHand(), SampleShapeSnapshot(ellipsoid, MakeSphereGridTopology(8)),
-                                         options);
+  const SurfaceSnapshot surface = SampleShapeSnapshot(ellipsoid, MakeSphereGridTopology(8));
+  options.rechoose_palm = false;
+  const SurfacePlan plan = PlanOnSurface(MakeTriFingerHand(), surface, options);
   const PlannerResult& r = plan.planner;
   ASSERT_TRUE(plan.global);
   EXPECT_FALSE(plan.global->found);
@@ -374,6 +434,21 @@ TEST(PlannerTest, WithoutAnyAcceptableGraspTheFailureIsReported) {
   EXPECT_FALSE(r.grasp.acceptable);
   EXPECT_EQ(r.restart->local_grasp.indices(), r.grasp.indices());
   EXPECT_NE(r.message.find("no acceptable grasp to restart from"), std::string::npos) << r.message;
+
+  // With a palm chosen for the surface, the restart climbs from that palm's initial grasp, finds
+  // nothing either, and the local grasp, its palm and its failure stay the report.
+  options.rechoose_palm = true;
+  const SurfacePlan again = PlanOnSurface(MakeTriFingerHand(), surface, options);
+  const PlannerResult& a = again.planner;
+  ASSERT_TRUE(again.surface_palm && again.surface_palm->found) << again.surface_palm->message;
+  ASSERT_TRUE(again.surface_palm_grasp && a.restart);
+  EXPECT_FALSE(a.restart->found);
+  EXPECT_TRUE(a.restart->palm_rechosen);
+  EXPECT_EQ(a.restart->start, again.surface_palm_grasp->indices());
+  EXPECT_EQ(a.source, GraspSource::kLocal);
+  EXPECT_EQ(a.grasp.indices(), r.grasp.indices());
+  EXPECT_TRUE(a.palm.world_from_palm.translation.isApprox(r.palm.world_from_palm.translation));
+  EXPECT_NE(a.message.find("found no acceptable force-closure grasp"), std::string::npos) << a.message;
 }
 
 // epsilon's torque scale is one length per object: the same for every grasp on a surface, so

@@ -141,6 +141,10 @@ void EvaluateGrasp(const EvalInputs& in, const Reconstruction& r, const EvalOpti
   (*m)["grasp_status"] = ToString(p.status);
   (*m)["grasp_objective"] = ToString(options.grasp_plan.planner.objective);
   (*m)["grasp_acceptable"] = p.grasp.acceptable;
+  // Which search produced the grasp: the local planner, or a restart on the final surface (with
+  // the palm kept from the sphere, or with one chosen for the surface).
+  (*m)["grasp_source"] = std::string(ToString(p.source)) + (p.restart && p.restart->found && p.restart->palm_rechosen
+                                                                 ? " (palm chosen for the surface)" : "");
   (*m)["grasp_cei_deg"] = p.grasp.geometry.cei_deg;
   (*m)["grasp_eegi_deg"] = p.grasp.geometry.eegi_deg;
   (*m)["grasp_epsilon"] = p.grasp.wrench.epsilon_l1;

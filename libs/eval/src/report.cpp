@@ -25,7 +25,7 @@ const std::vector<std::string> kColumns{
     "acc_mean", "acc_median", "acc_p95", "acc_max", "comp_mean", "comp_median", "comp_p95", "hausdorff", "chamfer",
     "normal_err_mean_deg", "normal_err_median_deg", "volume_iou", "sil_iou_kfold", "sil_iou_min",
     "dist_to_hull_mean", "dist_to_hull_p95", "dist_to_hull_max", "sil_iou_views_mean", "sil_iou_views_min",
-    "grasp_status", "grasp_cei_deg", "grasp_eegi_deg", "grasp_epsilon", "grasp_force_closure", "grasp_gt_epsilon",
+    "grasp_status", "grasp_source", "grasp_cei_deg", "grasp_eegi_deg", "grasp_epsilon", "grasp_force_closure", "grasp_gt_epsilon",
     "grasp_gt_force_closure", "grasp_gt_max_gap_mm", "grasp_gt_on_air", "message"};
 
 std::string Cell(const Json& v) {
@@ -361,7 +361,8 @@ void WriteEvaluationReport(const std::filesystem::path& out, const std::vector<E
                   true, shown);
 
   // Grasps planned on the sphere methods' surfaces, scored on the object.
-  const std::vector<std::string> grasp_shown{"dataset", "method", "grasp_status", "grasp_cei_deg", "grasp_eegi_deg",
+  const std::vector<std::string> grasp_shown{"dataset", "method", "grasp_status", "grasp_source", "grasp_cei_deg",
+                                             "grasp_eegi_deg",
                                              "grasp_epsilon", "grasp_force_closure", "grasp_gt_epsilon",
                                              "grasp_gt_force_closure", "grasp_gt_max_gap_mm", "grasp_gt_on_air"};
   const Json grasp_table = rows_of(grasp_shown, "grasp_status");

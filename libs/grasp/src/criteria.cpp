@@ -61,7 +61,8 @@ const std::array<GraspCriterion, kDiscardReasonCount> kCriteria = {{
      [](const LocalPlannerOptions& o, const HandModel&) { return o.require_outside_approach; },
      [](const Grasp& g) { return WorstContact(g, [](const C& c) { return c.approach_clearance; }, false); }},
     {DiscardReason::kLinkSurface, S::kContact, T::kAtLeast, "link_surface",
-     "smallest clearance of a link (capsule, fingertip pad excepted) to the surface points", "m",
+     "smallest clearance of a link (capsule, fingertip pad excepted) to the surface points (minus the depth of "
+     "the palm, where every link chain starts, when it is inside the surface)", "m",
      [](const LocalPlannerOptions&) { return 0.0; }, LinksChecked,
      [](const Grasp& g) { return WorstContact(g, [](const C& c) { return c.link_surface_clearance; }, false); }},
     {DiscardReason::kSafetyDistance, S::kCombination, T::kAtLeast, "safety_distance",

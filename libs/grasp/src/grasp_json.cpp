@@ -122,6 +122,8 @@ Json PlannerResultToJson(const PlannerResult& result, const HandModel& hand, con
                        {"ik_solves", r.ik_solves},
                        {"discarded", DiscardCountsToJson(r.discarded)},
                        {"time_ms", r.time_ms},
+                       {"palm_rechosen", r.palm_rechosen},
+                       {"local_palm", ToJson(r.local_palm)},
                        {"local_grasp", GraspToJson(r.local_grasp, hand, options)}};
   }
   json["dropped_at_iteration"] = result.dropped_at_iteration >= 0 ? Json(result.dropped_at_iteration) : Json(nullptr);

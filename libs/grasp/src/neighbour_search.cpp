@@ -55,6 +55,7 @@ void NeighbourSearch::SetSurface(const SurfaceSnapshot& s, const std::vector<Eig
   Require(s.topology && s.topology->size() == n, "planner: snapshot topology does not match its positions");
   surface_ = &s;
   ++epoch_;
+  palm_inside_known_ = false;
   scale_ = ObjectTorqueScale(s);
   for (int f = 0; f < hand_.finger_count(); ++f) {
     if (cache_[f].size() != n) {
@@ -151,6 +152,34 @@ void NeighbourSearch::EnsureEstimator() {
   estimator_ready_ = true;
 }
 
+bool NeighbourSearch::PalmInsideSurface() {
+  if (palm_inside_known_) return palm_inside_;
+  palm_inside_known_ = true;
+  palm_inside_ = false;
+  palm_depth_ = 0.0;
+  const SurfaceSnapshot& s = *surface_;
+  const Eigen::Vector3d offset = world_from_palm_.translation - s.center;
+  const double distance = offset.norm();
+  if (!(distance > 0.0)) return palm_inside_;
+  const Eigen::Vector3d direction = offset / distance;
+  int nearest = -1;
+  double best = -2.0;
+  for (std::size_t i = 0; i < s.positions.size(); ++i) {
+    const double d = s.topology->directions[i].dot(direction);
+    if (d > best) best = d, nearest = static_cast<int>(i);
+  }
+  // Only a point the compression has found counts (a moving one is known only to lie outside).
+  const bool found = nearest >= 0 && (s.states.empty() || s.states[nearest] == PointState::kFixed ||
+                                      s.states[nearest] == PointState::kEntered);
+  if (!found) return palm_inside_;
+  const double surface_distance = (s.positions[nearest] - s.center).norm();
+  if (surface_distance > distance) {
+    palm_inside_ = true;
+    palm_depth_ = surface_distance - distance;
+  }
+  return palm_inside_;
+}
+
 Eigen::Vector3d NeighbourSearch::Outward(int gi) const {
   const auto& topo = surface_->topology;
   if (topo && topo->size() == surface_->positions.size()) return topo->directions[gi];
@@ -216,6 +245,11 @@ CandidateEval NeighbourSearch::EvaluateContact(int finger_index, int grid_index,
     return c;
   }
   if (links_checked_) {
+    if (PalmInsideSurface()) {
+      c.link_surface_clearance = -palm_depth_;
+      c.reason = DiscardReason::kLinkSurface;
+      return c;
+    }
     c.link_surface_clearance = LinkSurfaceClearance(c.links, points_, kLinkHorizon, 0.0);
     if (c.link_surface_clearance < 0.0) {
       c.reason = DiscardReason::kLinkSurface;

@@ -61,7 +61,10 @@ class NeighbourSearch {
 
   const HandModel& hand() const { return hand_; }
   const LocalPlannerOptions& options() const { return options_; }
-  void SetPalm(const Rigid3d& world_from_palm) { world_from_palm_ = world_from_palm; }
+  void SetPalm(const Rigid3d& world_from_palm) {
+    world_from_palm_ = world_from_palm;
+    palm_inside_known_ = false;
+  }
   const Rigid3d& palm() const { return world_from_palm_; }
 
   // A new surface: clears the caches. `normals` (one per point, outward) when the caller has
@@ -155,6 +158,14 @@ class NeighbourSearch {
   void InvalidateMovedNormals(const SurfaceSnapshot& s);
   void EnsureEstimator();
   PointGrid points_;
+  // Whether the palm lies inside the surface found so far (every finger's first link starts
+  // there, so no link clears the surface): along the palm's direction from the centre, the grid
+  // point whose ray is nearest is found and farther out than the palm. Computed once per palm
+  // and surface; palm_depth_ is how far inside (m).
+  bool PalmInsideSurface();
+  bool palm_inside_known_ = false;
+  bool palm_inside_ = false;
+  double palm_depth_ = 0.0;
   // Per finger, per grid point: the cached evaluation (valid when stamp == epoch_).
   std::vector<std::vector<CandidateEval>> cache_;
   std::vector<std::vector<unsigned>> stamp_;

@@ -1,6 +1,7 @@
 #include "fvg/grasp/plan_surface.h"
 
 #include <algorithm>
+#include <utility>
 
 #include "fvg/core/error.h"
 #include "fvg/grasp/synthetic.h"
@@ -47,9 +48,44 @@ SurfacePlan PlanOnSurface(const HandModel& hand, const SurfaceSnapshot& surface,
   if ((options.global_search || restart) && !local.grasp.contacts.empty())
     plan.global = GlobalGraspSearch(hand, local.palm.world_from_palm, plan.final_surface, options.planner,
                                     options.global);
-  // Nothing to restart from when the global search found no acceptable grasp: the restart is
-  // recorded and the local grasp's failure stays the report.
-  if (restart) planner.RestartOnFinalSurface(plan.final_surface, plan.global->found ? &plan.global->best : nullptr);
+  // Starts for the restart, tried in order until one holds: the global search's best with the
+  // palm kept from the sphere when it holds; else, with a palm chosen for the final surface itself
+  // (rechoose_palm), that palm's global best when it holds, then that palm's initial grasp (the
+  // climb restores feasibility from it); last, the first global best found.
+  if (restart) {
+    std::vector<std::pair<const Grasp*, const PalmSearchResult*>> starts;
+    const Grasp* kept = plan.global && plan.global->found ? &plan.global->best : nullptr;
+    if (kept && GraspHolds(*kept)) starts.emplace_back(kept, nullptr);
+    if (starts.empty() && options.rechoose_palm) {
+      std::vector<int> indices;
+      plan.surface_palm = ChoosePalmForSurface(hand, plan.final_surface, options.planner, &indices);
+      if (plan.surface_palm->found) {
+        plan.surface_palm_global = GlobalGraspSearch(hand, plan.surface_palm->world_from_palm, plan.final_surface,
+                                                     options.planner, options.global);
+        const Grasp* global = plan.surface_palm_global->found ? &plan.surface_palm_global->best : nullptr;
+        if (global && GraspHolds(*global)) starts.emplace_back(global, &*plan.surface_palm);
+        // Its initial grasp: the contacts it was chosen for, with the joints that reach them
+        // (the restart evaluates it on the surface).
+        Grasp initial;
+        for (std::size_t f = 0; f < indices.size(); ++f) {
+          GraspContact contact;
+          contact.grid_index = indices[f];
+          contact.position = plan.final_surface.positions[indices[f]];
+          contact.joints = plan.surface_palm->finger_solutions[f].joints;
+          initial.contacts.push_back(std::move(contact));
+        }
+        plan.surface_palm_grasp = std::move(initial);
+        starts.emplace_back(&*plan.surface_palm_grasp, &*plan.surface_palm);
+        if (global && !GraspHolds(*global)) starts.emplace_back(global, &*plan.surface_palm);
+      }
+    }
+    if (kept && !GraspHolds(*kept)) starts.emplace_back(kept, nullptr);
+    // Nothing to restart from when no search found a start: the restart is recorded and the
+    // local grasp's failure stays the report.
+    if (starts.empty()) planner.RestartOnFinalSurface(plan.final_surface, nullptr);
+    for (const auto& [start, palm] : starts)
+      if (planner.RestartOnFinalSurface(plan.final_surface, start, palm)) break;
+  }
   plan.planner = planner.Result();
   plan.trajectories = PlanFingerTrajectories(plan.planner, hand, options.trajectory);
   return plan;

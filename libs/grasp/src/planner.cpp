@@ -419,7 +419,8 @@ PlannerStepResult LocalGraspPlanner::Update(const SurfaceSnapshot& snapshot) {
   return step;
 }
 
-bool LocalGraspPlanner::RestartOnFinalSurface(const SurfaceSnapshot& final_surface, const Grasp* start) {
+bool LocalGraspPlanner::RestartOnFinalSurface(const SurfaceSnapshot& final_surface, const Grasp* start,
+                                              const PalmSearchResult* palm) {
   Impl& m = *impl_;
   Require(m.finished && m.result.status != PlannerStatus::kInitialGraspUnreachable,
           "planner: a restart needs a planner that finished on a final surface");
@@ -439,8 +440,12 @@ bool LocalGraspPlanner::RestartOnFinalSurface(const SurfaceSnapshot& final_surfa
     m.result.restart = std::move(record);
     return false;
   }
+  Require(!palm || palm->found, "planner: the restart's palm was not found");
   record.start = start->indices();
+  record.local_palm = m.result.palm.world_from_palm;
+  record.palm_rechosen = palm != nullptr;
   m.search.SetSurface(final_surface);
+  if (palm) m.search.SetPalm(palm->world_from_palm);
   m.search.ResetIkSolves();
   Grasp from = m.search.EvaluateIndices(record.start, SeedsOf(*start));
   const int iteration = final_surface.iteration;
@@ -457,13 +462,17 @@ bool LocalGraspPlanner::RestartOnFinalSurface(const SurfaceSnapshot& final_surfa
   record.ik_solves = m.search.ik_solves();
   record.discarded = discarded;
   if (record.found) {
+    if (palm) m.result.palm = *palm;
     m.target = std::move(climb.grasp);
     m.result.grasp = m.target;
     m.result.source = GraspSource::kRestartedFromGlobal;
     for (auto& r : records) m.result.targets.push_back(std::move(r));
     m.result.message += "; restarted on the final surface from the global search's best grasp (" +
-                        std::to_string(climb.moves) + " moves): passes every criterion, force closure";
+                        std::to_string(climb.moves) + " moves" +
+                        (palm ? ", palm chosen for the final surface" : "") +
+                        "): passes every criterion, force closure";
   } else {
+    if (palm) m.search.SetPalm(record.local_palm);
     m.result.message += "; a restart on the final surface from the global search's best grasp found no "
                         "acceptable force-closure grasp (it " +
                         (climb.grasp.acceptable ? std::string("is not force closure")
@@ -476,6 +485,92 @@ bool LocalGraspPlanner::RestartOnFinalSurface(const SurfaceSnapshot& final_surfa
 }
 
 bool GraspHolds(const Grasp& grasp) { return grasp.acceptable && grasp.wrench.force_closure; }
+
+PalmSearchResult ChoosePalmForSurface(const HandModel& hand, const SurfaceSnapshot& surface,
+                                      const LocalPlannerOptions& options, std::vector<int>* contact_indices) {
+  internal::NeighbourSearch search(hand, options);
+  search.SetSurface(surface);
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+  Eigen::Vector3d hi = -lo;
+  std::vector<int> usable;
+  for (std::size_t i = 0; i < surface.positions.size(); ++i) {
+    if (search.Lost(static_cast<int>(i))) continue;
+    usable.push_back(static_cast<int>(i));
+    lo = lo.cwiseMin(surface.positions[i]);
+    hi = hi.cwiseMax(surface.positions[i]);
+  }
+  PalmSearchResult best;
+  const int n = hand.finger_count();
+  if (static_cast<int>(usable.size()) < n) {
+    best.message = "the surface has fewer usable points than the hand has fingers";
+    return best;
+  }
+  // The band around a plane: a few grid spacings, so that every side has candidates.
+  double spacing = 0.0;
+  int pairs = 0;
+  for (std::size_t k = 0; k < usable.size() && pairs < 4000; ++k) {
+    const int i = usable[k];
+    for (int nb : surface.topology->neighbors[i])
+      if (nb >= 0 && !search.Lost(nb)) spacing += (surface.positions[nb] - surface.positions[i]).norm(), ++pairs;
+  }
+  spacing = pairs > 0 ? spacing / pairs : 0.01 * (hi - lo).norm();
+  const double band = 2.0 * spacing;
+  const double lowest = std::isfinite(options.min_contact_height) ? options.min_contact_height + band : lo.z();
+  const double yaw = options.initial_azimuth_deg * kDeg;
+
+  // Candidate planes over the box's height, each with every finger's best-aligned contact; the
+  // planes whose contact normals are the most horizontal along the fingers' azimuths come first
+  // (the grip the paper's initial grasp has on the sphere: normals in the plane, 120 deg apart).
+  struct Plane {
+    double z = 0.0, alignment = 0.0;
+    std::vector<int> indices;
+  };
+  std::vector<Plane> planes;
+  for (int k = 1; k <= 9; ++k) {
+    Plane plane;
+    plane.z = lo.z() + 0.1 * k * (hi.z() - lo.z());
+    if (plane.z < lowest) continue;
+    plane.indices.assign(n, -1);
+    std::vector<double> alignment(n, -2.0);
+    for (int i : usable) {
+      if (std::abs(surface.positions[i].z() - plane.z) > band) continue;
+      const Eigen::Vector3d normal = search.Normal(i);
+      for (int f = 0; f < n; ++f) {
+        const double azimuth = BaseAzimuth(hand.fingers[f]) + yaw;
+        const double d = normal.dot(Eigen::Vector3d(std::cos(azimuth), std::sin(azimuth), 0.0));
+        if (d > alignment[f]) alignment[f] = d, plane.indices[f] = i;
+      }
+    }
+    if (std::find(plane.indices.begin(), plane.indices.end(), -1) != plane.indices.end()) continue;
+    for (double a : alignment) plane.alignment += a / n;
+    planes.push_back(std::move(plane));
+  }
+  std::stable_sort(planes.begin(), planes.end(),
+                   [](const Plane& a, const Plane& b) { return a.alignment > b.alignment; });
+  std::vector<int> best_indices;
+  for (const Plane& plane : planes) {
+    std::vector<Eigen::Vector3d> contacts(n);
+    for (int f = 0; f < n; ++f) contacts[f] = surface.positions[plane.indices[f]];
+    const Eigen::Vector3d center(0.5 * (lo.x() + hi.x()), 0.5 * (lo.y() + hi.y()), plane.z);
+    const PalmContactTest contact_test = [&](int f, const Rigid3d& palm, const IkResult& solution) {
+      search.SetPalm(palm);
+      return search.EvaluateContact(f, plane.indices[f], contacts[f], search.Normal(plane.indices[f]),
+                                    solution.joints).ok;
+    };
+    PalmSearchResult r = ChoosePalmPose(hand, center, yaw, contacts, options.ik, options.palm, contact_test);
+    if (r.found && (r.accepted || !best.found)) {
+      best = std::move(r);
+      best_indices = plane.indices;
+      if (best.accepted) break;
+    }
+  }
+  if (!best.found)
+    best.message = planes.empty() ? "no plane across the surface has a contact for every finger"
+                                  : "no palm pose reaches a grasp on the surface at any of " +
+                                        std::to_string(planes.size()) + " heights";
+  if (contact_indices) *contact_indices = best_indices;
+  return best;
+}
 
 const PlannerResult& RunPlannerOnChannel(LocalGraspPlanner& planner, const SnapshotChannel& channel) {
   int last_iteration = std::numeric_limits<int>::min();

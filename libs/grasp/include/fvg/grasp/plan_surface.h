@@ -29,6 +29,11 @@ struct SurfacePlanOptions {
   // grasp (LocalGraspPlanner::RestartOnFinalSurface); PlannerResult::source says which search
   // produced the reported grasp.
   bool restart_from_global = true;
+  // And when the global search with the palm kept from the sphere finds nothing that holds, the
+  // restart tries a palm chosen for the final surface (ChoosePalmForSurface): from its global
+  // search's best, then from its initial grasp (RestartRecord::palm_rechosen says when that palm
+  // was used).
+  bool rechoose_palm = true;
   bool Check(std::string* why = nullptr) const;
 };
 
@@ -38,6 +43,11 @@ struct SurfacePlan {
   std::optional<GlobalSearchResult> global;
   double sphere_radius = 0.0;
   SurfaceSnapshot final_surface;  // the last snapshot of the replay (the input surface)
+  // When the restart looked for a palm for the final surface (SurfacePlanOptions::rechoose_palm):
+  // that palm and the global search with it.
+  std::optional<PalmSearchResult> surface_palm;
+  std::optional<GlobalSearchResult> surface_palm_global;
+  std::optional<Grasp> surface_palm_grasp;  // that palm's initial grasp on the final surface
 };
 
 // Throws fvg::Error when the surface has no usable point or the hand cannot reach the initial

@@ -201,6 +201,10 @@ struct RestartRecord {
   DiscardCounts discarded;  // of the restart's scans (not in PlannerResult::discarded)
   double time_ms = 0.0;     // included in PlannerResult::total_time_ms
   Grasp local_grasp;       // the local search's grasp on the final surface (its failure report)
+  // The restart climbed with a palm chosen for the final surface (ChoosePalmForSurface), not the
+  // one the local search kept from the sphere; then PlannerResult::palm is that palm.
+  bool palm_rechosen = false;
+  Rigid3d local_palm;      // the local search's palm (world_from_palm)
 };
 
 struct PlannerResult {
@@ -255,7 +259,11 @@ class LocalGraspPlanner {
   // grasp to start from), the local grasp and its failure stay.
   // Result().restart records either way. Returns true when the reported grasp changed. Throws
   // fvg::Error before Finished(), for a non-final surface, or when the local grasp holds.
-  bool RestartOnFinalSurface(const SurfaceSnapshot& final_surface, const Grasp* start);
+  // `palm`, when given, replaces the palm for the restart (the start grasp must have been found
+  // with it, e.g. GlobalGraspSearch with palm->world_from_palm); it is kept only when the restart
+  // finds a grasp that holds.
+  bool RestartOnFinalSurface(const SurfaceSnapshot& final_surface, const Grasp* start,
+                             const PalmSearchResult* palm = nullptr);
   // True once the search has ended (Finished, or every candidate dropped).
   bool SearchEnded() const;
   PlannerStatus status() const;
@@ -267,6 +275,21 @@ class LocalGraspPlanner {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+// Beyond the paper: a palm pose for grasping `surface` itself rather than the sphere the search
+// started on. The paper fixes the palm for the initial grasp on the sphere around the compression
+// centre; when that centre is low in a tall object, or the sphere much larger than the object,
+// that palm can sit inside the object or out of the fingers' reach of every surface point. Here
+// the initial grasp's plane is horizontal through the surface's bounding box, at one of nine
+// heights (a tenth of the box apart, above the table clearance); each finger's contact is the
+// point within a band of the plane whose estimated normal points most along the finger's base
+// azimuth; planes whose contacts' normals align best come first, and ChoosePalmPose places the
+// palm above, preferring heights where every finger passes the contact criteria (links clear of
+// the surface). The first plane with such a palm wins, else the best-aligned reachable one
+// (accepted = false). found = false with a message when none is reachable. `contact_indices`
+// (optional) receives the chosen contacts' grid indices.
+PalmSearchResult ChoosePalmForSurface(const HandModel& hand, const SurfaceSnapshot& surface,
+                                      const LocalPlannerOptions& options, std::vector<int>* contact_indices = nullptr);
 
 // A grasp to report: it passes every criterion of the planner and is force closure (its wrench
 // filled, as for a reported grasp). CEI/EEGI are proxies; a grasp that cannot resist every
