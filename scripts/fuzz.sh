@@ -18,7 +18,7 @@ build="${FVG_FUZZ_BUILD:-$root/build-fuzz}"
 seconds="${FVG_FUZZ_SECONDS:-600}"
 jobs="${FVG_JOBS:-2}"
 shared="$root/../shared/datasets"
-all=(dataset_json mesh_ply mesh_obj mesh_off mesh_stl point_cloud_ply npy npz middlebury colmap_text nerf
+all=(dataset_json mesh_ply mesh_obj mesh_off mesh_stl point_cloud_ply npy npz middlebury colmap_text colmap_binary nerf
      p_matrices hand_json png_mask)
 targets=("$@")
 [ ${#targets[@]} -gt 0 ] || targets=("${all[@]}")

@@ -190,6 +190,24 @@ for i, (eye, name) in enumerate(zip(EYES + [(0.0, 0.3, 0.3)], ["a.png", "b.png",
     images += "10.5 20.5 -1 30 40 7\n" if i == 0 else "\n"
 put("colmap_text", "three_images.txt", cameras + "\0" + images)
 
+# ---- COLMAP binary: uint32 length of cameras.bin, cameras.bin, images.bin ----
+def colmap_binary(points_for_first):
+    cams = struct.pack("<Q", 2)
+    cams += struct.pack("<iiQQ", 7, 1, 64, 48) + struct.pack("<4d", 80, 81, 32, 24)        # PINHOLE
+    cams += struct.pack("<iiQQ", 3, 4, 64, 48) + struct.pack("<8d", 80, 80, 32, 24, -0.1, 0.01, 0.001, -0.002)  # OPENCV
+    imgs = struct.pack("<Q", 3)
+    for i, (eye, name, cam) in enumerate(zip(EYES + [(0.0, 0.3, 0.3)], ["a.png", "b.png", "sub/c.png"], [7, 3, 7])):
+        r, t = look_at_rows(np.array(eye))
+        q = quaternion(r)
+        points = points_for_first if i == 0 else 0
+        imgs += struct.pack("<i", i + 1) + struct.pack("<7d", *q, *t) + struct.pack("<i", cam)
+        imgs += name.encode() + b"\0" + struct.pack("<Q", points)
+        for k in range(points):
+            imgs += struct.pack("<ddq", 10.5 + k, 20.5, -1 if k == 0 else 42)
+    return struct.pack("<I", len(cams)) + cams + imgs
+put("colmap_binary", "three_images.bin", colmap_binary(2))
+put("colmap_binary", "no_points.bin", colmap_binary(0))
+
 # ---- NeRF transforms ----
 frames = []
 for i, eye in enumerate(EYES):
