@@ -300,18 +300,6 @@ SchurSolver ParseSchurSolver(const std::string& name) {
 
 std::string SchurSolverName(SchurSolver solver) { return solver == SchurSolver::kSparse ? "sparse" : "dense"; }
 
-Json PoseUncertainty::ToJson() const {
-  Json fractions = Json::array();
-  for (int k = 0; k < 6; ++k) fractions.push_back(prior_fraction(k));
-  return Json{{"computed", computed},
-              {"rotation_std_deg", rotation_std_deg},
-              {"center_std_m", center_std_m},
-              {"conditional_rotation_std_deg", conditional_rotation_std_deg},
-              {"conditional_center_std_m", conditional_center_std_m},
-              {"prior_share", prior_share},
-              {"prior_fraction", fractions}};
-}
-
 std::string RobustLossName(RobustLoss loss) {
   switch (loss) {
     case RobustLoss::kNone: return "none";
@@ -335,22 +323,6 @@ bool BundleOptions::Check(std::string* why) const {
   if (max_iterations < 1) return fail("max_iterations must be >= 1");
   if (num_threads < 0 || num_threads > 4096) return fail("num_threads must be in 0..4096 (0: all cores)");
   return true;
-}
-
-Json BundleSummary::ToJson() const {
-  return Json{{"solved", solved},
-              {"termination", termination},
-              {"message", message},
-              {"brief_report", brief_report},
-              {"iterations", iterations},
-              {"initial_cost", initial_cost},
-              {"final_cost", final_cost},
-              {"time_ms", time_ms},
-              {"num_residual_blocks", num_residual_blocks},
-              {"num_parameters", num_parameters},
-              {"linear_solver", linear_solver},
-              {"num_threads", num_threads},
-              {"uncertainty_ms", uncertainty_ms}};
 }
 
 std::vector<double> ReprojectionErrors(const BundleProblem& problem) {

@@ -78,30 +78,6 @@ double SharedOffset::yaw_deg() const {
   return std::atan2(yaw(1, 0), yaw(0, 0)) * kRadToDeg;
 }
 
-Json SharedOffset::ToJson() const {
-  return Json{{"tilt_deg", tilt_deg()},
-              {"yaw_deg", yaw_deg()},
-              {"height_m", height_m()},
-              {"horizontal_m", horizontal_m()},
-              {"scale", scale},
-              {"translation", Json::array({translation.x(), translation.y(), translation.z()})}};
-}
-
-Json PoseErrorStats::ToJson() const {
-  return Json{{"rotation_mean_deg", rotation_mean_deg}, {"rotation_rms_deg", rotation_rms_deg},
-              {"rotation_max_deg", rotation_max_deg},   {"center_mean_m", center_mean_m},
-              {"center_rms_m", center_rms_m},           {"center_max_m", center_max_m},
-              {"per_view_rotation_deg", per_view_rotation_deg}, {"per_view_center_m", per_view_center_m}};
-}
-
-Json PoseComparison::ToJson() const {
-  return Json{{"absolute", absolute.ToJson()},
-              {"relative_rigid", relative_rigid.ToJson()},
-              {"relative_similarity", relative_similarity.ToJson()},
-              {"rigid_offset", rigid_offset.ToJson()},
-              {"similarity_offset", similarity_offset.ToJson()}};
-}
-
 PoseComparison ComparePoses(const std::vector<Rigid3d>& estimated, const std::vector<Rigid3d>& truth,
                             double frame_size_m) {
   Require(estimated.size() == truth.size() && !estimated.empty(),

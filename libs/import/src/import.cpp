@@ -61,20 +61,6 @@ double ImportOptions::ResolvedWorldScale() const {
   return format == ImportFormat::kDtuNpz ? 0.001 : 1.0;
 }
 
-Json ImportSummary::ToJson() const {
-  return {{"format", format},
-          {"input", input.string()},
-          {"dataset", dataset_json.string()},
-          {"views", views},
-          {"views_with_mask", views_with_mask},
-          {"masks_touching_border", masks_touching_border},
-          {"images_copied", images_copied},
-          {"images_converted", images_converted},
-          {"plan_ms", plan_ms},
-          {"write_ms", write_ms},
-          {"time_ms", time_ms}};
-}
-
 namespace {
 
 // Area-average downscaling, then >= 128 is object: a pixel of the small mask is object when

@@ -56,14 +56,6 @@ bool RenderDatasetOptions::Check(std::string* why) const {
   return true;
 }
 
-Json RenderDatasetSummary::ToJson() const {
-  return Json{{"views", views},
-              {"rays_cast", rays_cast},
-              {"rays_per_second", rays_per_second},
-              {"render_ms", render_ms},
-              {"total_ms", total_ms}};
-}
-
 RenderDatasetSummary RenderDataset(const Renderer& renderer, const std::vector<Station>& stations,
                                    const RenderDatasetOptions& options,
                                    const std::filesystem::path& out_dir) {
