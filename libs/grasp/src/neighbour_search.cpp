@@ -44,7 +44,7 @@ NeighbourSearch::NeighbourSearch(const HandModel& hand, const LocalPlannerOption
   links_checked_ = false;
   if (options_.check_link_collisions)
     for (const auto& f : hand_.fingers) links_checked_ = links_checked_ || f.link_radius > 0.0;
-  cache_.resize(hand_.finger_count());
+  slot_.resize(hand_.finger_count());
   stamp_.resize(hand_.finger_count());
 }
 
@@ -57,10 +57,11 @@ void NeighbourSearch::SetSurface(const SurfaceSnapshot& s, const std::vector<Eig
   ++epoch_;
   palm_inside_known_ = false;
   scale_ = ObjectTorqueScale(s);
+  pool_used_ = 0;
   for (int f = 0; f < hand_.finger_count(); ++f) {
-    if (cache_[f].size() != n) {
-      cache_[f].assign(n, CandidateEval{});
-      stamp_[f].assign(n, 0u);
+    if (stamp_[f].size() != n) {
+      slot_[f].assign(n, -1);
+      stamp_[f].assign(n, 0u);  // epoch_ >= 1 from here on: no point is cached
     }
   }
   if (links_checked_) {
@@ -261,9 +262,11 @@ CandidateEval NeighbourSearch::EvaluateContact(int finger_index, int grid_index,
 }
 
 const CandidateEval& NeighbourSearch::Candidate(int finger, int gi, const Eigen::VectorXd& seed) {
-  CandidateEval& slot = cache_[finger][gi];
-  if (stamp_[finger][gi] == epoch_) return slot;
+  if (stamp_[finger][gi] == epoch_) return pool_[slot_[finger][gi]];
   stamp_[finger][gi] = epoch_;
+  if (pool_used_ == pool_.size()) pool_.emplace_back();
+  slot_[finger][gi] = static_cast<int>(pool_used_);
+  CandidateEval& slot = pool_[pool_used_++];
   if (Lost(gi)) {
     slot = CandidateEval{};
     slot.grid_index = gi;

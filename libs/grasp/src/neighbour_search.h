@@ -4,6 +4,7 @@
 // one surface) and per combination, the objectives' ranking, and the hill climb over the 9^n
 // combinations of "each contact or one of its ring neighbours".
 #include <Eigen/Core>
+#include <deque>
 #include <functional>
 #include <limits>
 #include <vector>
@@ -166,9 +167,14 @@ class NeighbourSearch {
   bool palm_inside_known_ = false;
   bool palm_inside_ = false;
   double palm_depth_ = 0.0;
-  // Per finger, per grid point: the cached evaluation (valid when stamp == epoch_).
-  std::vector<std::vector<CandidateEval>> cache_;
+  // Per finger, per grid point: where its cached evaluation is in pool_ (valid when stamp ==
+  // epoch_). A search evaluates a few hundred of the surface's points, so the evaluations live in
+  // a small pool reused from one surface to the next (a slot per point would be megabytes to
+  // allocate and touch for every new grid size); a deque keeps the references stable.
+  std::vector<std::vector<int>> slot_;
   std::vector<std::vector<unsigned>> stamp_;
+  std::deque<CandidateEval> pool_;
+  std::size_t pool_used_ = 0;
   unsigned epoch_ = 0;
   long long ik_solves_ = 0;
   GraspGeometryEvaluator geometry_;
