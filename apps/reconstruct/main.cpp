@@ -213,6 +213,11 @@ void Reconstruct(const Args& a, const fvg::Dataset& dataset, fvg::Json& summary)
   summary.update(r.details);  // the method's own summary
   summary["time_ms"] = time_ms;
   summary["setup_time_ms"] = setup.time_ms;
+  // What a robot waits for once the masks are in memory (no file reading or writing, figures).
+  summary["latency_ms"] = time_ms;
+  summary["latency"] = {{"setup_ms", setup.time_ms},
+                        {"reconstruction_ms", r.time_ms},
+                        {"path", "masks in memory -> hull test, centre, bounding sphere -> " + a.method + " -> surface"}};
   summary["total_time_ms"] = total.ElapsedMs();
   summary["outside_image"] = a.outside_image;
   summary["boundary"] = a.boundary;

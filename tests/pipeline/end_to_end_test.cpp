@@ -57,6 +57,24 @@ TEST(EndToEnd, SphereLockStep) {
   EXPECT_GE(r.stages.size(), 6u);
   EXPECT_GT(r.total_ms, 0.0);
   EXPECT_TRUE(r.summary.contains("stage_ms"));
+  // The latency: the critical path's parts, each inside its stage's wall time, summing to it.
+  const LatencyBreakdown& l = r.latency;
+  auto stage_ms = [&](const std::string& name) {
+    for (const auto& s : r.stages)
+      if (s.stage == name) return s.ms;
+    ADD_FAILURE() << "no stage " << name;
+    return 0.0;
+  };
+  EXPECT_GT(l.silhouettes_ms, 0.0);
+  EXPECT_LE(l.silhouettes_ms, stage_ms("silhouettes"));
+  EXPECT_GT(l.setup_ms, 0.0);
+  EXPECT_LE(l.setup_ms, stage_ms("center"));
+  EXPECT_GT(l.planning_ms, l.reconstruction_ms);
+  EXPECT_GT(l.planner_final_update_ms, 0.0);
+  EXPECT_LE(l.planner_initialize_ms + l.planner_final_update_ms, l.planning_ms);
+  EXPECT_LE(l.planning_ms, stage_ms("reconstruction_and_planning"));
+  EXPECT_DOUBLE_EQ(r.summary.at("latency_ms").get<double>(), l.silhouettes_ms + l.setup_ms + l.planning_ms);
+  EXPECT_LT(r.summary.at("latency_ms").get<double>(), r.total_ms);
 }
 
 // The default objective on the smooth prism, end to end; the grasp is also scored on the rendered

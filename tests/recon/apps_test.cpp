@@ -66,6 +66,10 @@ TEST(Apps, SilhouettesThenReconstructOnAnAnalyticSphere) {
   EXPECT_EQ(summary["points_fixed"], 600);  // N = 10
   EXPECT_GT(summary["iterations"].get<int>(), 0);
   EXPECT_GE(summary["time_ms"].get<double>(), 0.0);
+  // The latency, masks in memory -> surface: the set-up and the compression, no file work.
+  EXPECT_DOUBLE_EQ(summary["latency_ms"].get<double>(),
+                   summary["latency"]["setup_ms"].get<double>() + summary["latency"]["reconstruction_ms"].get<double>());
+  EXPECT_LT(summary["latency_ms"].get<double>(), summary["total_time_ms"].get<double>());
   const auto surface = ReadSurfacePly(out / "surface.ply");
   ASSERT_EQ(surface->topology->grid_resolution, 10);
   for (std::size_t i = 0; i < surface->positions.size(); ++i) {

@@ -102,6 +102,19 @@ Json PlanningRun::ToJson(const HandModel& hand) const {
   return j;
 }
 
+Json LatencyBreakdown::ToJson() const {
+  return {{"total_ms", total_ms()},
+          {"silhouettes_ms", silhouettes_ms},
+          {"silhouettes_include_reading", silhouettes_include_reading},
+          {"setup_ms", setup_ms},
+          {"planning_ms", planning_ms},
+          {"reconstruction_ms", reconstruction_ms},
+          {"planner_initialize_ms", planner_initialize_ms},
+          {"planner_final_update_ms", planner_final_update_ms},
+          {"path", "images in memory -> silhouettes -> hull test, centre, bounding sphere -> "
+                   "compression || planning -> final grasp"}};
+}
+
 namespace {
 
 // LocalGraspPlanner as the consumer side of the two threads.
@@ -161,6 +174,7 @@ std::string Ms(double ms) {
 PlanningRun RunPlanning(ExecutionMode mode, const std::shared_ptr<const VisualHullTest>& hull,
                         const BoundingSphere& sphere, const PipelineOptions& options,
                         const HandModel& hand, bool keep_snapshots, const std::optional<double>& table_z) {
+  const Stopwatch setup;
   MultiCenterCompression compression(hull, sphere.center, sphere.radius, options.compression, options.coverage);
   LocalPlannerOptions planner_options = options.planner;
   // Fingertips cannot reach the part of the object that rests on the table.
@@ -185,6 +199,7 @@ PlanningRun RunPlanning(ExecutionMode mode, const std::shared_ptr<const VisualHu
   };
   PlanningRun run;
   run.mode = mode;
+  run.setup_ms = setup.ElapsedMs();
   run.stats = RunReconstructionAndPlanning(producer, consumer, concurrent);
   run.planner = planner.Result();
   run.coverage = compression.Summary();
@@ -330,7 +345,10 @@ PipelineResult RunPipeline(const PipelineOptions& options) {
       so.suspects = options.suspect_views;
       so.setup.hull = options.hull;
       so.progress = options.progress;
+      const Stopwatch watch;
       DatasetSilhouettes computed = ComputeDatasetSilhouettes(ds, so);
+      result.latency.silhouettes_ms = watch.ElapsedMs();
+      result.latency.silhouettes_include_reading = true;
       for (const std::string& note : computed.notes) log("note: " + note);
       if (computed.consistency) {
         for (const std::string& line : SuspectLines(*computed.consistency)) log("warning: " + line);
@@ -351,9 +369,15 @@ PipelineResult RunPipeline(const PipelineOptions& options) {
         Silhouette s;
         if (source == MaskSource::kGiven) {
           Require(ds.HasMask(i), "view " + view.name + " has no mask (use --masks extract)");
-          s = AnalyzeMask(ReadViewMask(ds, i), SilhouetteOptions::NoCleaning());
+          const cv::Mat mask = ReadViewMask(ds, i);
+          const Stopwatch watch;
+          s = AnalyzeMask(mask, SilhouetteOptions::NoCleaning());
+          result.latency.silhouettes_ms += watch.ElapsedMs();
         } else {
-          s = ExtractSilhouette(ReadViewImage(ds, i), options.silhouette);
+          const cv::Mat image = ReadViewImage(ds, i);
+          const Stopwatch watch;
+          s = ExtractSilhouette(image, options.silhouette);
+          result.latency.silhouettes_ms += watch.ElapsedMs();
         }
         const std::string file = source == MaskSource::kGiven ? ds.MaskPath(i).string() : ds.ImagePath(i).string();
         Require(!s.empty(), file + ": empty silhouette (no object found in view " + view.name + ")");
@@ -419,6 +443,7 @@ PipelineResult RunPipeline(const PipelineOptions& options) {
     std::vector<std::string> names;
     for (const auto& v : result.dataset.views) names.push_back(v.name);
     const SphereSetup setup = PrepareSphereSetup(result.cameras, masks, names, so);
+    result.latency.setup_ms = setup.time_ms;
     result.center = setup.center;
     result.center_rms_ray_distance = setup.center_rms_ray_distance;
     result.center_method = setup.center_method;
@@ -435,6 +460,13 @@ PipelineResult RunPipeline(const PipelineOptions& options) {
   stage("reconstruction_and_planning", [&] {
     result.run = RunPlanning(options.mode, hull, result.sphere, options, result.hand, true, table_z);
     const auto& st = result.run.stats;
+    const PlannerResult& planned = result.run.planner;
+    double updates_ms = 0.0;
+    for (const double ms : planned.step_time_ms) updates_ms += ms;
+    result.latency.planning_ms = result.run.setup_ms + st.time_to_final_grasp_ms;
+    result.latency.reconstruction_ms = st.reconstruction_end_ms;
+    result.latency.planner_initialize_ms = planned.total_time_ms - updates_ms;
+    result.latency.planner_final_update_ms = planned.step_time_ms.empty() ? 0.0 : planned.step_time_ms.back();
     log(ToString(options.mode) + ": " + std::to_string(st.reconstruction_iterations) + " iterations, planner saw " +
         std::to_string(st.planner_updates) + "/" + std::to_string(st.snapshots_published) +
         " snapshots, final grasp after " + Ms(st.time_to_final_grasp_ms) + "; planner: " + result.run.planner.message);
@@ -485,6 +517,11 @@ PipelineResult RunPipeline(const PipelineOptions& options) {
   }
   result.total_ms = total.ElapsedMs();
   result.summary = RunSummaryJson(result, options);
+  result.summary["latency_ms"] = result.latency.total_ms();
+  result.summary["latency"] = result.latency.ToJson();
+  log("latency, images in memory -> final grasp: " + Ms(result.latency.total_ms()) + " (silhouettes " +
+      Ms(result.latency.silhouettes_ms) + ", set-up " + Ms(result.latency.setup_ms) + ", compression || planning " +
+      Ms(result.latency.planning_ms) + ")");
   result.summary["center_method"] = result.center_method;
   result.summary["center_message"] = result.center_message;
   result.summary["consistency"] = result.consistency ? result.consistency->ToJson() : Json(nullptr);

@@ -154,6 +154,7 @@ struct StageTiming {
 // One run of reconstruction || planning.
 struct PlanningRun {
   ExecutionMode mode = ExecutionMode::kThreaded;
+  double setup_ms = 0.0;  // building the compression and the planner, before the two threads start
   ConcurrentStats stats;
   PlannerResult planner;
   // The main centre's compression; points_fixed / points_lost / points_total are the merged
@@ -163,6 +164,29 @@ struct PlanningRun {
   std::vector<FingerTrajectory> trajectories;               // per finger (fvg/grasp/trajectory.h)
   std::vector<std::vector<Eigen::Vector3d>> finger_paths;   // each trajectory's Path(), for figures
   Json ToJson(const HandModel& hand) const;  // mode, timing, status, indices
+};
+
+// The latency a robot waits for, images in memory -> final grasp (summary.json "latency_ms" and
+// "latency"): the parts of the path on its critical route, without file reading and writing,
+// figures or accuracy measures. The stages follow one another, so latency_ms is their sum:
+//   silhouettes_ms   the views' silhouettes (blob analysis, or the given masks analysed); for
+//                    --dataset the photo path of fvg-silhouettes, reading the files included
+//   setup_ms         hull test, centre and verified bounding sphere (SphereSetup::time_ms)
+//   planning_ms      building the compression and the planner, then start -> the planner done
+//                    with the final surface (the two threads; ConcurrentStats)
+// and, inside planning_ms: reconstruction_ms (start -> final snapshot published),
+// planner_initialize_ms (the initial grasp on the sphere, concurrent with the compression),
+// planner_final_update_ms (the climb on the final surface, after it).
+struct LatencyBreakdown {
+  double silhouettes_ms = 0.0;
+  bool silhouettes_include_reading = false;
+  double setup_ms = 0.0;
+  double planning_ms = 0.0;
+  double reconstruction_ms = 0.0;
+  double planner_initialize_ms = 0.0;
+  double planner_final_update_ms = 0.0;
+  double total_ms() const { return silhouettes_ms + setup_ms + planning_ms; }
+  Json ToJson() const;
 };
 
 struct PipelineResult {
@@ -187,6 +211,7 @@ struct PipelineResult {
   std::optional<PlanningRun> other_run;      // compare_modes: the other mode
   std::vector<StageTiming> stages;
   double total_ms = 0.0;
+  LatencyBreakdown latency;                  // images in memory -> final grasp
   std::vector<std::string> figures;          // relative paths written under out_dir
   Json summary;                              // what summary.json holds
 };
