@@ -56,6 +56,7 @@ void NeighbourSearch::SetSurface(const SurfaceSnapshot& s, const std::vector<Eig
   surface_ = &s;
   ++epoch_;
   palm_inside_known_ = false;
+  force_closure_.clear();
   scale_ = ObjectTorqueScale(s);
   pool_used_ = 0;
   for (int f = 0; f < hand_.finger_count(); ++f) {
@@ -659,7 +660,8 @@ NeighbourSearch::ClimbResult NeighbourSearch::Climb(Grasp start, bool allow_rest
     const ScanResult wide = WideScan(target, ranking, counts);
     if (wide.best.empty() || !ranking.Beats(wide.best_score, target.score)) break;
     // D is a proxy: a step that loses force closure is no better grasp.
-    if (ForceClosure(target.contacts) && !ForceClosure(wide.best)) break;
+    // (the step's closure first: when it holds, the target's needs no hull)
+    if (!ForceClosure(wide.best) && ForceClosure(target.contacts)) break;
     move_to(wide.best);
     out.moves += ClimbRanking(&target, ranking, max_moves - out.moves, counts, on_move);
   }
@@ -668,14 +670,24 @@ NeighbourSearch::ClimbResult NeighbourSearch::Climb(Grasp start, bool allow_rest
 
 bool NeighbourSearch::ForceClosure(const std::vector<GraspContact>& contacts) const {
   std::vector<Eigen::Vector3d> p, n;
+  std::vector<int> key;
   for (const auto& c : contacts) {
     if (c.lost) return false;
     p.push_back(c.position);
     n.push_back(c.normal);
+    key.push_back(c.grid_index);
+  }
+  // A grid point's position and normal are fixed for the surface: the same contacts, the same answer.
+  const bool on_grid = std::all_of(key.begin(), key.end(), [](int gi) { return gi >= 0; });
+  if (on_grid) {
+    const auto known = force_closure_.find(key);
+    if (known != force_closure_.end()) return known->second;
   }
   WrenchQualityOptions wrench = options_.wrench;
   if (!(wrench.torque_scale > 0.0)) wrench.torque_scale = scale_;
-  return EvaluateWrenchQuality(p, n, surface_->center, wrench).force_closure;
+  const bool closure = EvaluateWrenchQuality(p, n, surface_->center, wrench).force_closure;
+  if (on_grid) force_closure_.emplace(std::move(key), closure);
+  return closure;
 }
 
 bool NeighbourSearch::ForceClosure(const std::vector<const CandidateEval*>& contacts) const {

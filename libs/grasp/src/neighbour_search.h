@@ -7,6 +7,7 @@
 #include <deque>
 #include <functional>
 #include <limits>
+#include <map>
 #include <vector>
 
 #include "fvg/grasp/collision.h"
@@ -129,8 +130,10 @@ class NeighbourSearch {
   int ClimbRanking(Grasp* target, const Ranking& ranking, int moves_left, DiscardCounts* counts,
                    const std::function<void(const Grasp&)>& on_move);
   double Violation(const GraspGeometry& g) const;
-  bool ForceClosure(const std::vector<GraspContact>& contacts) const;  // qhull, the surface's torque scale
+  // qhull, the surface's torque scale; remembered per grid-index combination for the surface.
+  bool ForceClosure(const std::vector<GraspContact>& contacts) const;
   bool ForceClosure(const std::vector<const CandidateEval*>& contacts) const;
+  mutable std::map<std::vector<int>, bool> force_closure_;
 
   HandModel hand_;
   LocalPlannerOptions options_;
