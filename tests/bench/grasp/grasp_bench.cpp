@@ -104,6 +104,7 @@ void BM_EpsilonL1(benchmark::State& state) {
   }
   WrenchQualityOptions options;
   options.cone_edges = static_cast<int>(state.range(0));
+  options.torque_scale = 0.05;  // the contacts' radius
   for (auto _ : state) benchmark::DoNotOptimize(EvaluateWrenchQuality(p, n, Eigen::Vector3d::Zero(), options));
 }
 BENCHMARK(BM_EpsilonL1)->Arg(4)->Arg(8)->Arg(16)->Unit(benchmark::kMicrosecond);
