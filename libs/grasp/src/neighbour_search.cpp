@@ -61,7 +61,7 @@ void NeighbourSearch::SetSurface(const SurfaceSnapshot& s, const std::vector<Eig
   pool_used_ = 0;
   for (int f = 0; f < hand_.finger_count(); ++f) {
     if (stamp_[f].size() != n) {
-      slot_[f].assign(n, -1);
+      slot_[f].assign(n, nullptr);
       stamp_[f].assign(n, 0u);  // epoch_ >= 1 from here on: no point is cached
     }
   }
@@ -263,11 +263,11 @@ CandidateEval NeighbourSearch::EvaluateContact(int finger_index, int grid_index,
 }
 
 const CandidateEval& NeighbourSearch::Candidate(int finger, int gi, const Eigen::VectorXd& seed) {
-  if (stamp_[finger][gi] == epoch_) return pool_[slot_[finger][gi]];
+  if (stamp_[finger][gi] == epoch_) return *slot_[finger][gi];
   stamp_[finger][gi] = epoch_;
   if (pool_used_ == pool_.size()) pool_.emplace_back();
-  slot_[finger][gi] = static_cast<int>(pool_used_);
   CandidateEval& slot = pool_[pool_used_++];
+  slot_[finger][gi] = &slot;
   if (Lost(gi)) {
     slot = CandidateEval{};
     slot.grid_index = gi;

@@ -170,11 +170,11 @@ class NeighbourSearch {
   bool palm_inside_known_ = false;
   bool palm_inside_ = false;
   double palm_depth_ = 0.0;
-  // Per finger, per grid point: where its cached evaluation is in pool_ (valid when stamp ==
+  // Per finger, per grid point: its cached evaluation, an element of pool_ (valid when stamp ==
   // epoch_). A search evaluates a few hundred of the surface's points, so the evaluations live in
   // a small pool reused from one surface to the next (a slot per point would be megabytes to
   // allocate and touch for every new grid size); a deque keeps the references stable.
-  std::vector<std::vector<int>> slot_;
+  std::vector<std::vector<CandidateEval*>> slot_;
   std::vector<std::vector<unsigned>> stamp_;
   std::deque<CandidateEval> pool_;
   std::size_t pool_used_ = 0;
