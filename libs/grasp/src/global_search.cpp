@@ -262,16 +262,22 @@ GlobalSearchResult GlobalGraspSearch(const HandModel& hand, const Rigid3d& world
     }
   }
 
-  std::vector<const Grasp*> candidates;
-  for (const Grasp& g : finals) candidates.push_back(&g);
-  const int best = BestByObjective(candidates, planner_options);
-  result.found = best >= 0;
-  if (result.found) {
-    result.best = finals[best];
+  // The best by the objective among the finals that hold (acceptable and force closure: a grasp
+  // to report, GraspHolds), else among the acceptable ones.
+  const WrenchQualityOptions wrench = ScaledWrenchOptions(planner_options.wrench, surface);
+  std::vector<const Grasp*> candidates, holding;
+  for (Grasp& g : finals) {
+    candidates.push_back(&g);
+    if (!g.acceptable) continue;
     std::vector<Eigen::Vector3d> p, nn;
-    for (const auto& gc : result.best.contacts) { p.push_back(gc.position); nn.push_back(gc.normal); }
-    result.best.wrench = EvaluateWrenchQuality(p, nn, surface.center, ScaledWrenchOptions(planner_options.wrench, surface));
+    for (const auto& gc : g.contacts) { p.push_back(gc.position); nn.push_back(gc.normal); }
+    g.wrench = EvaluateWrenchQuality(p, nn, surface.center, wrench);
+    if (g.wrench.force_closure) holding.push_back(&g);
   }
+  const int best_holding = BestByObjective(holding, planner_options);
+  const int best = best_holding >= 0 ? -1 : BestByObjective(candidates, planner_options);
+  result.found = best_holding >= 0 || best >= 0;
+  if (result.found) result.best = best_holding >= 0 ? *holding[best_holding] : finals[best];
   result.message = result.found ? "best acceptable grasp found" : "no grasp passes every criterion";
   if (!result.complete) result.message += " (stopped at max_triples)";
   result.time_ms = watch.ElapsedMs();

@@ -14,7 +14,8 @@
 // voxel, the voxel grown until at most max_points remain), the pruned search runs on those, and
 // the best `refine_top` coarse triples are refined on the full surface by the local planner's
 // neighbour search (the same hill climb, fvg/grasp/planner.h). `max_points` = 0 searches every
-// point (exact up to the pruning).
+// point (exact up to the pruning). The best is the best by the objective among the final
+// grasps that hold (acceptable and force closure), else among the acceptable ones.
 //
 // Any other number of fingers: a multi-start local search (`multi_start_heights` x
 // `multi_start_yaws` initial grasps spread over the object, each climbed with the planner's
