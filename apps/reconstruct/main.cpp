@@ -54,13 +54,16 @@ fvg::SphereSetupOptions SetupOptions(const Args& a) {
 
 // Masks, centre and sphere of the dataset, with the silhouette consistency check: suspect views
 // are named on stderr and in the summary, and dropped or repaired as --suspect-views says.
-fvg::SphereSetup PrepareChecked(const Args& a, const fvg::Dataset& dataset, fvg::Json& summary) {
+fvg::SphereSetup PrepareChecked(const Args& a, const fvg::Dataset& dataset, fvg::Json& summary,
+                                double* consistency_ms) {
   const fvg::SphereSetupOptions so = SetupOptions(a);
   fvg::SphereSetup setup = fvg::PrepareSphereSetup(dataset, so);
+  *consistency_ms = 0.0;
   if (a.no_consistency) {
     summary["consistency"] = nullptr;
     return setup;
   }
+  const fvg::Stopwatch watch;
   std::vector<std::string> names;
   for (const auto& v : dataset.views) names.push_back(v.name);
   const fvg::SilhouetteConsistency consistency = fvg::CheckSilhouetteConsistency(
@@ -80,6 +83,7 @@ fvg::SphereSetup PrepareChecked(const Args& a, const fvg::Dataset& dataset, fvg:
     setup = fvg::PrepareSphereSetup(std::move(cameras), std::move(masks), names, again);
   }
   summary[action == fvg::SuspectAction::kDrop ? "dropped_views" : "repaired_views"] = acted;
+  *consistency_ms = watch.ElapsedMs();  // with the set-up again when views were dropped or repaired
   return setup;
 }
 
@@ -156,7 +160,8 @@ fvg::ReconstructionResult RunMethod(const Args& a, const fvg::Reconstructor& met
 void Reconstruct(const Args& a, const fvg::Dataset& dataset, fvg::Json& summary) {
   fvg::Stopwatch total;
   const std::unique_ptr<fvg::Reconstructor> method = fvg::MakeReconstructor(a.method, a.method_flags.Values());
-  const fvg::SphereSetup setup = PrepareChecked(a, dataset, summary);
+  double consistency_ms = 0.0;
+  const fvg::SphereSetup setup = PrepareChecked(a, dataset, summary, &consistency_ms);
   for (const auto& name : setup.full_views)
     fvg::LogInfo("warning: view '" + name + "' has a silhouette covering the whole image; it carves nothing");
   fvg::LogInfo("centre " + std::to_string(setup.center.x()) + " " + std::to_string(setup.center.y()) + " " +
@@ -218,6 +223,16 @@ void Reconstruct(const Args& a, const fvg::Dataset& dataset, fvg::Json& summary)
   summary["latency"] = {{"setup_ms", setup.time_ms},
                         {"reconstruction_ms", r.time_ms},
                         {"path", "masks in memory -> hull test, centre, bounding sphere -> " + a.method + " -> surface"}};
+  // setup_time_ms part by part, and what comes before it (reading, per-view masks) and beside it
+  // (the consistency check, which is not part of setup_time_ms).
+  summary["setup_ms"] = {{"read_masks", setup.times.read_masks},
+                         {"masks", setup.times.masks},
+                         {"hull_test", setup.times.hull_test},
+                         {"centroid_rays", setup.times.centroid_rays},
+                         {"first_sphere", setup.times.first_sphere},
+                         {"deepest_point", setup.times.deepest_point},
+                         {"center_sphere", setup.times.center_sphere},
+                         {"consistency", consistency_ms}};
   summary["total_time_ms"] = total.ElapsedMs();
   summary["outside_image"] = a.outside_image;
   summary["boundary"] = a.boundary;

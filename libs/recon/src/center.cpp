@@ -1,6 +1,10 @@
 #include "fvg/recon/center.h"
 
 #include <Eigen/Dense>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_reduce.h>
+
+#include <functional>
 #include <cmath>
 #include <sstream>
 
@@ -48,7 +52,7 @@ DeepestPoint FindDeepestPoint(const VisualHullTest& hull, const Eigen::Vector3d&
   Require(resolution >= 4 && resolution <= 512, "deepest point: resolution must be in 4..512");
   Require(lo.allFinite() && hi.allFinite() && (hi - lo).minCoeff() > 0, "deepest point: empty or invalid box");
   const recon_detail::VoxelBox box = recon_detail::MakeVoxelBox(lo, hi, resolution);
-  const recon_detail::CoarseCarve carve = recon_detail::CarveCoarse(hull, box, false);
+  const recon_detail::CoarseCarve carve = recon_detail::CarveCoarse(hull, box, false, /*inside_only=*/true);
   DeepestPoint d;
   d.voxel_m = box.step;
   std::size_t best = 0;
@@ -85,13 +89,26 @@ bool BoundingSphereOptions::Check(std::string* why) const {
   return true;
 }
 
+namespace {
+
+// The points in parallel (Contains is thread-safe).
+int CountInside(const VisualHullTest& hull, const Eigen::Vector3d& center, double radius,
+                const std::vector<Eigen::Vector3d>& directions) {
+  return tbb::parallel_reduce(
+      tbb::blocked_range<std::size_t>(0, directions.size(), 256), 0,
+      [&](const tbb::blocked_range<std::size_t>& r, int inside) {
+        for (std::size_t i = r.begin(); i < r.end(); ++i)
+          if (hull.Contains(center + radius * directions[i])) ++inside;
+        return inside;
+      },
+      std::plus<int>());
+}
+
+}  // namespace
+
 int CountSpherePointsInsideHull(const VisualHullTest& hull, const Eigen::Vector3d& center, double radius,
                                 int grid_resolution) {
-  const SurfaceTopology grid = MakeCubeSphereTopology(grid_resolution);
-  int inside = 0;
-  for (const Eigen::Vector3d& u : grid.directions)
-    if (hull.Contains(center + radius * u)) ++inside;
-  return inside;
+  return CountInside(hull, center, radius, MakeCubeSphereTopology(grid_resolution).directions);
 }
 
 BoundingSphere EstimateBoundingSphere(const VisualHullTest& hull, const Eigen::Vector3d& center,
@@ -157,8 +174,9 @@ BoundingSphere EstimateBoundingSphere(const VisualHullTest& hull, const Eigen::V
     }
   };
   check_cameras(radius);
+  const std::vector<Eigen::Vector3d> verify_directions = MakeCubeSphereTopology(options.verify_resolution).directions;
   for (;;) {
-    const int inside = CountSpherePointsInsideHull(hull, center, radius, options.verify_resolution);
+    const int inside = CountInside(hull, center, radius, verify_directions);
     if (inside == 0) break;
     Require(s.grow_steps < options.max_grow_steps,
             "bounding sphere: " + std::to_string(inside) + " points of the sphere (radius " + std::to_string(radius) +

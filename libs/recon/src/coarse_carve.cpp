@@ -37,11 +37,21 @@ struct PointEvaluation {
   int seen_by = 0;
 };
 
-PointEvaluation Evaluate(const Impl& impl, const Eigen::Vector3d& x, double footprint_m) {
+// stop_outside: return as soon as the depth is <= 0 (then it is some negative value, not the
+// largest violation; inside points get the same depth either way, the minimum being the same).
+PointEvaluation Evaluate(const Impl& impl, const Eigen::Vector3d& x, double footprint_m, bool stop_outside = false) {
   PointEvaluation e;
   const bool ignore = impl.options.outside_image == OutsideImagePolicy::kIgnoreView;
   const bool outside_carves = impl.options.outside_image == OutsideImagePolicy::kOutside;
   double depth = std::numeric_limits<double>::infinity();
+  if (stop_outside) {  // the bounds first: no projection for what they carve
+    if (impl.has_plane) depth = std::min(depth, impl.plane_normal.dot(x) + impl.plane_offset);
+    if (impl.has_ball) depth = std::min(depth, impl.ball_radius - (x - impl.ball_center).norm());
+    if (depth <= 0) {
+      e.depth = depth;
+      return e;
+    }
+  }
   for (std::size_t k = 0; k < impl.views.size(); ++k) {
     const HullView& v = impl.views[k];
     const Eigen::Vector3d h = v.M * x + v.m;
@@ -70,6 +80,10 @@ PointEvaluation Evaluate(const Impl& impl, const Eigen::Vector3d& x, double foot
       if (e.excluded_by == 0) e.first_excluder = static_cast<int>(k);
       ++e.excluded_by;
     }
+    if (stop_outside && depth <= 0) {
+      e.depth = depth;
+      return e;
+    }
   }
   if (impl.has_plane) depth = std::min(depth, impl.plane_normal.dot(x) + impl.plane_offset);
   if (impl.has_ball) depth = std::min(depth, impl.ball_radius - (x - impl.ball_center).norm());
@@ -84,7 +98,7 @@ double InsideDepth(const VisualHullTest& hull, const Eigen::Vector3d& point) {
   return Evaluate(HullAccess::Get(hull), point, 0.0).depth;
 }
 
-CoarseCarve CarveCoarse(const VisualHullTest& hull, const VoxelBox& box, bool with_exclusions) {
+CoarseCarve CarveCoarse(const VisualHullTest& hull, const VoxelBox& box, bool with_exclusions, bool inside_only) {
   const Impl& impl = HullAccess::Get(hull);
   CoarseCarve carve;
   carve.box = box;
@@ -101,7 +115,7 @@ CoarseCarve CarveCoarse(const VisualHullTest& hull, const VoxelBox& box, bool wi
       for (int y = 0; y < box.ny; ++y)
         for (int x = 0; x < box.nx; ++x) {
           const std::size_t i = box.Index(x, y, z);
-          const PointEvaluation e = Evaluate(impl, box.Center(x, y, z), footprint);
+          const PointEvaluation e = Evaluate(impl, box.Center(x, y, z), footprint, inside_only && !with_exclusions);
           const double d = std::clamp(e.depth, -1e30, 1e30);
           carve.depth_m[i] = static_cast<float>(d);
           if (with_exclusions) {

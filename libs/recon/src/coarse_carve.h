@@ -44,7 +44,11 @@ struct CoarseCarve {
   bool Inside(std::size_t i) const { return depth_m[i] > 0.0f; }
 };
 
-CoarseCarve CarveCoarse(const VisualHullTest& hull, const VoxelBox& box, bool with_exclusions);
+// inside_only (without exclusions): depth_m exact where it is > 0 (the voxel is inside); outside
+// voxels stop at the first view or bound that carves them, so their depth_m is only some
+// value <= 0.
+CoarseCarve CarveCoarse(const VisualHullTest& hull, const VoxelBox& box, bool with_exclusions,
+                        bool inside_only = false);
 
 // Inside distance of a point: the smallest over the views that see it of (distance of its
 // projection to the silhouette outline) x depth / focal length, i.e. the radius (m) of a ball

@@ -1,6 +1,9 @@
 #include "fvg/recon/dataset_silhouettes.h"
 
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
+#include <exception>
 #include <sstream>
 
 #include "fvg/core/error.h"
@@ -72,6 +75,25 @@ std::vector<std::string> SuspectLines(const SilhouetteConsistency& consistency) 
   return lines;
 }
 
+namespace {
+
+// f(i) for i < n, the views in parallel; the error of the first failing view is rethrown.
+template <typename F>
+void ForEachView(std::size_t n, F&& f) {
+  std::vector<std::exception_ptr> errors(n);
+  tbb::parallel_for(std::size_t{0}, n, [&](std::size_t i) {
+    try {
+      f(i);
+    } catch (...) {
+      errors[i] = std::current_exception();
+    }
+  });
+  for (const std::exception_ptr& e : errors)
+    if (e) std::rethrow_exception(e);
+}
+
+}  // namespace
+
 DatasetSilhouettes ComputeDatasetSilhouettes(const Dataset& dataset, const DatasetSilhouetteOptions& options) {
   std::string why;
   Require(options.Check(&why), "silhouette options: ", why);
@@ -112,12 +134,15 @@ DatasetSilhouettes ComputeDatasetSilhouettes(const Dataset& dataset, const Datas
     SilhouetteOptions measure = image_options;
     measure.closing_fraction = measure.margin_fraction = measure.small_hole_fraction = 0;
     measure.fill_holes = false;
+    std::vector<double> view_scales(from_image.size(), 0.0);
+    ForEachView(from_image.size(), [&](std::size_t k) {
+      view_scales[k] = ExtractSilhouette(read_image(from_image[k]), measure).object_scale_px;
+    });
+    done += from_image.size();
+    progress.Step(done, "object scale");
     std::vector<double> scales;
-    for (std::size_t i : from_image) {
-      const Silhouette s = ExtractSilhouette(read_image(i), measure);
-      if (s.object_scale_px > 0) scales.push_back(s.object_scale_px);
-      progress.Step(++done, dataset.views[i].name + " (scale)");
-    }
+    for (double scale : view_scales)
+      if (scale > 0) scales.push_back(scale);
     if (!scales.empty()) {
       std::nth_element(scales.begin(), scales.begin() + scales.size() / 2, scales.end());
       image_options.object_scale_px = scales[scales.size() / 2];
@@ -126,7 +151,7 @@ DatasetSilhouettes ComputeDatasetSilhouettes(const Dataset& dataset, const Datas
   } else if (image_options.object_scale_px > 0) {
     out.object_scale_px = image_options.object_scale_px;
   }
-  for (std::size_t i = 0; i < n; ++i) {
+  ForEachView(n, [&](std::size_t i) {
     Silhouette s;
     if (out.sources[i] == "mask") {
       s = AnalyzeMask(ReadViewMask(dataset, i), options.clean_masks ? image_options : SilhouetteOptions::NoCleaning());
@@ -137,8 +162,9 @@ DatasetSilhouettes ComputeDatasetSilhouettes(const Dataset& dataset, const Datas
                             std::to_string(static_cast<int>(image_options.min_blob_area)) +
                             " px); try another --threshold or --invert");
     out.silhouettes[i] = std::move(s);
-    progress.Step(++done, dataset.views[i].name);
-  }
+  });
+  done += n;
+  progress.Step(done);
   progress.Done();
 
   const bool large_holes = options.holes == HoleMode::kAcrossViews && !from_image.empty();

@@ -3,6 +3,7 @@
 // uses directly (no per-query virtual or pimpl indirection).
 #include <cmath>
 #include <limits>
+#include <mutex>
 #include <opencv2/core.hpp>
 #include <vector>
 
@@ -17,9 +18,12 @@ struct HullView {
   Eigen::Matrix3d M;  // K R
   Eigen::Vector3d m;  // K t
   cv::Mat mask;       // CV_8UC1 0/255, undistorted
-  cv::Mat phi;        // CV_32F (h+2) x (w+2), frame = policy
+  std::uint8_t frame_value = 255;  // the padded frame: 255 (object) unless kOutside
+  cv::Mat phi;        // CV_32F (h+2) x (w+2), frame = policy; exact; empty until SignedDistanceField()
+                      // asks for it (the banded construction, signed_field.h, keeps phi_q only)
   // Hot path copy of phi, fixed point (1/16 px, clamped to +-2047 px): half the memory of the
-  // float field, so more of the 13 fields stays in cache.
+  // float field, so more of the 13 fields stays in cache. Exact inside the silhouette and up
+  // to recon_detail::kFieldBandPx outside it; beyond, a 1-Lipschitz lower bound (signed_field.h).
   std::vector<std::int16_t> phi_q;
   const std::int16_t* phi_data = nullptr;
   int phi_stride = 0;  // elements per row
@@ -48,6 +52,7 @@ struct HullView {
 
 struct VisualHullTest::Impl {
   VisualHullTestOptions options;
+  std::mutex float_field_mutex;  // SignedDistanceField() builds HullView::phi on first use
   std::vector<HullView> views;
   bool subpixel = true;
   // Support plane n.x + d >= 0 (options.support_plane); has_plane false: none.

@@ -1,6 +1,9 @@
 #include "fvg/recon/sphere_setup.h"
 
+#include <tbb/parallel_for.h>
+
 #include <cmath>
+#include <exception>
 #include <limits>
 #include <sstream>
 
@@ -120,11 +123,21 @@ SphereSetup PrepareSphereSetup(std::vector<Camera> cameras, std::vector<cv::Mat>
   Require(cameras.size() == masks.size() && names.size() == masks.size(), "sphere setup: inconsistent view counts");
   Require(cameras.size() >= 2, "sphere setup: at least two views are needed (got " + std::to_string(cameras.size()) + ")");
   SphereSetup s;
-  for (std::size_t i = 0; i < masks.size(); ++i) {
+  Stopwatch part;
+  auto lap = [&part](double* into) {
+    *into = part.ElapsedMs();
+    part.Restart();
+  };
+  // Per view (in parallel): centroid and outer contour points.
+  std::vector<Silhouette> silhouettes(masks.size());
+  tbb::parallel_for(std::size_t{0}, masks.size(), [&](std::size_t i) {
     const cv::Mat binary = options.hull.mask_is_coverage ? cv::Mat(masks[i] >= 128) : cv::Mat(masks[i] > 0);
-    const Silhouette sil = AnalyzeMask(binary, SilhouetteOptions::NoCleaning());
+    silhouettes[i] = AnalyzeMask(binary, SilhouetteOptions::NoCleaning());
+  });
+  for (std::size_t i = 0; i < masks.size(); ++i) {
+    const Silhouette& sil = silhouettes[i];
     Require(!sil.empty(), "view '" + names[i] + "': empty silhouette (no object pixel in its mask)");
-    if (sil.area_px >= options.full_fraction * binary.total()) s.full_views.push_back(names[i]);
+    if (sil.area_px >= options.full_fraction * masks[i].total()) s.full_views.push_back(names[i]);
     if (sil.touches_border) s.clipped_views.push_back(names[i]);
     s.centroids.push_back(sil.centroid);
     std::vector<Eigen::Vector2d> outer;
@@ -132,10 +145,12 @@ SphereSetup PrepareSphereSetup(std::vector<Camera> cameras, std::vector<cv::Mat>
       if (!c.is_hole) outer.insert(outer.end(), c.points.begin(), c.points.end());
     s.contours.push_back(std::move(outer));
   }
+  lap(&s.times.masks);
   Stopwatch watch;
   s.cameras = std::move(cameras);
   s.masks = std::move(masks);
   s.hull = std::make_shared<VisualHullTest>(s.cameras, s.masks, options.hull);
+  lap(&s.times.hull_test);
 
   // The paper's centre: the centroid rays' least-squares point (also the first guess of the
   // sphere, whose box the deepest point is searched in).
@@ -146,6 +161,7 @@ SphereSetup PrepareSphereSetup(std::vector<Camera> cameras, std::vector<cv::Mat>
   } catch (const Error& e) {
     rays_error = e.what();
   }
+  lap(&s.times.centroid_rays);
   // A first verified sphere: from the silhouettes around the centroid-ray centre, else the
   // dataset's own sphere.
   auto from_known = [&](const std::string& reason) {
@@ -166,6 +182,7 @@ SphereSetup PrepareSphereSetup(std::vector<Camera> cameras, std::vector<cv::Mat>
   } else {
     from_known(rays_error);
   }
+  lap(&s.times.first_sphere);
 
   // The first sphere holds the hull: outside it is outside (the bounding ball), so the deepest
   // point is searched inside it and not in its cube's corners, where views that do not see a
@@ -196,6 +213,7 @@ SphereSetup PrepareSphereSetup(std::vector<Camera> cameras, std::vector<cv::Mat>
     s.center_message = os.str();
   }
   s.center_inside_distance = HullInsideDistance(*s.hull, s.center);
+  lap(&s.times.deepest_point);
 
   // The sphere around the chosen centre: from the silhouettes, a verified sphere of its own around
   // the centre (every point of it carved by some view, so the compression starts outside the hull
@@ -237,29 +255,43 @@ SphereSetup PrepareSphereSetup(std::vector<Camera> cameras, std::vector<cv::Mat>
     s.sphere.radius += shift;
     s.sphere.message = os.str();
   }
+  lap(&s.times.center_sphere);
   s.time_ms = watch.ElapsedMs();
   return s;
 }
 
 SphereSetup PrepareSphereSetup(const Dataset& dataset, const SphereSetupOptions& options) {
-  std::vector<cv::Mat> masks;
+  Stopwatch reading;
   std::vector<std::string> names;
-  Progress progress("reading masks", dataset.views.size(), true, "views");
-  progress.SetFirstLineAfter(1.0);
   for (std::size_t i = 0; i < dataset.views.size(); ++i) {
     const DatasetView& v = dataset.views[i];
     Require(dataset.HasMask(i), (dataset.root / "dataset.json").string() + ": view '" + v.name +
                                     "' has no mask (run fvg-silhouettes on the dataset first)");
-    masks.push_back(ReadViewMask(dataset, i));
     names.push_back(v.name);
-    progress.Add();
   }
+  Progress progress("reading masks", dataset.views.size(), true, "views");
+  progress.SetFirstLineAfter(1.0);
+  std::vector<cv::Mat> masks(dataset.views.size());
+  // Decoding the files is independent per view; the error of the first failing view is rethrown.
+  std::vector<std::exception_ptr> errors(masks.size());
+  tbb::parallel_for(std::size_t{0}, masks.size(), [&](std::size_t i) {
+    try {
+      masks[i] = ReadViewMask(dataset, i);
+    } catch (...) {
+      errors[i] = std::current_exception();
+    }
+  });
+  for (const std::exception_ptr& e : errors)
+    if (e) std::rethrow_exception(e);
   progress.Done();
   SphereSetupOptions o = options;
   if (!o.known_sphere) o.known_sphere = DatasetSphere(dataset);
   if (!o.hull.support_plane) o.hull.support_plane = ChooseSupportPlane(o.table_plane, dataset);
-  return PrepareSphereSetup(o.use_true_poses ? dataset.TrueCameras() : dataset.GivenCameras(),
-                            std::move(masks), names, o);
+  const double read_ms = reading.ElapsedMs();
+  SphereSetup s = PrepareSphereSetup(o.use_true_poses ? dataset.TrueCameras() : dataset.GivenCameras(),
+                                     std::move(masks), names, o);
+  s.times.read_masks = read_ms;
+  return s;
 }
 
 }  // namespace fvg

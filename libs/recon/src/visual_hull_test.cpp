@@ -5,10 +5,12 @@
 #include <limits>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
+#include <tbb/parallel_for.h>
 
 #include "fvg/core/error.h"
 #include "fvg/core/progress.h"
 #include "hull_internal.h"
+#include "signed_field.h"
 
 namespace fvg {
 
@@ -72,6 +74,145 @@ cv::Mat UndistortMask(const cv::Mat& mask, const CameraIntrinsics& c, std::uint8
   return out;
 }
 
+// The reference construction (VisualHullTestOptions::dense_fields): every field over the whole
+// padded image, with OpenCV's exact distance transforms.
+void BuildFieldsDense(HullView& v, const cv::Mat& coverage, const cv::Mat& binary, std::uint8_t frame_value,
+                      bool subpixel, double sigma) {
+  cv::Mat padded;
+  cv::copyMakeBorder(binary, padded, 1, 1, 1, 1, cv::BORDER_CONSTANT, cv::Scalar(frame_value));
+  v.phi = recon_detail::ExactSignedDistanceField(padded);
+  v.phi_stride = v.phi.cols;
+  v.phi_q.resize(static_cast<std::size_t>(v.phi.rows) * v.phi.cols);
+  for (int y = 0; y < v.phi.rows; ++y) {
+    const float* ph = v.phi.ptr<float>(y);
+    for (int x = 0; x < v.phi.cols; ++x) {
+      const float q = std::clamp(std::round(ph[x] * 16.0f), -32752.0f, 32752.0f);
+      v.phi_q[static_cast<std::size_t>(y) * v.phi.cols + x] = static_cast<std::int16_t>(q);
+    }
+  }
+  v.phi_data = v.phi_q.data();
+  if (subpixel) {
+    cv::Mat unit, padded_coverage;
+    cv::copyMakeBorder(coverage, padded_coverage, 1, 1, 1, 1, cv::BORDER_CONSTANT, cv::Scalar(frame_value));
+    padded_coverage.convertTo(unit, CV_32F, 1.0 / 255.0);
+    cv::GaussianBlur(unit, v.blurred, cv::Size(0, 0), sigma, sigma,
+                     cv::BORDER_REPLICATE);
+    v.blurred_data = v.blurred.ptr<float>(0);
+    v.blurred_stride = static_cast<int>(v.blurred.step1());
+    // Margins: bilinear phi at q > m implies every corner's phi > m - sqrt(2) (phi is
+    // 1-Lipschitz on centres at most sqrt(2) apart), so m = sqrt(2) + the largest phi of a
+    // centre whose blurred class is "inside" while phi says outside (and vice versa).
+    double worst_out = 0.0, worst_in = 0.0;
+    // (on the fixed-point samples, whose neighbours differ by at most sqrt(2) + 1/16)
+    for (int y = 0; y < padded.rows; ++y) {
+      const std::int16_t* ph = v.phi_q.data() + static_cast<std::size_t>(y) * v.phi_stride;
+      const float* bl = v.blurred.ptr<float>(y);
+      for (int x = 0; x < padded.cols; ++x) {
+        if (bl[x] >= 0.5f) worst_out = std::max(worst_out, ph[x] / 16.0);
+        else worst_in = std::max(worst_in, -ph[x] / 16.0);
+      }
+    }
+    v.margin_out = worst_out + 1.41421357 + 1.0 / 16.0 + 1e-6;
+    v.margin_in = worst_in + 1.41421357 + 1.0 / 16.0 + 1e-6;
+  }
+  // Outline sets for polar tables (sphere compression). A point classified inside lies in the
+  // pixel cell of a corner in S (kSubpixel: B >= 0.5 or phi < -margin_in at the centre; kPixel:
+  // its nearest pixel, an object pixel), hence in the union of the unit squares of S dilated
+  // by 3x3 (kPixel: of S); likewise for outside with T (B < 0.5 or phi > margin_out).
+  cv::Mat in_set(binary.size(), CV_8UC1), out_set(binary.size(), CV_8UC1);
+  for (int y = 0; y < binary.rows; ++y) {
+    const std::uint8_t* mrow = binary.ptr<std::uint8_t>(y);
+    std::uint8_t* irow = in_set.ptr<std::uint8_t>(y);
+    std::uint8_t* orow = out_set.ptr<std::uint8_t>(y);
+    for (int x = 0; x < binary.cols; ++x) {
+      if (subpixel) {
+        const double ph = v.phi_q[static_cast<std::size_t>(y + 1) * v.phi_stride + (x + 1)] / 16.0;
+        const float bl = v.blurred.ptr<float>(y + 1)[x + 1];
+        irow[x] = (bl >= 0.5f || ph < -v.margin_in) ? 255 : 0;
+        orow[x] = (bl < 0.5f || ph > v.margin_out) ? 255 : 0;
+      } else {
+        irow[x] = mrow[x] ? 255 : 0;
+        orow[x] = mrow[x] ? 0 : 255;
+      }
+    }
+  }
+  if (subpixel) {
+    const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3));
+    cv::dilate(in_set, in_set, kernel, cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
+    cv::dilate(out_set, out_set, kernel, cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
+  }
+  // with_edge: pixels on the image edge count as outline (needed for the outermost extent,
+  // whose farthest point along a direction may be where the set meets the image edge; the
+  // innermost extent is only used inside the image shrunk by 2 px, where the first point of T'
+  // from the image of the centre lies on an outline inside the image).
+  auto collect_outline = [](const cv::Mat& set, bool with_edge, std::vector<float>* out) {
+    for (int y = 0; y < set.rows; ++y) {
+      const std::uint8_t* row = set.ptr<std::uint8_t>(y);
+      const std::uint8_t* up = y > 0 ? set.ptr<std::uint8_t>(y - 1) : nullptr;
+      const std::uint8_t* down = y + 1 < set.rows ? set.ptr<std::uint8_t>(y + 1) : nullptr;
+      for (int x = 0; x < set.cols; ++x) {
+        if (!row[x]) continue;
+        const bool edge = !up || !down || x == 0 || x + 1 == set.cols;
+        if ((with_edge && edge) || (up && !up[x]) || (down && !down[x]) || (x > 0 && !row[x - 1]) ||
+            (x + 1 < set.cols && !row[x + 1])) {
+          out->push_back(static_cast<float>(x));
+          out->push_back(static_cast<float>(y));
+        }
+      }
+    }
+  };
+  collect_outline(in_set, true, &v.boundary_px);
+  collect_outline(out_set, false, &v.background_boundary_px);
+  v.outside_set = out_set;
+  if (subpixel) {
+    for (int y = 0; y < in_set.rows; ++y) {
+      const std::uint8_t* row = in_set.ptr<std::uint8_t>(y);
+      for (int x = 0; x < in_set.cols; ++x)
+        if (row[x] && (y == 0 || y + 1 == in_set.rows || x == 0 || x + 1 == in_set.cols)) {
+          v.edge_px.push_back(static_cast<float>(x));
+          v.edge_px.push_back(static_cast<float>(y));
+        }
+    }
+    // The classification is exactly "bilinear blurred >= 0.5" (the phi margins only shortcut
+    // it). On any axis-aligned sub-rectangle of a cell a bilinear patch takes its extremes at
+    // the corners, so a sub-cell whose corners are all >= 0.5 (all < 0.5) holds no boundary
+    // point; the others are kept (with 1e-9 of slack for rounding).
+    constexpr int kSub = HullView::kContourSubdivision;
+    const cv::Mat& bl = v.blurred;  // padded: element (y + 1, x + 1) is pixel (x, y)
+    double grid[kSub + 1][kSub + 1];
+    // Only cells between image pixels (padded 1 .. w): the tables certify nothing within
+    // 2 px of the image edge, and a boundary point met there while walking out of the region
+    // is covered by the S' pixels on the image edge (edge_px).
+    for (int y = 1; y + 2 < bl.rows; ++y) {
+      const float* r0 = bl.ptr<float>(y);
+      const float* r1 = bl.ptr<float>(y + 1);
+      for (int x = 1; x + 2 < bl.cols; ++x) {
+        const double b00 = r0[x], b10 = r0[x + 1], b01 = r1[x], b11 = r1[x + 1];
+        const double lo = std::min(std::min(b00, b10), std::min(b01, b11));
+        const double hi = std::max(std::max(b00, b10), std::max(b01, b11));
+        if (!(lo < 0.5 + 1e-9 && hi >= 0.5 - 1e-9)) continue;
+        for (int sy = 0; sy <= kSub; ++sy)
+          for (int sx = 0; sx <= kSub; ++sx) {
+            const double fx = static_cast<double>(sx) / kSub, fy = static_cast<double>(sy) / kSub;
+            const double a = b00 + fx * (b10 - b00);
+            const double b = b01 + fx * (b11 - b01);
+            grid[sy][sx] = a + fy * (b - a);
+          }
+        for (int sy = 0; sy < kSub; ++sy)
+          for (int sx = 0; sx < kSub; ++sx) {
+            const double c0 = grid[sy][sx], c1 = grid[sy][sx + 1], c2 = grid[sy + 1][sx], c3 = grid[sy + 1][sx + 1];
+            const double slo = std::min(std::min(c0, c1), std::min(c2, c3));
+            const double shi = std::max(std::max(c0, c1), std::max(c2, c3));
+            if (!(slo < 0.5 + 1e-9 && shi >= 0.5 - 1e-9)) continue;
+            // Padded cell (x, y) spans image coordinates [x - 1, x] x [y - 1, y].
+            v.contour_x.push_back(static_cast<float>(x - 1 + (sx + 0.5) / kSub));
+            v.contour_y.push_back(static_cast<float>(y - 1 + (sy + 0.5) / kSub));
+          }
+      }
+    }
+  }
+}
+
 }  // namespace
 
 VisualHullTest::VisualHullTest(std::vector<Camera> cameras, const std::vector<cv::Mat>& masks,
@@ -93,11 +234,7 @@ VisualHullTest::VisualHullTest(std::vector<Camera> cameras, const std::vector<cv
   const bool frame_is_object = options.outside_image != OutsideImagePolicy::kOutside;
   const std::uint8_t frame_value = frame_is_object ? 255 : 0;
   impl_->views.resize(cameras.size());
-  // Distance transforms and blurs of large masks (1600 x 1200 on DTU) take a while per view.
-  Progress progress("visual hull: per-view tables", cameras.size(), true, "views");
-  progress.SetFirstLineAfter(1.0);
   for (std::size_t i = 0; i < cameras.size(); ++i) {
-    progress.Step(i);
     const Camera& cam = cameras[i];
     Require(cam.IsValid(&why), "visual hull: camera " + std::to_string(i) + ": ", why);
     const cv::Mat& in = masks[i];
@@ -106,6 +243,14 @@ VisualHullTest::VisualHullTest(std::vector<Camera> cameras, const std::vector<cv
             "visual hull: mask " + std::to_string(i) + " is " + std::to_string(in.cols) + "x" +
                 std::to_string(in.rows) + " but its camera is " + std::to_string(cam.intrinsics.width) + "x" +
                 std::to_string(cam.intrinsics.height));
+  }
+  // Large masks (1600 x 1200 on DTU) take a while per view; the views are independent.
+  Progress progress("visual hull: per-view tables", cameras.size(), true, "views");
+  progress.SetFirstLineAfter(1.0);
+  const bool subpixel = impl_->subpixel;
+  tbb::parallel_for(std::size_t{0}, cameras.size(), [&](std::size_t i) {
+    const Camera& cam = cameras[i];
+    const cv::Mat& in = masks[i];
     HullView& v = impl_->views[i];
     v.camera = cam;
     v.width = in.cols;
@@ -117,153 +262,12 @@ VisualHullTest::VisualHullTest(std::vector<Camera> cameras, const std::vector<cv
     const Eigen::Matrix3d K = cam.intrinsics.K();
     v.M = K * cam.cam_from_world.RotationMatrix();
     v.m = K * cam.cam_from_world.translation;
-
-    cv::Mat padded;
-    cv::copyMakeBorder(binary, padded, 1, 1, 1, 1, cv::BORDER_CONSTANT, cv::Scalar(frame_value));
-    // distanceTransform: distance of every non-zero pixel to the nearest zero pixel (exact L2).
-    cv::Mat background = padded == 0;  // 255 on background
-    cv::Mat dist_to_object, dist_to_background;
-    cv::distanceTransform(background, dist_to_object, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
-    cv::distanceTransform(padded, dist_to_background, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
-    v.phi.create(padded.size(), CV_32F);
-    for (int y = 0; y < padded.rows; ++y) {
-      const std::uint8_t* p = padded.ptr<std::uint8_t>(y);
-      const float* dobj = dist_to_object.ptr<float>(y);
-      const float* dbg = dist_to_background.ptr<float>(y);
-      float* out = v.phi.ptr<float>(y);
-      for (int x = 0; x < padded.cols; ++x) out[x] = p[x] ? -(dbg[x] - 0.5f) : (dobj[x] - 0.5f);
-    }
-    v.phi_stride = v.phi.cols;
-    v.phi_q.resize(static_cast<std::size_t>(v.phi.rows) * v.phi.cols);
-    for (int y = 0; y < v.phi.rows; ++y) {
-      const float* ph = v.phi.ptr<float>(y);
-      for (int x = 0; x < v.phi.cols; ++x) {
-        const float q = std::clamp(std::round(ph[x] * 16.0f), -32752.0f, 32752.0f);
-        v.phi_q[static_cast<std::size_t>(y) * v.phi.cols + x] = static_cast<std::int16_t>(q);
-      }
-    }
-    v.phi_data = v.phi_q.data();
-    if (impl_->subpixel) {
-      cv::Mat unit, padded_coverage;
-      cv::copyMakeBorder(coverage, padded_coverage, 1, 1, 1, 1, cv::BORDER_CONSTANT, cv::Scalar(frame_value));
-      padded_coverage.convertTo(unit, CV_32F, 1.0 / 255.0);
-      cv::GaussianBlur(unit, v.blurred, cv::Size(0, 0), options.boundary_sigma_px, options.boundary_sigma_px,
-                       cv::BORDER_REPLICATE);
-      v.blurred_data = v.blurred.ptr<float>(0);
-      v.blurred_stride = static_cast<int>(v.blurred.step1());
-      // Margins: bilinear phi at q > m implies every corner's phi > m - sqrt(2) (phi is
-      // 1-Lipschitz on centres at most sqrt(2) apart), so m = sqrt(2) + the largest phi of a
-      // centre whose blurred class is "inside" while phi says outside (and vice versa).
-      double worst_out = 0.0, worst_in = 0.0;
-      // (on the fixed-point samples, whose neighbours differ by at most sqrt(2) + 1/16)
-      for (int y = 0; y < padded.rows; ++y) {
-        const std::int16_t* ph = v.phi_q.data() + static_cast<std::size_t>(y) * v.phi_stride;
-        const float* bl = v.blurred.ptr<float>(y);
-        for (int x = 0; x < padded.cols; ++x) {
-          if (bl[x] >= 0.5f) worst_out = std::max(worst_out, ph[x] / 16.0);
-          else worst_in = std::max(worst_in, -ph[x] / 16.0);
-        }
-      }
-      v.margin_out = worst_out + 1.41421357 + 1.0 / 16.0 + 1e-6;
-      v.margin_in = worst_in + 1.41421357 + 1.0 / 16.0 + 1e-6;
-    }
-    // Outline sets for polar tables (sphere compression). A point classified inside lies in the
-    // pixel cell of a corner in S (kSubpixel: B >= 0.5 or phi < -margin_in at the centre; kPixel:
-    // its nearest pixel, an object pixel), hence in the union of the unit squares of S dilated
-    // by 3x3 (kPixel: of S); likewise for outside with T (B < 0.5 or phi > margin_out).
-    cv::Mat in_set(binary.size(), CV_8UC1), out_set(binary.size(), CV_8UC1);
-    for (int y = 0; y < binary.rows; ++y) {
-      const std::uint8_t* mrow = binary.ptr<std::uint8_t>(y);
-      std::uint8_t* irow = in_set.ptr<std::uint8_t>(y);
-      std::uint8_t* orow = out_set.ptr<std::uint8_t>(y);
-      for (int x = 0; x < binary.cols; ++x) {
-        if (impl_->subpixel) {
-          const double ph = v.phi_q[static_cast<std::size_t>(y + 1) * v.phi_stride + (x + 1)] / 16.0;
-          const float bl = v.blurred.ptr<float>(y + 1)[x + 1];
-          irow[x] = (bl >= 0.5f || ph < -v.margin_in) ? 255 : 0;
-          orow[x] = (bl < 0.5f || ph > v.margin_out) ? 255 : 0;
-        } else {
-          irow[x] = mrow[x] ? 255 : 0;
-          orow[x] = mrow[x] ? 0 : 255;
-        }
-      }
-    }
-    if (impl_->subpixel) {
-      const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3));
-      cv::dilate(in_set, in_set, kernel, cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
-      cv::dilate(out_set, out_set, kernel, cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
-    }
-    // with_edge: pixels on the image edge count as outline (needed for the outermost extent,
-    // whose farthest point along a direction may be where the set meets the image edge; the
-    // innermost extent is only used inside the image shrunk by 2 px, where the first point of T'
-    // from the image of the centre lies on an outline inside the image).
-    auto collect_outline = [](const cv::Mat& set, bool with_edge, std::vector<float>* out) {
-      for (int y = 0; y < set.rows; ++y) {
-        const std::uint8_t* row = set.ptr<std::uint8_t>(y);
-        const std::uint8_t* up = y > 0 ? set.ptr<std::uint8_t>(y - 1) : nullptr;
-        const std::uint8_t* down = y + 1 < set.rows ? set.ptr<std::uint8_t>(y + 1) : nullptr;
-        for (int x = 0; x < set.cols; ++x) {
-          if (!row[x]) continue;
-          const bool edge = !up || !down || x == 0 || x + 1 == set.cols;
-          if ((with_edge && edge) || (up && !up[x]) || (down && !down[x]) || (x > 0 && !row[x - 1]) ||
-              (x + 1 < set.cols && !row[x + 1])) {
-            out->push_back(static_cast<float>(x));
-            out->push_back(static_cast<float>(y));
-          }
-        }
-      }
-    };
-    collect_outline(in_set, true, &v.boundary_px);
-    collect_outline(out_set, false, &v.background_boundary_px);
-    v.outside_set = out_set;
-    if (impl_->subpixel) {
-      for (int y = 0; y < in_set.rows; ++y) {
-        const std::uint8_t* row = in_set.ptr<std::uint8_t>(y);
-        for (int x = 0; x < in_set.cols; ++x)
-          if (row[x] && (y == 0 || y + 1 == in_set.rows || x == 0 || x + 1 == in_set.cols)) {
-            v.edge_px.push_back(static_cast<float>(x));
-            v.edge_px.push_back(static_cast<float>(y));
-          }
-      }
-      // The classification is exactly "bilinear blurred >= 0.5" (the phi margins only shortcut
-      // it). On any axis-aligned sub-rectangle of a cell a bilinear patch takes its extremes at
-      // the corners, so a sub-cell whose corners are all >= 0.5 (all < 0.5) holds no boundary
-      // point; the others are kept (with 1e-9 of slack for rounding).
-      constexpr int kSub = HullView::kContourSubdivision;
-      const cv::Mat& bl = v.blurred;  // padded: element (y + 1, x + 1) is pixel (x, y)
-      double grid[kSub + 1][kSub + 1];
-      // Only cells between image pixels (padded 1 .. w): the tables certify nothing within
-      // 2 px of the image edge, and a boundary point met there while walking out of the region
-      // is covered by the S' pixels on the image edge (edge_px).
-      for (int y = 1; y + 2 < bl.rows; ++y) {
-        const float* r0 = bl.ptr<float>(y);
-        const float* r1 = bl.ptr<float>(y + 1);
-        for (int x = 1; x + 2 < bl.cols; ++x) {
-          const double b00 = r0[x], b10 = r0[x + 1], b01 = r1[x], b11 = r1[x + 1];
-          const double lo = std::min(std::min(b00, b10), std::min(b01, b11));
-          const double hi = std::max(std::max(b00, b10), std::max(b01, b11));
-          if (!(lo < 0.5 + 1e-9 && hi >= 0.5 - 1e-9)) continue;
-          for (int sy = 0; sy <= kSub; ++sy)
-            for (int sx = 0; sx <= kSub; ++sx) {
-              const double fx = static_cast<double>(sx) / kSub, fy = static_cast<double>(sy) / kSub;
-              const double a = b00 + fx * (b10 - b00);
-              const double b = b01 + fx * (b11 - b01);
-              grid[sy][sx] = a + fy * (b - a);
-            }
-          for (int sy = 0; sy < kSub; ++sy)
-            for (int sx = 0; sx < kSub; ++sx) {
-              const double c0 = grid[sy][sx], c1 = grid[sy][sx + 1], c2 = grid[sy + 1][sx], c3 = grid[sy + 1][sx + 1];
-              const double slo = std::min(std::min(c0, c1), std::min(c2, c3));
-              const double shi = std::max(std::max(c0, c1), std::max(c2, c3));
-              if (!(slo < 0.5 + 1e-9 && shi >= 0.5 - 1e-9)) continue;
-              // Padded cell (x, y) spans image coordinates [x - 1, x] x [y - 1, y].
-              v.contour_x.push_back(static_cast<float>(x - 1 + (sx + 0.5) / kSub));
-              v.contour_y.push_back(static_cast<float>(y - 1 + (sy + 0.5) / kSub));
-            }
-        }
-      }
-    }
-  }
+    v.frame_value = frame_value;
+    if (options.dense_fields)
+      BuildFieldsDense(v, coverage, binary, frame_value, subpixel, options.boundary_sigma_px);
+    else
+      recon_detail::BuildFieldsBanded(v, coverage, binary, frame_value, subpixel, options.boundary_sigma_px);
+  });
   progress.Step(cameras.size());
   progress.Done();
 }
@@ -343,7 +347,18 @@ double VisualHullTest::SignedDistancePx(std::size_t view, const Eigen::Vector2d&
   return value;
 }
 
-const cv::Mat& VisualHullTest::SignedDistanceField(std::size_t view) const { return impl_->views.at(view).phi; }
+const cv::Mat& VisualHullTest::SignedDistanceField(std::size_t view) const {
+  HullView& v = impl_->views.at(view);
+  // The hot path keeps the fixed-point field (exact near the silhouette, see signed_field.h);
+  // the float field is the exact one everywhere, built on first use.
+  const std::lock_guard<std::mutex> lock(impl_->float_field_mutex);
+  if (v.phi.empty()) {
+    cv::Mat padded;
+    cv::copyMakeBorder(v.mask, padded, 1, 1, 1, 1, cv::BORDER_CONSTANT, cv::Scalar(v.frame_value));
+    v.phi = recon_detail::ExactSignedDistanceField(padded);
+  }
+  return v.phi;
+}
 const cv::Mat& VisualHullTest::Mask(std::size_t view) const { return impl_->views.at(view).mask; }
 const Eigen::Matrix3d& VisualHullTest::ProjectionRotation(std::size_t view) const { return impl_->views.at(view).M; }
 const Eigen::Vector3d& VisualHullTest::ProjectionOffset(std::size_t view) const { return impl_->views.at(view).m; }

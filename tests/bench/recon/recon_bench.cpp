@@ -12,7 +12,12 @@
 #include "fvg/core/surface.h"
 #include "fvg/recon/sphere_compression.h"
 #include "fvg/recon/sphere_grid.h"
+#include "fvg/recon/sphere_setup.h"
+#include "fvg/io/dataset.h"
+#include "fvg/io/image_io.h"
 #include "scene_fixture.h"
+
+#include <cstdlib>
 
 namespace {
 
@@ -97,6 +102,80 @@ void BM_SphereFastSetupOnly(benchmark::State& state) {
   }
 }
 
+// The reconstruction set-up from masks in memory to a ready hull test, centre and verified
+// sphere (PrepareSphereSetup: per-view centroid and contours, the hull test's per-view fields,
+// centroid rays, verified sphere, deepest point, the sphere around it), as fvg-reconstruct's
+// setup_ms reports it. Arg 0: the default construction; arg 1: the reference construction of
+// the per-view fields over the whole image (VisualHullTestOptions::dense_fields), in the same run.
+struct SetupInput {
+  std::vector<Camera> cameras;
+  std::vector<cv::Mat> masks;
+  std::vector<std::string> names;
+};
+
+void TimeSetup(benchmark::State& state, const SetupInput& in) {
+  SphereSetupOptions o;
+  o.hull.dense_fields = state.range(0) != 0;
+  SphereSetup s;
+  for (auto _ : state) {
+    s = PrepareSphereSetup(in.cameras, in.masks, in.names, o);
+    benchmark::DoNotOptimize(s.center.data());
+  }
+  state.counters["views"] = static_cast<double>(in.cameras.size());
+  state.counters["hull_test_ms"] = s.times.hull_test;
+  state.counters["deepest_point_ms"] = s.times.deepest_point;
+  state.counters["masks_ms"] = s.times.masks;
+  state.counters["spheres_ms"] = s.times.first_sphere + s.times.center_sphere;
+  state.counters["inside_mm"] = s.center_inside_distance * 1000;
+}
+
+SetupInput FromScene(const testing::AnalyticScene& scene) {
+  SetupInput in;
+  in.cameras = scene.cameras;
+  in.masks = scene.masks;
+  for (std::size_t i = 0; i < scene.masks.size(); ++i) in.names.push_back("view" + std::to_string(i));
+  return in;
+}
+
+// 13 views 640x480 at the paper stations, f = 800 (the compression benchmarks' scene).
+void BM_Setup(benchmark::State& state) {
+  static const SetupInput in = FromScene(Scene());
+  TimeSetup(state, in);
+}
+
+// Large silhouettes: the same ellipsoid and stations at f = 1400, so the object fills most of
+// each 640x480 image's height (as the Middlebury dino at f = 3310 does).
+void BM_SetupHighFocal(benchmark::State& state) {
+  static const SetupInput in = [] {
+    const Eigen::Matrix3d rot = Eigen::AngleAxisd(0.5, Eigen::Vector3d(1, 0.5, 0.2).normalized()).toRotationMatrix();
+    const testing::Ellipsoid e(Eigen::Vector3d(0.005, -0.003, 0.05),
+                               rot * Eigen::Vector3d(0.06, 0.04, 0.035).asDiagonal());
+    return FromScene(testing::MakeScene(e.AsHit(), Eigen::Vector3d(0, 0, 0.05), 640, 480, 1400, 0.5));
+  }();
+  TimeSetup(state, in);
+}
+
+// A dataset folder with masks named by FVG_BENCH_SETUP_DATASET (e.g. the Middlebury dino after
+// fvg-import and fvg-silhouettes); skipped without it.
+void BM_SetupDataset(benchmark::State& state) {
+  const char* path = std::getenv("FVG_BENCH_SETUP_DATASET");
+  if (!path) {
+    state.SkipWithError("set FVG_BENCH_SETUP_DATASET to a dataset folder with masks");
+    return;
+  }
+  static const SetupInput in = [path] {
+    const Dataset d = ReadDataset(path);
+    SetupInput r;
+    r.cameras = d.GivenCameras();
+    for (std::size_t i = 0; i < d.views.size(); ++i) {
+      r.masks.push_back(ReadViewMask(d, i));
+      r.names.push_back(d.views[i].name);
+    }
+    return r;
+  }();
+  TimeSetup(state, in);
+}
+
 void BM_SphereFast(benchmark::State& state) { Run(state, CompressionMode::kFast, 0.5); }
 void BM_SpherePaper(benchmark::State& state) { Run(state, CompressionMode::kPaper, 0.5); }
 // Tighter tolerance: the paper's fine phase grows as 1 / tolerance, the fast one as log.
@@ -116,6 +195,9 @@ BENCHMARK(BM_SphereFastTol025)->Arg(6000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SpherePaperTol025)->Arg(6000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SpherePaperTol04)->Arg(6000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SphereFastTol01)->Arg(6000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Setup)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_SetupHighFocal)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_SetupDataset)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_SpherePaperTol01)->Arg(6000)->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -105,6 +105,17 @@ struct SphereSetup {
   BoundingSphere region;
   bool region_bounds_hull = false;                   // true: hull->options().bounding_ball is `region`
   double time_ms = 0.0;  // hull test + centre + sphere (no file reading)
+  // Where the set-up's time goes (wall, ms): `time_ms` is hull_test + centroid_rays + first_sphere +
+  // deepest_point + center_sphere; masks (per-view centroid and contours) and reading come before it.
+  struct Times {
+    double read_masks = 0.0;     // PrepareSphereSetup(Dataset): decoding the mask files
+    double masks = 0.0;          // per-view centroid, contours, border and full checks
+    double hull_test = 0.0;      // VisualHullTest: per-view fields, margins, outline sets
+    double centroid_rays = 0.0;  // least-squares centre of the centroid rays
+    double first_sphere = 0.0;   // verified sphere around it (EstimateBoundingSphere)
+    double deepest_point = 0.0;  // coarse carve, pattern search, inside distance of the centre
+    double center_sphere = 0.0;  // the sphere around the chosen centre
+  } times;
 };
 
 // Reads every view's mask (fvg::Error naming the view when one has none: run fvg-silhouettes

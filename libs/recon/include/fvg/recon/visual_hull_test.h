@@ -60,6 +60,12 @@ struct VisualHullTestOptions {
   // boundary follows the coverage (binary masks know their outline only to about +-0.5 px
   // where it runs along pixel rows or columns; coverage masks to about 0.1 px).
   bool mask_is_coverage = false;
+  // true: the reference construction, every per-view field over the whole image (OpenCV's
+  // distance transforms; what the default is tested against). false (default): the work
+  // follows the outline and the silhouette's box; every classification, margin and outline
+  // sub-cell is the same, and the distance field the hot path reads is the same up to 32 px
+  // outside the silhouette (beyond, a smaller lower bound: shorter safe steps there).
+  bool dense_fields = false;
   // Points behind a camera: outside (default, exact cone definition) unless kIgnoreView.
 
   // A support plane the object rests on (a table), as (n, d) with |n| = 1: points with
@@ -133,7 +139,9 @@ class VisualHullTest {
   // Its zero level is the staircase boundary (see above), not the sub-pixel one.
   double SignedDistancePx(std::size_t view, const Eigen::Vector2d& pixel) const;
   // The field itself: CV_32F of size (h + 2) x (w + 2); element (y + 1, x + 1) is pixel (x, y);
-  // the one-pixel frame holds the policy's value outside the image.
+  // the one-pixel frame holds the policy's value outside the image. Exact everywhere (built on
+  // first use; SignedDistancePx and the safe steps read a fixed-point copy that beyond 32 px
+  // outside the silhouette is a lower bound, see dense_fields).
   const cv::Mat& SignedDistanceField(std::size_t view) const;
   // The (undistorted) mask used for view `view`, CV_8UC1 0/255.
   const cv::Mat& Mask(std::size_t view) const;

@@ -1,0 +1,143 @@
+// The banded construction of the hull test's per-view fields (libs/recon/src/signed_field.h)
+// against independent truth: the integer distance transform against brute force, and every
+// field the hull test reads against the dense reference (OpenCV's distance transforms over the
+// whole image, VisualHullTestOptions::dense_fields) on masks that touch the border, hold
+// several blobs and holes, are empty or full, under every outside-image policy and both
+// boundaries.
+#include <gtest/gtest.h>
+
+#include <opencv2/imgproc.hpp>
+#include <random>
+
+#include "analytic_scene.h"
+#include "hull_internal.h"
+#include "signed_field.h"
+
+namespace fvg {
+namespace {
+
+TEST(SignedField, SquaredDistanceTransformMatchesBruteForce) {
+  std::mt19937 rng(11);
+  for (int trial = 0; trial < 6; ++trial) {
+    const int w = 30 + static_cast<int>(rng() % 50), h = 20 + static_cast<int>(rng() % 40);
+    cv::Mat feature(h, w, CV_8UC1, cv::Scalar(0));
+    const int blobs = trial == 0 ? 1 : static_cast<int>(rng() % 8);  // trial 0: a single pixel
+    if (trial == 0) feature.at<std::uint8_t>(h / 2, w / 3) = 1;
+    for (int k = 0; k < blobs && trial > 0; ++k)
+      cv::circle(feature, cv::Point(static_cast<int>(rng() % w), static_cast<int>(rng() % h)),
+                 static_cast<int>(rng() % 5), cv::Scalar(1), -1);
+    cv::Mat d2;
+    recon_detail::SquaredDistanceTransform(feature, &d2);
+    const bool none = cv::countNonZero(feature) == 0;
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        long best = -1;
+        for (int yy = 0; yy < h; ++yy)
+          for (int xx = 0; xx < w; ++xx)
+            if (feature.at<std::uint8_t>(yy, xx)) {
+              const long s = static_cast<long>(x - xx) * (x - xx) + static_cast<long>(y - yy) * (y - yy);
+              if (best < 0 || s < best) best = s;
+            }
+        if (none) {
+          ASSERT_GE(d2.at<int>(y, x), (w + h) * (w + h));
+        } else {
+          ASSERT_EQ(d2.at<int>(y, x), best) << "trial " << trial << " pixel " << x << " " << y;
+        }
+      }
+  }
+}
+
+// A view 160 x 120 looking down at the origin; the masks are drawn in its image.
+Camera TestCamera() {
+  Camera c;
+  c.intrinsics.width = 160;
+  c.intrinsics.height = 120;
+  c.intrinsics.fx = c.intrinsics.fy = 150;
+  c.intrinsics.cx = 79.5;
+  c.intrinsics.cy = 59.5;
+  c.cam_from_world.translation = Eigen::Vector3d(0, 0, 0.5);
+  return c;
+}
+
+std::vector<std::pair<std::string, cv::Mat>> TestMasks() {
+  std::vector<std::pair<std::string, cv::Mat>> masks;
+  cv::Mat m(120, 160, CV_8UC1, cv::Scalar(0));
+  cv::ellipse(m, cv::Point(80, 60), cv::Size(30, 20), 20, 0, 360, cv::Scalar(255), -1);
+  masks.emplace_back("ellipse", m.clone());
+  cv::circle(m, cv::Point(80, 60), 6, cv::Scalar(0), -1);  // a hole
+  cv::rectangle(m, cv::Rect(120, 10, 25, 6), cv::Scalar(255), -1);
+  masks.emplace_back("blobs and a hole", m.clone());
+  cv::Mat border(120, 160, CV_8UC1, cv::Scalar(0));
+  cv::circle(border, cv::Point(5, 100), 40, cv::Scalar(255), -1);  // cut by the left and bottom edges
+  cv::rectangle(border, cv::Rect(100, 0, 60, 8), cv::Scalar(255), -1);  // the top-right corner
+  masks.emplace_back("touching the border", border);
+  masks.emplace_back("empty", cv::Mat(120, 160, CV_8UC1, cv::Scalar(0)));
+  masks.emplace_back("full", cv::Mat(120, 160, CV_8UC1, cv::Scalar(255)));
+  cv::Mat big(120, 160, CV_8UC1, cv::Scalar(255));
+  cv::circle(big, cv::Point(40, 30), 8, cv::Scalar(0), -1);  // background only in a hole
+  masks.emplace_back("background in a hole only", big);
+  cv::Mat coverage(120, 160, CV_8UC1, cv::Scalar(0));
+  cv::circle(coverage, cv::Point(70, 55), 25, cv::Scalar(255), -1, cv::LINE_AA);
+  masks.emplace_back("coverage", coverage);
+  return masks;
+}
+
+TEST(SignedField, BandedFieldsMatchTheDenseReference) {
+  for (const auto& [name, mask] : TestMasks())
+    for (const OutsideImagePolicy policy :
+         {OutsideImagePolicy::kIgnoreView, OutsideImagePolicy::kInside, OutsideImagePolicy::kOutside})
+      for (const auto& [boundary, sigma] : {std::pair{SilhouetteBoundary::kSubpixel, 0.7},
+                                            std::pair{SilhouetteBoundary::kSubpixel, 3.0},
+                                            std::pair{SilhouetteBoundary::kPixel, 0.7}}) {
+        VisualHullTestOptions o;
+        o.boundary_sigma_px = sigma;
+        o.outside_image = policy;
+        o.boundary = boundary;
+        o.mask_is_coverage = name == "coverage";
+        VisualHullTestOptions dense_options = o;
+        dense_options.dense_fields = true;
+        const VisualHullTest banded({TestCamera()}, {mask}, o);
+        const VisualHullTest dense({TestCamera()}, {mask}, dense_options);
+        const HullView& b = HullAccess::Get(banded).views[0];
+        const HullView& d = HullAccess::Get(dense).views[0];
+        const std::string what =
+            name + ", " + ToString(policy) + ", " + ToString(boundary) + ", sigma " + std::to_string(sigma);
+        ASSERT_EQ(b.phi_q.size(), d.phi_q.size()) << what;
+        // The fixed-point field: the same within the band, a smaller lower bound beyond.
+        for (std::size_t i = 0; i < d.phi_q.size(); ++i) {
+          if (d.phi_q[i] <= 16 * recon_detail::kFieldBandPx - 8) {
+            ASSERT_EQ(b.phi_q[i], d.phi_q[i]) << what << " element " << i;
+          } else {
+            ASSERT_LE(b.phi_q[i], d.phi_q[i]) << what << " element " << i;
+            ASSERT_GE(b.phi_q[i], 16 * recon_detail::kFieldBandPx - 8) << what << " element " << i;
+          }
+        }
+        // 1-Lipschitz between neighbours (what the margins and safe steps rely on), in 1/16 px.
+        const int stride = b.phi_stride;
+        for (std::size_t i = 0; i + stride + 1 < b.phi_q.size(); ++i) {
+          if ((i + 1) % stride != 0) ASSERT_LE(std::abs(b.phi_q[i] - b.phi_q[i + 1]), 17) << what;
+          ASSERT_LE(std::abs(b.phi_q[i] - b.phi_q[i + stride]), 17) << what;
+        }
+        EXPECT_EQ(b.margin_out, d.margin_out) << what;
+        EXPECT_EQ(b.margin_in, d.margin_in) << what;
+        EXPECT_EQ(b.contour_x, d.contour_x) << what;
+        EXPECT_EQ(b.contour_y, d.contour_y) << what;
+        EXPECT_EQ(b.edge_px, d.edge_px) << what;
+        EXPECT_EQ(b.boundary_px, d.boundary_px) << what;
+        EXPECT_EQ(b.background_boundary_px, d.background_boundary_px) << what;
+        EXPECT_EQ(cv::countNonZero(b.outside_set != d.outside_set), 0) << what;
+        // The float field is the exact one in both.
+        EXPECT_EQ(cv::countNonZero(banded.SignedDistanceField(0) != dense.SignedDistanceField(0)), 0) << what;
+        // Every image point is classified alike (the blurred mask where it is read).
+        std::mt19937 rng(5);
+        std::uniform_real_distribution<double> u(-0.5, 159.5), v(-0.5, 119.5);
+        for (int k = 0; k < 20000; ++k) {
+          const Eigen::Vector2d px(u(rng), v(rng));
+          const Eigen::Vector3d world = TestCamera().ViewingRay(px).origin + 0.5 * TestCamera().ViewingRay(px).direction;
+          ASSERT_EQ(banded.TestView(0, world), dense.TestView(0, world)) << what << " at " << px.transpose();
+        }
+      }
+}
+
+}  // namespace
+}  // namespace fvg
