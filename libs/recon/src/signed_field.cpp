@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <opencv2/imgproc.hpp>
 #include <vector>
 
@@ -134,18 +135,24 @@ Band FindBand(const cv::Mat& padded_coverage, int dilate_tiles) {
   b.tiles_x = (wp + kTile - 1) / kTile;
   b.tiles_y = (hp + kTile - 1) / kTile;
   std::vector<std::uint8_t> changed(static_cast<std::size_t>(b.tiles_x) * b.tiles_y, 0);
+  // Per row: which pixels differ from their right or lower neighbour (a loop the compiler
+  // vectorises), then per tile whether any does (8 bytes at a time).
+  std::vector<std::uint8_t> diff(static_cast<std::size_t>(b.tiles_x) * kTile, 0);
   for (int y = 0; y < hp; ++y) {
     const std::uint8_t* row = padded_coverage.ptr<std::uint8_t>(y);
     const std::uint8_t* next = y + 1 < hp ? padded_coverage.ptr<std::uint8_t>(y + 1) : row;
+    std::uint8_t* d = diff.data();
+    for (int x = 0; x + 1 < wp; ++x) d[x] = static_cast<std::uint8_t>((row[x] ^ row[x + 1]) | (row[x] ^ next[x]));
+    d[wp - 1] = static_cast<std::uint8_t>(row[wp - 1] ^ next[wp - 1]);
     std::uint8_t* trow = changed.data() + static_cast<std::size_t>(y / kTile) * b.tiles_x;
     for (int tx = 0; tx < b.tiles_x; ++tx) {
-      const int x0 = tx * kTile;
-      const int x1 = std::min(wp, x0 + kTile);
-      const int xh = std::min(wp - 1, x1);  // horizontal pairs (x, x + 1) with x < xh
-      unsigned diff = 0;
-      for (int x = x0; x < xh; ++x) diff |= static_cast<unsigned>(row[x] ^ row[x + 1]);
-      for (int x = x0; x < x1; ++x) diff |= static_cast<unsigned>(row[x] ^ next[x]);
-      if (diff) trow[tx] = 1;
+      std::uint64_t any = 0;
+      for (int k = 0; k < kTile; k += 8) {
+        std::uint64_t word;
+        std::memcpy(&word, d + tx * kTile + k, 8);
+        any |= word;
+      }
+      if (any) trow[tx] = 1;
     }
   }
   b.tile.assign(changed.size(), 0);
@@ -211,11 +218,21 @@ void BuildFieldsBanded(HullView& v, const cv::Mat& coverage, const cv::Mat& bina
     std::int16_t* out = v.phi_q.data() + static_cast<std::size_t>(y) * wp;
     const int dy = std::max(std::max(by0 - y, y - by1), 0);
     const int fy = std::min(y, hp - 1 - y);
-    for (int x = 0; x < wp; ++x) {
-      const int dx = std::max(std::max(bx0 - x, x - bx1), 0);
-      int d = has_mask ? std::max(dx, dy) : far;
-      if (frame_is_object) d = std::min(d, std::min(fy, std::min(x, wp - 1 - x)));
-      out[x] = static_cast<std::int16_t>(std::min(16 * d - 8, static_cast<int>(kQuantisedMax)));
+    if (!has_mask) {
+      for (int x = 0; x < wp; ++x) {
+        const int d = frame_is_object ? std::min(fy, std::min(x, wp - 1 - x)) : far;
+        out[x] = static_cast<std::int16_t>(std::min(16 * d - 8, static_cast<int>(kQuantisedMax)));
+      }
+    } else if (frame_is_object) {
+      for (int x = 0; x < wp; ++x) {
+        const int d = std::min(std::max(std::max(std::max(bx0 - x, x - bx1), 0), dy), std::min(fy, std::min(x, wp - 1 - x)));
+        out[x] = static_cast<std::int16_t>(std::min(16 * d - 8, static_cast<int>(kQuantisedMax)));
+      }
+    } else {
+      for (int x = 0; x < wp; ++x) {
+        const int d = std::max(std::max(std::max(bx0 - x, x - bx1), 0), dy);
+        out[x] = static_cast<std::int16_t>(std::min(16 * d - 8, static_cast<int>(kQuantisedMax)));
+      }
     }
   }
   const bool any_background = cv::countNonZero(padded) < static_cast<int>(padded.total());
@@ -311,15 +328,17 @@ void BuildFieldsBanded(HullView& v, const cv::Mat& coverage, const cv::Mat& bina
     // lower neighbours.
     std::vector<cv::Rect> blur_rects;
     for (const cv::Rect& r : run_rects) blur_rects.push_back(Clip(cv::Rect(r.x - 1, r.y - 1, r.width + 2, r.height + 2), wp, hp));
+    // Each rectangle is blurred from a copy of it and the kernel's reach around it (clipped
+    // where the image ends, which BORDER_REPLICATE then continues as the whole image's blur does).
     const int reach = kernel_radius + 1;
-    cv::Mat unit(hp, wp, CV_32F);
+    v.blurred.create(hp, wp, CV_32F);
+    cv::Mat unit, blurred_around;
     for (const cv::Rect& r : blur_rects) {
       const cv::Rect around = Clip(cv::Rect(r.x - reach, r.y - reach, r.width + 2 * reach, r.height + 2 * reach), wp, hp);
-      padded_coverage(around).convertTo(unit(around), CV_32F, 1.0 / 255.0);
+      padded_coverage(around).convertTo(unit, CV_32F, 1.0 / 255.0);
+      cv::GaussianBlur(unit, blurred_around, cv::Size(0, 0), sigma, sigma, cv::BORDER_REPLICATE);
+      blurred_around(r - around.tl()).copyTo(v.blurred(r));
     }
-    v.blurred.create(hp, wp, CV_32F);
-    for (const cv::Rect& r : blur_rects)
-      cv::GaussianBlur(unit(r), v.blurred(r), cv::Size(0, 0), sigma, sigma, cv::BORDER_REPLICATE);
     v.blurred_data = v.blurred.ptr<float>(0);
     v.blurred_stride = static_cast<int>(v.blurred.step1());
     // Margins (see BuildFieldsDense): only band pixels can raise them above 0.
@@ -427,37 +446,41 @@ void BuildFieldsBanded(HullView& v, const cv::Mat& coverage, const cv::Mat& bina
         v.edge_px.push_back(static_cast<float>(y));
       }
   }
-  // Sub-cells the outline may cross (see BuildFieldsDense): only cells with corners of both
-  // classes, all in the band.
-  constexpr int kSub = HullView::kContourSubdivision;
-  const cv::Mat& bl = v.blurred;
-  double grid[kSub + 1][kSub + 1];
-  for_band_rows(1, bl.rows - 2, [&](int y, int rx0, int rx1) {
-    const float* r0 = bl.ptr<float>(y);
-    const float* r1 = bl.ptr<float>(y + 1);
-    for (int x = std::max(rx0, 1); x < std::min(rx1, bl.cols - 2); ++x) {
-      const double b00 = r0[x], b10 = r0[x + 1], b01 = r1[x], b11 = r1[x + 1];
-      const double lo = std::min(std::min(b00, b10), std::min(b01, b11));
-      const double hi = std::max(std::max(b00, b10), std::max(b01, b11));
-      if (!(lo < 0.5 + 1e-9 && hi >= 0.5 - 1e-9)) continue;
-      for (int sy = 0; sy <= kSub; ++sy)
-        for (int sx = 0; sx <= kSub; ++sx) {
-          const double fx = static_cast<double>(sx) / kSub, fy = static_cast<double>(sy) / kSub;
-          const double a = b00 + fx * (b10 - b00);
-          const double b = b01 + fx * (b11 - b01);
-          grid[sy][sx] = a + fy * (b - a);
-        }
-      for (int sy = 0; sy < kSub; ++sy)
-        for (int sx = 0; sx < kSub; ++sx) {
-          const double c0 = grid[sy][sx], c1 = grid[sy][sx + 1], c2 = grid[sy + 1][sx], c3 = grid[sy + 1][sx + 1];
-          const double slo = std::min(std::min(c0, c1), std::min(c2, c3));
-          const double shi = std::max(std::max(c0, c1), std::max(c2, c3));
-          if (!(slo < 0.5 + 1e-9 && shi >= 0.5 - 1e-9)) continue;
-          v.contour_x.push_back(static_cast<float>(x - 1 + (sx + 0.5) / kSub));
-          v.contour_y.push_back(static_cast<float>(y - 1 + (sy + 0.5) / kSub));
-        }
-    }
+  // Sub-cells the outline may cross: only cells with corners of both classes, all in the band.
+  for_band_rows(1, v.blurred.rows - 2, [&](int y, int x0, int x1) {
+    AppendContourCells(v.blurred, y, std::max(x0, 1), std::min(x1, v.blurred.cols - 2), &v.contour_x, &v.contour_y);
   });
+}
+
+void AppendContourCells(const cv::Mat& blurred, int y, int x_begin, int x_end, std::vector<float>* xs,
+                        std::vector<float>* ys) {
+  constexpr int kSub = HullView::kContourSubdivision;
+  double grid[kSub + 1][kSub + 1];
+  const float* r0 = blurred.ptr<float>(y);
+  const float* r1 = blurred.ptr<float>(y + 1);
+  for (int x = x_begin; x < x_end; ++x) {
+    const double b00 = r0[x], b10 = r0[x + 1], b01 = r1[x], b11 = r1[x + 1];
+    const double lo = std::min(std::min(b00, b10), std::min(b01, b11));
+    const double hi = std::max(std::max(b00, b10), std::max(b01, b11));
+    if (!(lo < 0.5 + 1e-9 && hi >= 0.5 - 1e-9)) continue;
+    for (int sy = 0; sy <= kSub; ++sy)
+      for (int sx = 0; sx <= kSub; ++sx) {
+        const double fx = static_cast<double>(sx) / kSub, fy = static_cast<double>(sy) / kSub;
+        const double a = b00 + fx * (b10 - b00);
+        const double b = b01 + fx * (b11 - b01);
+        grid[sy][sx] = a + fy * (b - a);
+      }
+    for (int sy = 0; sy < kSub; ++sy)
+      for (int sx = 0; sx < kSub; ++sx) {
+        const double c0 = grid[sy][sx], c1 = grid[sy][sx + 1], c2 = grid[sy + 1][sx], c3 = grid[sy + 1][sx + 1];
+        const double slo = std::min(std::min(c0, c1), std::min(c2, c3));
+        const double shi = std::max(std::max(c0, c1), std::max(c2, c3));
+        if (!(slo < 0.5 + 1e-9 && shi >= 0.5 - 1e-9)) continue;
+        // Padded cell (x, y) spans image coordinates [x - 1, x] x [y - 1, y].
+        xs->push_back(static_cast<float>(x - 1 + (sx + 0.5) / kSub));
+        ys->push_back(static_cast<float>(y - 1 + (sy + 0.5) / kSub));
+      }
+  }
 }
 
 }  // namespace fvg::recon_detail

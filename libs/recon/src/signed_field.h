@@ -17,6 +17,7 @@
 //    reference's row-major order.
 #include <cstdint>
 #include <opencv2/core.hpp>
+#include <vector>
 
 #include "hull_internal.h"
 
@@ -34,6 +35,14 @@ void SquaredDistanceTransform(const cv::Mat& feature, cv::Mat* out);
 // background pixel (distance to the nearest object pixel) - 0.5, at an object pixel
 // -((distance to the nearest background pixel) - 0.5); CV_32F. OpenCV's precise transform.
 cv::Mat ExactSignedDistanceField(const cv::Mat& padded);
+
+// The classification is exactly "bilinear blurred >= 0.5" (the phi margins only shortcut it).
+// On any axis-aligned sub-rectangle of a cell a bilinear patch takes its extremes at the
+// corners, so a sub-cell (1 / HullView::kContourSubdivision px) whose corners are all >= 0.5
+// (all < 0.5) holds no boundary point; appends the centres (image pixels) of the others (with
+// 1e-9 of slack for rounding) of the padded cells (x, y), x in [x_begin, x_end), of `blurred`.
+void AppendContourCells(const cv::Mat& blurred, int y, int x_begin, int x_end, std::vector<float>* xs,
+                        std::vector<float>* ys);
 
 // Fills v.phi_q / phi_data / phi_stride and, with `subpixel`, blurred, margins, contour
 // sub-cells and edge pixels; the outline sets for the polar tables either way. v.phi (the

@@ -177,39 +177,11 @@ void BuildFieldsDense(HullView& v, const cv::Mat& coverage, const cv::Mat& binar
     // it). On any axis-aligned sub-rectangle of a cell a bilinear patch takes its extremes at
     // the corners, so a sub-cell whose corners are all >= 0.5 (all < 0.5) holds no boundary
     // point; the others are kept (with 1e-9 of slack for rounding).
-    constexpr int kSub = HullView::kContourSubdivision;
-    const cv::Mat& bl = v.blurred;  // padded: element (y + 1, x + 1) is pixel (x, y)
-    double grid[kSub + 1][kSub + 1];
     // Only cells between image pixels (padded 1 .. w): the tables certify nothing within
     // 2 px of the image edge, and a boundary point met there while walking out of the region
     // is covered by the S' pixels on the image edge (edge_px).
-    for (int y = 1; y + 2 < bl.rows; ++y) {
-      const float* r0 = bl.ptr<float>(y);
-      const float* r1 = bl.ptr<float>(y + 1);
-      for (int x = 1; x + 2 < bl.cols; ++x) {
-        const double b00 = r0[x], b10 = r0[x + 1], b01 = r1[x], b11 = r1[x + 1];
-        const double lo = std::min(std::min(b00, b10), std::min(b01, b11));
-        const double hi = std::max(std::max(b00, b10), std::max(b01, b11));
-        if (!(lo < 0.5 + 1e-9 && hi >= 0.5 - 1e-9)) continue;
-        for (int sy = 0; sy <= kSub; ++sy)
-          for (int sx = 0; sx <= kSub; ++sx) {
-            const double fx = static_cast<double>(sx) / kSub, fy = static_cast<double>(sy) / kSub;
-            const double a = b00 + fx * (b10 - b00);
-            const double b = b01 + fx * (b11 - b01);
-            grid[sy][sx] = a + fy * (b - a);
-          }
-        for (int sy = 0; sy < kSub; ++sy)
-          for (int sx = 0; sx < kSub; ++sx) {
-            const double c0 = grid[sy][sx], c1 = grid[sy][sx + 1], c2 = grid[sy + 1][sx], c3 = grid[sy + 1][sx + 1];
-            const double slo = std::min(std::min(c0, c1), std::min(c2, c3));
-            const double shi = std::max(std::max(c0, c1), std::max(c2, c3));
-            if (!(slo < 0.5 + 1e-9 && shi >= 0.5 - 1e-9)) continue;
-            // Padded cell (x, y) spans image coordinates [x - 1, x] x [y - 1, y].
-            v.contour_x.push_back(static_cast<float>(x - 1 + (sx + 0.5) / kSub));
-            v.contour_y.push_back(static_cast<float>(y - 1 + (sy + 0.5) / kSub));
-          }
-      }
-    }
+    for (int y = 1; y + 2 < v.blurred.rows; ++y)
+      recon_detail::AppendContourCells(v.blurred, y, 1, v.blurred.cols - 2, &v.contour_x, &v.contour_y);
   }
 }
 

@@ -17,7 +17,10 @@
 #include "fvg/io/image_io.h"
 #include "scene_fixture.h"
 
+#include <tbb/global_control.h>
+
 #include <cstdlib>
+#include <opencv2/core/utility.hpp>
 
 namespace {
 
@@ -105,7 +108,7 @@ void BM_SphereFastSetupOnly(benchmark::State& state) {
 // The reconstruction set-up from masks in memory to a ready hull test, centre and verified
 // sphere (PrepareSphereSetup: per-view centroid and contours, the hull test's per-view fields,
 // centroid rays, verified sphere, deepest point, the sphere around it), as fvg-reconstruct's
-// setup_ms reports it. Arg 0: the default construction; arg 1: the reference construction of
+// setup_ms reports it. First arg 0: the default construction; 1: the reference construction of
 // the per-view fields over the whole image (VisualHullTestOptions::dense_fields), in the same run.
 struct SetupInput {
   std::vector<Camera> cameras;
@@ -116,6 +119,12 @@ struct SetupInput {
 void TimeSetup(benchmark::State& state, const SetupInput& in) {
   SphereSetupOptions o;
   o.hull.dense_fields = state.range(0) != 0;
+  // Arg 1: threads (TBB and OpenCV). With 1 the CPU time column is all the work, which a loaded
+  // machine changes far less than the wall time.
+  const int threads = static_cast<int>(state.range(1));
+  const tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
+  const int opencv_threads = cv::getNumThreads();
+  cv::setNumThreads(threads);
   SphereSetup s;
   for (auto _ : state) {
     s = PrepareSphereSetup(in.cameras, in.masks, in.names, o);
@@ -127,6 +136,7 @@ void TimeSetup(benchmark::State& state, const SetupInput& in) {
   state.counters["masks_ms"] = s.times.masks;
   state.counters["spheres_ms"] = s.times.first_sphere + s.times.center_sphere;
   state.counters["inside_mm"] = s.center_inside_distance * 1000;
+  cv::setNumThreads(opencv_threads);
 }
 
 SetupInput FromScene(const testing::AnalyticScene& scene) {
@@ -195,9 +205,11 @@ BENCHMARK(BM_SphereFastTol025)->Arg(6000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SpherePaperTol025)->Arg(6000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SpherePaperTol04)->Arg(6000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SphereFastTol01)->Arg(6000)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_Setup)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_SetupHighFocal)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_SetupDataset)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+// {construction: 0 default, 1 dense reference; threads}
+#define FVG_SETUP_ARGS ->Args({0, 1})->Args({1, 1})->Args({0, 2})->Args({1, 2})->Unit(benchmark::kMillisecond)->UseRealTime()
+BENCHMARK(BM_Setup) FVG_SETUP_ARGS;
+BENCHMARK(BM_SetupHighFocal) FVG_SETUP_ARGS;
+BENCHMARK(BM_SetupDataset) FVG_SETUP_ARGS;
 BENCHMARK(BM_SpherePaperTol01)->Arg(6000)->Unit(benchmark::kMillisecond);
 
 }  // namespace
