@@ -225,14 +225,8 @@ void Reconstruct(const Args& a, const fvg::Dataset& dataset, fvg::Json& summary)
                         {"path", "masks in memory -> hull test, centre, bounding sphere -> " + a.method + " -> surface"}};
   // setup_time_ms part by part, and what comes before it (reading, per-view masks) and beside it
   // (the consistency check, which is not part of setup_time_ms).
-  summary["setup_ms"] = {{"read_masks", setup.times.read_masks},
-                         {"masks", setup.times.masks},
-                         {"hull_test", setup.times.hull_test},
-                         {"centroid_rays", setup.times.centroid_rays},
-                         {"first_sphere", setup.times.first_sphere},
-                         {"deepest_point", setup.times.deepest_point},
-                         {"center_sphere", setup.times.center_sphere},
-                         {"consistency", consistency_ms}};
+  summary["setup_ms"] = setup.times.ToJson();
+  summary["setup_ms"]["consistency"] = consistency_ms;
   summary["total_time_ms"] = total.ElapsedMs();
   summary["outside_image"] = a.outside_image;
   summary["boundary"] = a.boundary;

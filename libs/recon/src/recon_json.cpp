@@ -2,9 +2,17 @@
 // result type, apart from the algorithms that compute them.
 #include "fvg/recon/multi_center.h"
 #include "fvg/recon/silhouette_consistency.h"
+#include "fvg/recon/sphere_setup.h"
 #include "fvg/recon/surface_io.h"
 
 namespace fvg {
+
+Json SphereSetup::Times::ToJson() const {
+  return {{"read_masks", read_masks},       {"masks", masks},
+          {"hull_test", hull_test},         {"centroid_rays", centroid_rays},
+          {"first_sphere", first_sphere},   {"deepest_point", deepest_point},
+          {"center_sphere", center_sphere}};
+}
 
 Json CenterSummary::ToJson() const {
   return {{"center", {center.x(), center.y(), center.z()}},

@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "fvg/core/json.h"
 #include "fvg/io/dataset.h"
 #include "fvg/recon/center.h"
 #include "fvg/recon/sphere_compression.h"
@@ -115,6 +116,7 @@ struct SphereSetup {
     double first_sphere = 0.0;   // verified sphere around it (EstimateBoundingSphere)
     double deepest_point = 0.0;  // coarse carve, pattern search, inside distance of the centre
     double center_sphere = 0.0;  // the sphere around the chosen centre
+    Json ToJson() const;         // the fields by name (summary.json `setup_ms`)
   } times;
 };
 
