@@ -178,6 +178,19 @@ void FillWrench(Grasp* grasp, const SurfaceSnapshot& surface, const WrenchQualit
   grasp->wrench = EvaluateWrenchQuality(positions, normals, surface.center, options);
 }
 
+// Mean distance between grid neighbours that are both usable, over the first 4000 such pairs
+// (0 when there is none).
+double MeanGridSpacing(const SurfaceSnapshot& surface, const internal::NeighbourSearch& search) {
+  double spacing = 0.0;
+  int pairs = 0;
+  for (std::size_t i = 0; i < surface.positions.size() && pairs < 4000; ++i) {
+    if (search.Lost(static_cast<int>(i))) continue;
+    for (int nb : surface.topology->neighbors[i])
+      if (nb >= 0 && !search.Lost(nb)) spacing += (surface.positions[nb] - surface.positions[i]).norm(), ++pairs;
+  }
+  return pairs > 0 ? spacing / pairs : 0.0;
+}
+
 double CombinationsPerMove(const HandModel& hand) { return std::pow(9.0, hand.finger_count()); }
 
 }  // namespace
@@ -261,14 +274,7 @@ bool LocalGraspPlanner::Initialize(const SurfaceSnapshot& first) {
   // ring of grid spacing (a flat object: its target and ring would start under the clearance).
   double plane_offset = 0.0;
   if (std::isfinite(m.options.min_contact_height)) {
-    double spacing = 0.0;
-    int pairs = 0;
-    for (std::size_t i = 0; i < first.positions.size() && pairs < 4000; ++i) {
-      if (m.search.Lost(static_cast<int>(i))) continue;
-      for (int nb : first.topology->neighbors[i])
-        if (nb >= 0 && !m.search.Lost(nb)) spacing += (first.positions[nb] - first.positions[i]).norm(), ++pairs;
-    }
-    if (pairs > 0) spacing /= pairs;
+    const double spacing = MeanGridSpacing(first, m.search);
     const double lowest = m.options.min_contact_height + 1.5 * spacing;
     if (c.z() < lowest) plane_offset = std::min(lowest - c.z(), 0.8 * radius);
   }
@@ -506,14 +512,8 @@ PalmSearchResult ChoosePalmForSurface(const HandModel& hand, const SurfaceSnapsh
     return best;
   }
   // The band around a plane: a few grid spacings, so that every side has candidates.
-  double spacing = 0.0;
-  int pairs = 0;
-  for (std::size_t k = 0; k < usable.size() && pairs < 4000; ++k) {
-    const int i = usable[k];
-    for (int nb : surface.topology->neighbors[i])
-      if (nb >= 0 && !search.Lost(nb)) spacing += (surface.positions[nb] - surface.positions[i]).norm(), ++pairs;
-  }
-  spacing = pairs > 0 ? spacing / pairs : 0.01 * (hi - lo).norm();
+  double spacing = MeanGridSpacing(surface, search);
+  if (!(spacing > 0.0)) spacing = 0.01 * (hi - lo).norm();
   const double band = 2.0 * spacing;
   const double lowest = std::isfinite(options.min_contact_height) ? options.min_contact_height + band : lo.z();
   const double yaw = options.initial_azimuth_deg * kDeg;
