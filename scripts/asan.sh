@@ -24,7 +24,7 @@ echo "[asan] build finished in $(( $(date +%s) - start )) s" >&2
 # Leaks are reported too (LeakSanitizer); scripts/asan.supp lists the third-party ones.
 export ASAN_OPTIONS="halt_on_error=1:abort_on_error=1:detect_leaks=1:detect_stack_use_after_return=0:${ASAN_OPTIONS:-}"
 export LSAN_OPTIONS="suppressions=$root/scripts/asan.supp:print_suppressions=0:${LSAN_OPTIONS:-}"
-export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:${UBSAN_OPTIONS:-}"
+export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:suppressions=$root/scripts/ubsan.supp:${UBSAN_OPTIONS:-}"
 test_start=$(date +%s)
 ctest --test-dir "$build" -j"$jobs" --output-on-failure --timeout 3600 "$@"
 echo "[asan] tests finished in $(( $(date +%s) - test_start )) s; all done in $(( $(date +%s) - start )) s" >&2

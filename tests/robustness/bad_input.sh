@@ -32,7 +32,15 @@ expect() {
   local app="$1"; shift
   local err="$work/stderr"
   (
-    [ -n "$vmem" ] && ulimit -v "$vmem"
+    if [ -n "$vmem" ]; then
+      # AddressSanitizer reserves terabytes of shadow address space, which ulimit -v forbids: a
+      # sanitized app gets the same bound as ASan's own allocation limit instead.
+      if ldd "$bin/$app" 2>/dev/null | grep -q libasan; then
+        export ASAN_OPTIONS="${ASAN_OPTIONS:-}:allocator_may_return_null=0:max_allocation_size_mb=$((vmem / 1024))"
+      else
+        ulimit -v "$vmem"
+      fi
+    fi
     exec timeout -s KILL "$limit" "$bin/$app" --quiet "$@"
   ) >"$work/stdout" 2>"$err" </dev/null
   local rc=$?
