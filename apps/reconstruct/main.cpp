@@ -143,7 +143,7 @@ fvg::ReconstructionResult RunMethod(const Args& a, const fvg::Reconstructor& met
   }
   if (a.figures) snapshots->push_back(run->Snapshot());
   // Progress in centres (at most max_centers; usually far fewer are needed).
-  fvg::Progress progress("compressing", run->Now().total, true, "centres");
+  fvg::Progress progress("compressing", run->Now().total, true, run->Now().unit);
   progress.SetTotalIsBound(true);
   while (!run->Done()) {
     run->Step();

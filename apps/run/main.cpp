@@ -16,13 +16,15 @@
 
 int main(int argc, char** argv) {
   fvg::PipelineOptions options;
-  std::string mode = "threaded", masks, compression_mode = fvg::ToString(options.compression.mode), threshold_mode,
+  std::string mode = "threaded", masks, threshold_mode,
               outside = fvg::ToString(options.hull.outside_image), center = fvg::ToString(options.center),
               suspects = "keep", table_plane = fvg::ToString(options.table_plane);
   std::string objective = fvg::ToString(options.planner.objective);
   std::vector<double> offset;
   bool no_centring = false, no_figures = false;
-  int ns = options.compression.ns;
+  // The planner follows the surface step by step: the methods that grow it so (the sphere methods).
+  const auto progressive = [](const fvg::Reconstructor& m) { return m.GetTraits().progressive; };
+  fvg::MethodFlags method_flags;
   double pose_error_mm = 0.0;
 
   fvg::SilhouetteOptions sil;
@@ -40,10 +42,8 @@ int main(int argc, char** argv) {
         ->check(CLI::IsMember({"threaded", "lock-step", "lockstep"}))->capture_default_str();
     app.add_flag("--compare-modes", options.compare_modes,
                  "Also run the other mode on the same input and report the differences");
-    app.add_option("--ns", ns, "Points of the reconstruction sphere")
-        ->check(fvg::WithinLimit(6, fvg::limits::kSpherePoints))->capture_default_str();
-    // The planner follows the surface step by step: the methods that grow it so (the sphere methods).
-    fvg::AddMethodOption(app, compression_mode, [](const fvg::Reconstructor& m) { return m.GetTraits().progressive; });
+    fvg::AddMethodOption(app, options.method, progressive);
+    method_flags.Add(app, progressive);  // their options (--ns, --max-centers, --tolerance-px, ...)
     app.add_option("--hand", options.hand_file, "Hand description (JSON; default: three-finger hand)");
     app.add_option("--max-cei", options.planner.max_cei_deg, "Phi_CEI (deg)")->capture_default_str();
     app.add_option("--max-eegi", options.planner.max_eegi_deg, "Phi_EEGI (deg)")->capture_default_str();
@@ -93,10 +93,6 @@ int main(int argc, char** argv) {
     fvg::AddSuspectViewsOption(app, suspects);
     fvg::AddOutsideImageOption(app, outside);
     fvg::AddCenterMethodOption(app, center);
-    app.add_option("--max-centers", options.coverage.max_centers,
-                   "Sphere methods: centres at most, for hulls that are not star-shaped around one (0 = plain "
-                   "compression from the main centre, no visibility test)")
-        ->check(CLI::Range(0, 64))->capture_default_str();
     fvg::AddTablePlaneOption(app, table_plane);
     app.add_flag("--no-figures", no_figures, "Do not draw figures");
     app.add_option("--figure-width", options.figure_width, "Figure width (px)")->capture_default_str();
@@ -107,8 +103,7 @@ int main(int argc, char** argv) {
     fvg::ParseOptionValues([&] {  // bad values are command-line errors (exit 2)
     options.mode = fvg::ParseExecutionMode(mode);
     options.planner.objective = fvg::ParsePlannerObjective(objective);
-    options.compression.ns = ns;
-    options.compression.mode = fvg::ParseCompressionMode(compression_mode);
+    options.method_options = method_flags.Values();
     options.intrinsics.fy = options.intrinsics.fx;
     options.intrinsics.cx = 0.5 * (options.intrinsics.width - 1);
     options.intrinsics.cy = 0.5 * (options.intrinsics.height - 1);
@@ -130,8 +125,6 @@ int main(int argc, char** argv) {
     }
     if (fill_holes) target.fill_holes = true;
     options.suspect_views = fvg::ParseSuspectAction(suspects);
-    options.coverage.enabled = options.coverage.max_centers > 0;
-    options.coverage.max_centers = std::max(1, options.coverage.max_centers);
     options.center = fvg::ParseCenterChoice(center);
     options.hull.outside_image = fvg::ParseOutsideImagePolicy(outside);
     if (!masks.empty()) {

@@ -11,6 +11,8 @@
 
 #include "fvg/core/error.h"
 #include "fvg/core/fs.h"
+#include "fvg/grasp/synthetic.h"
+#include "fvg/methods/reconstructor.h"
 #include "fvg/pipeline/pipeline.h"
 #include "fvg/sim/render_dataset.h"
 #include "fvg_test.h"
@@ -22,7 +24,7 @@ PipelineOptions SmallRun(const std::string& object, ExecutionMode mode) {
   PipelineOptions options;
   options.object = object;
   options.intrinsics = DefaultIntrinsics(240, 180, 300.0);
-  options.compression.ns = 1500;
+  options.method_options["ns"] = 1500;
   options.mode = mode;
   options.figures = false;
   options.progress = false;
@@ -92,6 +94,111 @@ TEST(EndToEnd, SmoothPrismLockStepGraspHoldsOnTheObject) {
   EXPECT_LT(t.max_gap, 0.005) << "largest contact gap to the prism " << t.max_gap;
   EXPECT_EQ(t.wrench.torque_scale, r.run.planner.torque_scale);
   ASSERT_TRUE(r.summary["grasp"].contains("ground_truth"));
+}
+
+// A method the pipeline has only through the registry: a spherical front shrinking from the
+// start sphere onto the sphere of radius `front-radius` around the input's centre, in
+// `front-steps` steps (MakeCompressionSequence: steps + 1 snapshots), every point fixed once the front reaches it.
+class ShrinkingFrontRun : public ProgressiveReconstruction {
+ public:
+  ShrinkingFrontRun(const ReconstructionInput& input, double radius, int steps)
+      : surface_radius_(radius),
+        sequence_(MakeCompressionSequence(
+            SampleShapeSnapshot(AnalyticShape::Sphere(input.center, radius), MakeSphereGridTopology(16), true),
+            input.radius, steps)) {}
+  bool Done() const override { return next_ == sequence_.size(); }
+  void Step() override { next_ = std::min(next_ + 1, sequence_.size()); }
+  std::shared_ptr<const SurfaceSnapshot> Snapshot() const override {
+    return std::make_shared<SurfaceSnapshot>(sequence_[std::max<std::size_t>(next_, 1) - 1]);
+  }
+  Progress Now() const override { return {next_, sequence_.size(), "front", "snapshots"}; }
+  ReconstructionResult Finish() override {
+    ReconstructionResult r;
+    r.method = "shrinking-front";
+    r.snapshot = Snapshot();
+    r.points = r.snapshot->positions;
+    r.message = "front at " + std::to_string(surface_radius_) + " m";
+    r.details = {{"front_radius", surface_radius_}};
+    return r;
+  }
+
+ private:
+  double surface_radius_;
+  std::vector<SurfaceSnapshot> sequence_;
+  std::size_t next_ = 1;  // snapshots shown so far (the full sphere from the start)
+};
+
+class ShrinkingFront : public Reconstructor {
+ public:
+  std::string Name() const override { return "shrinking-front"; }
+  std::string Description() const override { return "a sphere front shrinking onto a given radius (a test method)"; }
+  Traits GetTraits() const override {
+    Traits t;
+    t.progressive = true;
+    return t;
+  }
+  std::vector<MethodOption> Options() const override {
+    return {{"front-radius", "shrinking-front: final radius (m)", radius_, {}, 0.0, 1.0},
+            {"front-steps", "shrinking-front: steps of the front", steps_, {}, 1.0, 100.0}};
+  }
+  ReconstructionResult Run(const ReconstructionInput& input) const override {
+    ShrinkingFrontRun run(input, radius_, steps_);
+    while (!run.Done()) run.Step();
+    return run.Finish();
+  }
+  std::unique_ptr<ProgressiveReconstruction> Start(const ReconstructionInput& input) const override {
+    return std::make_unique<ShrinkingFrontRun>(input, radius_, steps_);
+  }
+
+ protected:
+  void Set(const std::string& name, const Json& value) override {
+    if (name == "front-radius") radius_ = value.get<double>();
+    if (name == "front-steps") steps_ = value.get<int>();
+  }
+  bool Check(std::string* why) const override {
+    if (radius_ > 0.0) return true;
+    if (why) *why = "front-radius must be > 0";
+    return false;
+  }
+
+ private:
+  double radius_ = 0.05;
+  int steps_ = 12;
+};
+
+// fvg-run's path takes its method from the registry: one registered in this test runs end to
+// end, the planner follows its snapshots, and the grasp lies on its surface (the sphere of 4 cm
+// around the centre the set-up found, inside the rendered 5 cm sphere).
+TEST(EndToEnd, AMethodAddedToTheRegistryRunsEndToEnd) {
+  static const bool registered = [] {
+    RegisterReconstructor("shrinking-front", [] { return std::make_unique<ShrinkingFront>(); });
+    return true;
+  }();
+  ASSERT_TRUE(registered);
+  PipelineOptions options = SmallRun("sphere", ExecutionMode::kLockStep);
+  options.method = "shrinking-front";
+  options.method_options = {{"front-radius", 0.04}, {"front-steps", 10}};
+  const PipelineResult r = RunPipeline(options);
+  EXPECT_EQ(r.run.reconstruction.method, "shrinking-front");
+  EXPECT_EQ(r.run.stats.snapshots_published, 11);  // the start sphere and 10 steps
+  EXPECT_EQ(r.run.stats.planner_updates, 11);      // lock-step: the planner sees every snapshot
+  ASSERT_EQ(r.run.planner.grasp.contacts.size(), 3u);
+  for (const auto& c : r.run.planner.grasp.contacts)
+    EXPECT_NEAR((c.position - r.center).norm(), 0.04, 1e-9) << c.position.transpose();
+  EXPECT_TRUE(r.run.planner.grasp.wrench.force_closure);
+  EXPECT_EQ(r.summary.at("method"), "shrinking-front");
+  EXPECT_EQ(r.summary.at("planning").at("reconstruction").at("front_radius"), 0.04);
+
+  // A method that does not grow its surface step by step is refused before anything runs.
+  options.method = "voxel";
+  options.method_options = Json::object();
+  std::string why;
+  EXPECT_FALSE(options.Check(&why));
+  EXPECT_NE(why.find("step by step"), std::string::npos) << why;
+  options.method = "sphere";
+  options.method_options = {{"nss", 1000}};  // misspelt
+  EXPECT_FALSE(options.Check(&why));
+  EXPECT_NE(why.find("nss"), std::string::npos) << why;
 }
 
 TEST(EndToEnd, ThreadedCompletesAndPassesTheThresholds) {

@@ -20,7 +20,7 @@ TEST(RunReportBrowser, ThreeDViewShowsTheSurfaceAndContacts) {
   PipelineOptions options;
   options.object = "sphere";
   options.intrinsics = DefaultIntrinsics(240, 180, 300.0);
-  options.compression.ns = 1500;
+  options.method_options["ns"] = 1500;
   options.mode = ExecutionMode::kLockStep;
   options.figures = false;
   options.progress = false;

@@ -1,5 +1,7 @@
 #include "fvg/methods/method_flags.h"
 
+#include <algorithm>
+
 #include "fvg/app/app.h"
 
 namespace fvg {
@@ -16,8 +18,11 @@ CLI::Option* AddMethodOption(CLI::App& app, std::string& method, const std::func
   return app.add_option("--method", method, help)->check(CLI::IsMember(names))->capture_default_str();
 }
 
-void MethodFlags::Add(CLI::App& app) {
+void MethodFlags::Add(CLI::App& app, const std::function<bool(const Reconstructor&)>& keep) {
   for (const SharedMethodOption& shared : RegisteredMethodOptions()) {
+    if (keep && std::none_of(shared.methods.begin(), shared.methods.end(),
+                             [&](const std::string& name) { return keep(*MakeReconstructor(name)); }))
+      continue;
     const MethodOption& o = shared.option;
     Bound& b = bound_.emplace_back();
     b.name = o.name;

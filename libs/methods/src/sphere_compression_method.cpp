@@ -29,7 +29,7 @@ class SphereRun : public ProgressiveReconstruction {
     const MultiCenterSummary& s = run_.Summary();
     const std::size_t max_centers = static_cast<std::size_t>(coverage_.max_centers);
     return {std::min(s.centers.size(), max_centers - 1), max_centers,
-            "centres, iteration " + std::to_string(s.iterations)};
+            "centres, iteration " + std::to_string(s.iterations), "centres"};
   }
 
   ReconstructionResult Finish() override {

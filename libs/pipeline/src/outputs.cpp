@@ -135,7 +135,7 @@ void WriteRunFigures(PipelineResult* result, const PipelineOptions& options, con
   const Camera steps_view = OrbitCamera(result->sphere.center, result->sphere.radius, -60.0, 25.0, 480, 360);
   WriteReconstructionStepsFigure(dir / "figures/reconstruction_steps.png", run.stats.snapshots, steps_view, 6,
                                  "sphere compression, ns = " + std::to_string(final_surface.positions.size()) +
-                                     " (" + ToString(run.compression.mode) + " mode)");
+                                     " (" + run.reconstruction.method + ")");
   add("reconstruction_steps.png");
 
   const SceneExtent extent = ExtentOf(final_surface);
@@ -238,8 +238,9 @@ Json RunSummaryJson(const PipelineResult& result, const PipelineOptions& options
                           {"extent_radius", result.sphere.extent_radius},
                           {"grow_steps", result.sphere.grow_steps},
                           {"message", result.sphere.message}};
-  j["ns"] = result.run.compression.points_total;
-  j["planning"] = result.run.ToJson(result.hand);
+  j["method"] = options.method;
+  j["ns"] = result.run.sphere_points();
+  j["planning"] = result.run.ToJson();
   j["grasp"] = GraspSummaryJson(result.run.planner, options.planner);
   if (result.grasp_truth) {
     const Json truth = GroundTruthToJson(*result.grasp_truth);
@@ -252,7 +253,7 @@ Json RunSummaryJson(const PipelineResult& result, const PipelineOptions& options
   if (result.accuracy) j["accuracy"] = result.accuracy->ToJson();
   j["time_to_final_grasp_ms"] = result.run.stats.time_to_final_grasp_ms;
   if (result.other_run) {
-    j["other_run"] = result.other_run->ToJson(result.hand);
+    j["other_run"] = result.other_run->ToJson();
     j["mode_comparison"] = CompareRuns(result.run, *result.other_run);
   }
   j["figures"] = result.figures;
@@ -309,7 +310,7 @@ void WriteRunReport(const PipelineResult& result, const PipelineOptions& options
   report.AddParagraph("Floating Visual Grasp, end to end: " +
                       std::string(options.object.empty() ? "real dataset " : "simulated object ") + result.input +
                       ", " + std::to_string(result.dataset.views.size()) + " views, ns = " +
-                      std::to_string(run.compression.points_total) + ", " + ToString(run.mode) + " mode.");
+                      std::to_string(run.sphere_points()) + ", " + run.reconstruction.method + ", " + ToString(run.mode) + " mode.");
   report.AddSection("Result");
   report.AddTable(Json{{"planner status", ToString(run.planner.status)},
                        {"planner message", run.planner.message},
@@ -322,8 +323,8 @@ void WriteRunReport(const PipelineResult& result, const PipelineOptions& options
                        {"time to final grasp (ms)", run.stats.time_to_final_grasp_ms},
                        {"whole run (ms)", result.total_ms},
                        {"reconstruction iterations", run.stats.reconstruction_iterations},
-                       {"points fixed / lost", std::to_string(run.compression.points_fixed) + " / " +
-                                                   std::to_string(run.compression.points_lost)},
+                       {"points fixed / lost", std::to_string(run.reconstruction.points.size()) + " / " +
+                                                   std::to_string(run.points_lost())},
                        {"planner snapshots seen / published", std::to_string(run.stats.planner_updates) + " / " +
                                                                   std::to_string(run.stats.snapshots_published)}},
                   "final grasp");
@@ -442,7 +443,13 @@ void WriteRunReport(const PipelineResult& result, const PipelineOptions& options
   report.AddSection("Reconstruction");
   figure("reconstruction_steps.png", "Intermediate steps of the sphere compression seen from one view (paper "
                                      "Fig. 4): fixed points blue (shaded), moving grey, entered once orange.");
-  report.AddTable(run.ToJson(result.hand)["compression"], "sphere compression");
+  {
+    // The method's summary: its single values (lists such as the centres stay in summary.json).
+    Json table = Json::object();
+    for (const auto& [key, value] : run.ToJson()["reconstruction"].items())
+      if (!value.is_array() && !value.is_object()) table[key] = value;
+    report.AddTable(table, "reconstruction (" + run.reconstruction.method + ")");
+  }
 
   report.AddSection("Files");
   report.AddRawHtml(

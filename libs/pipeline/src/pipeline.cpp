@@ -5,6 +5,7 @@
 #include <random>
 #include <sstream>
 
+#include "fvg/core/demand.h"
 #include "fvg/core/error.h"
 #include "fvg/core/fs.h"
 #include "fvg/core/progress.h"
@@ -57,11 +58,18 @@ bool PipelineOptions::Check(std::string* why) const {
   }
   if (!silhouette.Check(&s)) return fail("silhouette options: " + s);
   if (!dataset_silhouette.Check(&s)) return fail("silhouette options: " + s);
-  if (!coverage.Check(&s)) return fail("coverage: " + s);
   if (refine_poses && !refinement.Check(&s)) return fail("pose refinement: " + s);
   if (!hull.Check(&s)) return fail("visual hull: " + s);
   if (!bounding.Check(&s)) return fail("bounding sphere: " + s);
-  if (!compression.Check(&s)) return fail("reconstruction: " + s);
+  try {
+    CheckMethodOptionNames(method_options);
+    const std::unique_ptr<Reconstructor> m = MakeReconstructor(method, method_options);
+    if (!m->GetTraits().progressive)
+      return fail("method " + method + " does not grow its surface step by step, which the planner follows "
+                  "(a progressive method: sphere or sphere-paper)");
+  } catch (const Error& e) {
+    return fail(std::string("reconstruction: ") + e.what());
+  }
   if (!planner.Check(&s)) return fail("planner: " + s);
   if (!trajectories.Check(&s)) return fail("trajectories: " + s);
   if (!grasp_truth.Check(&s)) return fail(s);
@@ -73,7 +81,16 @@ bool PipelineOptions::Check(std::string* why) const {
   return true;
 }
 
-Json PlanningRun::ToJson(const HandModel& hand) const {
+std::size_t PlanningRun::points_lost() const {
+  return reconstruction.details.value("points_lost", std::size_t{0});
+}
+
+std::size_t PlanningRun::sphere_points() const {
+  const std::size_t surface = stats.final_snapshot ? stats.final_snapshot->positions.size() : 0;
+  return reconstruction.details.value("main_rays", surface);
+}
+
+Json PlanningRun::ToJson() const {
   Json j = stats.ToJson();
   j["planner_status"] = fvg::ToString(planner.status);
   j["planner_message"] = planner.message;
@@ -88,17 +105,14 @@ Json PlanningRun::ToJson(const HandModel& hand) const {
   j["contact_grid_indices"] = g.indices();
   j["planner_moves"] = planner.moves;
   j["planner_targets"] = planner.targets.size();
-  j["coverage"] = coverage.ToJson();
-  j["compression"] = {{"mode", fvg::ToString(compression.mode)},
-                      {"iterations", compression.iterations},
-                      {"points_total", compression.points_total},
-                      {"points_fixed", compression.points_fixed},
-                      {"points_lost", compression.points_lost},
-                      {"points_moving", compression.points_moving},
-                      {"termination", fvg::ToString(compression.termination)},
-                      {"message", compression.message},
-                      {"time_ms", compression.time_ms}};
-  (void)hand;
+  // The method's own summary, with what every method reports (as fvg-reconstruct's summary.json).
+  Json r = reconstruction.details;
+  r["method"] = reconstruction.method;
+  r["status"] = fvg::ToString(reconstruction.status);
+  r["message"] = reconstruction.message;
+  r["time_ms"] = reconstruction.time_ms;
+  r["points_fixed"] = reconstruction.points.size();
+  j["reconstruction"] = std::move(r);
   return j;
 }
 
@@ -171,42 +185,47 @@ std::string Ms(double ms) {
   return s.str();
 }
 
-PlanningRun RunPlanning(ExecutionMode mode, const std::shared_ptr<const VisualHullTest>& hull,
-                        const BoundingSphere& sphere, const PipelineOptions& options,
-                        const HandModel& hand, bool keep_snapshots, const std::optional<double>& table_z) {
+// The views, their point test and the verified sphere, as every method of the registry takes them.
+struct PlanningInput {
+  ReconstructionInput reconstruction;
+  std::optional<double> table_z;  // height of the table that bounds the hull, when one does
+};
+
+PlanningRun RunPlanning(ExecutionMode mode, const PlanningInput& input, const PipelineOptions& options,
+                        const HandModel& hand, bool keep_snapshots) {
   const Stopwatch setup;
-  MultiCenterCompression compression(hull, sphere.center, sphere.radius, options.compression, options.coverage);
+  const std::unique_ptr<Reconstructor> method = MakeReconstructor(options.method, options.method_options);
+  const std::unique_ptr<ProgressiveReconstruction> reconstruction = method->Start(input.reconstruction);
+  FVG_DEMAND(reconstruction != nullptr, "PipelineOptions::Check lets only progressive methods through");
+  const std::optional<double>& table_z = input.table_z;
   LocalPlannerOptions planner_options = options.planner;
   // Fingertips cannot reach the part of the object that rests on the table.
   if (table_z)
     planner_options.min_contact_height = std::max(planner_options.min_contact_height, *table_z + options.table_clearance);
   LocalGraspPlanner planner(hand, planner_options);
-  MultiCenterCompressionProducer producer(&compression);
   PlannerConsumer consumer(&planner);
   ConcurrentOptions concurrent;
   concurrent.mode = mode;
   concurrent.keep_snapshots = keep_snapshots;
-  // Progress in centres (at most max_centers; usually far fewer are needed).
-  const std::size_t max_centers = static_cast<std::size_t>(std::max(1, options.coverage.max_centers));
-  auto progress =
-      std::make_shared<Progress>(std::string("reconstruct, ") + ToString(mode), max_centers, options.progress, "centres");
+  // Progress in the method's units (sphere methods: centres, at most max-centers, usually far
+  // fewer). on_published runs on the thread that steps the method, so Now() may be asked there.
+  const ProgressiveReconstruction::Progress start = reconstruction->Now();
+  auto progress = std::make_shared<Progress>(options.method + ", " + ToString(mode), start.total, options.progress,
+                                             start.unit);
   progress->SetTotalIsBound(true);
-  concurrent.on_published = [progress, max_centers](const SurfaceSnapshot& s) {
+  const ProgressiveReconstruction* stepped = reconstruction.get();
+  concurrent.on_published = [progress, stepped](const SurfaceSnapshot& s) {
     std::size_t fixed = 0;
     for (const auto state : s.states) fixed += state == PointState::kFixed;
-    progress->Step(std::min(std::max<std::size_t>(1, s.centers.size()), max_centers) - 1,
-                   std::to_string(fixed) + " points fixed after iteration " + std::to_string(s.iteration));
+    const ProgressiveReconstruction::Progress now = stepped->Now();
+    progress->Step(std::min(now.done, now.total), now.note + ", " + std::to_string(fixed) + " points fixed");
   };
   PlanningRun run;
   run.mode = mode;
   run.setup_ms = setup.ElapsedMs();
-  run.stats = RunReconstructionAndPlanning(producer, consumer, concurrent);
+  run.stats = RunReconstructionAndPlanning(*reconstruction, consumer, concurrent);
   run.planner = planner.Result();
-  run.coverage = compression.Summary();
-  run.compression = compression.MainSummary();
-  run.compression.points_fixed = run.coverage.points_fixed;
-  run.compression.points_lost = run.coverage.points_lost;
-  run.compression.points_total = run.coverage.main_rays;
+  run.reconstruction = reconstruction->Finish();
   run.trajectories = PlanFingerTrajectories(run.planner, hand, options.trajectories);
   for (const auto& t : run.trajectories) run.finger_paths.push_back(t.Path());
   return run;
@@ -416,8 +435,7 @@ PipelineResult RunPipeline(const PipelineOptions& options) {
   }
 
   // ---- Centre and bounding sphere ----
-  std::shared_ptr<const VisualHullTest> hull;
-  std::optional<double> table_z;  // height of the table that bounds the hull, when one does
+  PlanningInput planning;
   stage("center", [&] {
     // Simulation: the table z = 0 unless --table-plane off. A dataset: the table it states
     // (fvg-render's scene.table), or z = 0 with --table-plane on.
@@ -428,14 +446,14 @@ PipelineResult RunPipeline(const PipelineOptions& options) {
       plane = ChooseSupportPlane(options.table_plane, result.dataset);
     }
     result.table_plane = plane.has_value();
-    if (plane) table_z = -(*plane)[3];
+    if (plane) planning.table_z = -(*plane)[3];
     // The same set-up as fvg-reconstruct: centre inside the hull (deepest point by default),
     // verified sphere, the dataset's own sphere when the silhouettes bound none.
     SphereSetupOptions so;
     so.hull = options.hull;
     if (plane) {
       so.hull.support_plane = plane;
-      log("table plane z = " + std::to_string(*table_z) + " bounds the visual hull (nothing below the table is object)");
+      log("table plane z = " + std::to_string(*planning.table_z) + " bounds the visual hull (nothing below the table is object)");
     }
     so.sphere = options.bounding;
     so.center = options.center;
@@ -449,7 +467,13 @@ PipelineResult RunPipeline(const PipelineOptions& options) {
     result.center_method = setup.center_method;
     result.center_message = setup.center_message;
     result.sphere = setup.sphere;
-    hull = setup.hull;
+    ReconstructionInput& input = planning.reconstruction;
+    input.cameras = result.cameras;
+    input.masks = masks;
+    input.hull_options = so.hull;
+    input.hull = setup.hull;
+    input.center = setup.center;
+    input.radius = setup.sphere.radius;
     std::ostringstream msg;
     msg << "centre (" << result.center.transpose() << "): " << setup.center_message << "; bounding sphere radius "
         << result.sphere.radius << " m (" << result.sphere.message << ")";
@@ -458,7 +482,7 @@ PipelineResult RunPipeline(const PipelineOptions& options) {
 
   // ---- Reconstruction || planning ----
   stage("reconstruction_and_planning", [&] {
-    result.run = RunPlanning(options.mode, hull, result.sphere, options, result.hand, true, table_z);
+    result.run = RunPlanning(options.mode, planning, options, result.hand, true);
     const auto& st = result.run.stats;
     const PlannerResult& planned = result.run.planner;
     double updates_ms = 0.0;
@@ -505,7 +529,7 @@ PipelineResult RunPipeline(const PipelineOptions& options) {
     const ExecutionMode other =
         options.mode == ExecutionMode::kThreaded ? ExecutionMode::kLockStep : ExecutionMode::kThreaded;
     stage("compare_" + ToString(other), [&] {
-      result.other_run = RunPlanning(other, hull, result.sphere, options, result.hand, false, table_z);
+      result.other_run = RunPlanning(other, planning, options, result.hand, false);
       log(ToString(other) + ": final grasp after " + Ms(result.other_run->stats.time_to_final_grasp_ms));
     });
   }

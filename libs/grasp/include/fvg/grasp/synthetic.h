@@ -52,9 +52,9 @@ SurfaceSnapshot SampleShapeSnapshot(const AnalyticShape& shape, std::shared_ptr<
                                     bool analytic_normals = false);
 
 // A compression sequence toward `final_snapshot` (its positions define the surface radii):
-// `steps` snapshots with the front at radii linearly from `initial_radius` down to the smallest
-// surface radius, the last one equal to final_snapshot (final = true). Snapshot 0 is the full
-// sphere of radius initial_radius. Normals are left empty (the planner estimates them).
+// steps + 1 snapshots (iterations 0..steps) with the front at radii linearly from
+// `initial_radius` down to the smallest surface radius, the last one equal to final_snapshot
+// (final = true). Snapshot 0 is the full sphere of radius initial_radius. Normals are left empty (the planner estimates them).
 std::vector<SurfaceSnapshot> MakeCompressionSequence(const SurfaceSnapshot& final_snapshot, double initial_radius,
                                                      int steps);
 

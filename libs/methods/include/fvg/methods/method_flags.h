@@ -18,10 +18,11 @@ CLI::Option* AddMethodOption(CLI::App& app, std::string& method,
 
 // One flag per option of the registered methods (RegisteredMethodOptions(): its name, help,
 // type, range or choices, and the method's default), bound to values kept here; Values() gives
-// them as the JSON object Reconstructor::Configure takes.
+// them as the JSON object Reconstructor::Configure takes. With `keep`, only the options of the
+// methods it accepts.
 class MethodFlags {
  public:
-  void Add(CLI::App& app);
+  void Add(CLI::App& app, const std::function<bool(const Reconstructor&)>& keep = {});
   Json Values() const;
 
  private:

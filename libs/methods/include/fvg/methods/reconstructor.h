@@ -81,8 +81,9 @@ struct MethodOption {
   std::string name;   // "ns", "simplify-px"
   std::string help;
   Json value;         // current value; its type is the option's (boolean: a flag, integer, number, string)
-  std::vector<std::string> choices;  // strings: the allowed values (empty: any)
-  std::optional<double> min, max;    // numbers: the allowed range
+  // (Defaults written out, so that {name, help, value} initialises the rest without a warning.)
+  std::vector<std::string> choices = {};  // strings: the allowed values (empty: any)
+  std::optional<double> min = {}, max = {};  // numbers: the allowed range
   const Limit* limit = nullptr;      // numbers: an upper end that is a resource limit (fvg/core/limits.h)
 };
 
@@ -91,8 +92,9 @@ struct MethodOption {
 class ProgressiveReconstruction : public SurfaceProducer {
  public:
   struct Progress {
-    std::size_t done = 0, total = 1;  // units of work (sphere methods: centres)
+    std::size_t done = 0, total = 1;  // units of work
     std::string note;                 // "centres, iteration 12"
+    std::string unit = "steps";       // what done and total count (sphere methods: "centres")
   };
   virtual Progress Now() const = 0;
   virtual ReconstructionResult Finish() = 0;

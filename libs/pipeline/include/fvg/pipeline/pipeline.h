@@ -25,12 +25,11 @@
 #include "fvg/hand/hand.h"
 #include "fvg/io/dataset.h"
 #include "fvg/io/mesh_io.h"
+#include "fvg/methods/reconstructor.h"
 #include "fvg/pipeline/centering.h"
 #include "fvg/pipeline/concurrent.h"
 #include "fvg/recon/center.h"
 #include "fvg/recon/dataset_silhouettes.h"
-#include "fvg/recon/multi_center.h"
-#include "fvg/recon/sphere_compression.h"
 #include "fvg/recon/sphere_setup.h"
 #include "fvg/recon/visual_hull_test.h"
 #include "fvg/silhouette/silhouette.h"
@@ -94,8 +93,12 @@ struct PipelineOptions {
   VisualHullTestOptions hull;
   BoundingSphereOptions bounding;
   CenterChoice center = CenterChoice::kDeepest;  // compression centre (fvg/recon/sphere_setup.h)
-  SphereCompressionOptions compression;  // ns, mode (fast / paper)
-  CoverageOptions coverage;              // further centres for hulls that are not star-shaped
+  // The reconstruction method, from the registry (fvg/methods/reconstructor.h): one that grows its
+  // surface step by step (progressive: sphere, the default, or sphere-paper), since the planner
+  // follows that surface while it grows. Its options by their registry names, as fvg-reconstruct's
+  // flags ({"ns": 6144, "max-centers": 8}); options not given keep the method's defaults.
+  std::string method = "sphere";
+  Json method_options = Json::object();
 
   // ---- Planner ----
   std::filesystem::path hand_file;       // empty: the default three-finger hand
@@ -157,13 +160,14 @@ struct PlanningRun {
   double setup_ms = 0.0;  // building the compression and the planner, before the two threads start
   ConcurrentStats stats;
   PlannerResult planner;
-  // The main centre's compression; points_fixed / points_lost / points_total are the merged
-  // surface's (points_total: the main grid's rays), as `coverage` says in full.
-  SphereCompressionSummary compression;
-  MultiCenterSummary coverage;
+  // The method's result (ProgressiveReconstruction::Finish): status, message, the fixed points
+  // and the method's own summary in `details` (sphere methods: points fixed and lost, centres).
+  ReconstructionResult reconstruction;
+  std::size_t points_lost() const;   // details' points_lost (0 for methods that lose none)
+  std::size_t sphere_points() const;  // the sphere's rays (details' main_rays), else the final surface's points
   std::vector<FingerTrajectory> trajectories;               // per finger (fvg/grasp/trajectory.h)
   std::vector<std::vector<Eigen::Vector3d>> finger_paths;   // each trajectory's Path(), for figures
-  Json ToJson(const HandModel& hand) const;  // mode, timing, status, indices
+  Json ToJson() const;  // mode, timing, status, indices, the reconstruction
 };
 
 // The latency a robot waits for, images in memory -> final grasp (summary.json "latency_ms" and
