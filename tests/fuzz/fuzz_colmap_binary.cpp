@@ -2,9 +2,7 @@
 // phase). The input is a little-endian uint32 n, then n bytes of cameras.bin, then images.bin.
 #include <cstring>
 
-#include "fuzz_support.h"
-#include "fvg/import/import.h"
-#include "plan.h"
+#include "fuzz_import.h"
 
 namespace {
 fvg::fuzz::ScratchCleanup cleanup;
@@ -24,12 +22,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::size_t split = std::min<std::size_t>(cameras_size, rest.size());
   WriteFile(dir / "cameras.bin", rest.substr(0, split));
   WriteFile(dir / "images.bin", rest.substr(split));
-  Reject([&] {
-    fvg::ImportOptions options;
-    options.format = fvg::ImportFormat::kColmap;
-    options.input = dir;
-    options.out_dir = ScratchDir() / "unused";
-    fvg::import_detail::PlanColmap(options);
-  });
+  RejectImportPlan(fvg::ImportFormat::kColmap, dir, fvg::import_detail::PlanColmap);
   return 0;
 }

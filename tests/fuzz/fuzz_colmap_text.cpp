@@ -1,8 +1,6 @@
 // Fuzz target: COLMAP text models (the colmap import's planning phase). The input is
 // cameras.txt, a NUL byte, then images.txt.
-#include "fuzz_support.h"
-#include "fvg/import/import.h"
-#include "plan.h"
+#include "fuzz_import.h"
 
 namespace {
 fvg::fuzz::ScratchCleanup cleanup;
@@ -20,12 +18,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::size_t split = text.find('\0');
   WriteFile(dir / "cameras.txt", text.substr(0, split));
   WriteFile(dir / "images.txt", split == std::string_view::npos ? std::string_view() : text.substr(split + 1));
-  Reject([&] {
-    fvg::ImportOptions options;
-    options.format = fvg::ImportFormat::kColmap;
-    options.input = dir;
-    options.out_dir = ScratchDir() / "unused";
-    fvg::import_detail::PlanColmap(options);
-  });
+  RejectImportPlan(fvg::ImportFormat::kColmap, dir, fvg::import_detail::PlanColmap);
   return 0;
 }

@@ -1,9 +1,7 @@
 // Fuzz target: Middlebury NAME_par.txt camera files (the middlebury import's planning phase).
 #include <cstdio>
 
-#include "fuzz_support.h"
-#include "fvg/import/import.h"
-#include "plan.h"
+#include "fuzz_import.h"
 
 namespace {
 fvg::fuzz::ScratchCleanup cleanup;
@@ -22,12 +20,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     return d;
   }();
   const auto file = WriteFile(dir / "fuzz_par.txt", AsText(data, size));
-  Reject([&] {
-    fvg::ImportOptions options;
-    options.format = fvg::ImportFormat::kMiddlebury;
-    options.input = file;
-    options.out_dir = ScratchDir() / "unused";
-    fvg::import_detail::PlanMiddlebury(options);
-  });
+  RejectImportPlan(fvg::ImportFormat::kMiddlebury, file, fvg::import_detail::PlanMiddlebury);
   return 0;
 }

@@ -1,7 +1,5 @@
 // Fuzz target: NeRF transforms_<split>.json (the nerf import's planning phase).
-#include "fuzz_support.h"
-#include "fvg/import/import.h"
-#include "plan.h"
+#include "fuzz_import.h"
 
 namespace {
 fvg::fuzz::ScratchCleanup cleanup;
@@ -15,12 +13,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     return d;
   }();
   const auto file = WriteFile(dir / "transforms_train.json", AsText(data, size));
-  Reject([&] {
-    fvg::ImportOptions options;
-    options.format = fvg::ImportFormat::kNerf;
-    options.input = file;
-    options.out_dir = ScratchDir() / "unused";
-    fvg::import_detail::PlanNerf(options);
-  });
+  RejectImportPlan(fvg::ImportFormat::kNerf, file, fvg::import_detail::PlanNerf);
   return 0;
 }

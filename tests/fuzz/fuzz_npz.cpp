@@ -1,9 +1,7 @@
 // Fuzz target: .npz archives (fvg::ReadNpz, libzip) and the DTU/IDR camera import planned from
 // one (cameras_sphere.npz beside image_half_jpg/ and mask/).
-#include "fuzz_support.h"
-#include "fvg/import/import.h"
+#include "fuzz_import.h"
 #include "fvg/import/npy.h"
-#include "plan.h"
 
 namespace {
 fvg::fuzz::ScratchCleanup cleanup;
@@ -19,12 +17,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }();
   const auto file = WriteFile(dir / "cameras_sphere.npz", AsText(data, size));
   Reject([&] { fvg::ReadNpz(file); });
-  Reject([&] {
-    fvg::ImportOptions options;
-    options.format = fvg::ImportFormat::kDtuNpz;
-    options.input = dir;
-    options.out_dir = ScratchDir() / "unused";
-    fvg::import_detail::PlanDtuNpz(options);
-  });
+  RejectImportPlan(fvg::ImportFormat::kDtuNpz, dir, fvg::import_detail::PlanDtuNpz);
   return 0;
 }

@@ -1,8 +1,6 @@
 // Fuzz target: 3x4 projection matrices (the p-matrices import's planning phase), both layouts:
 // the input as a list file ("NAME p11 ... p34" lines) and as one NAME.txt matrix file in a folder.
-#include "fuzz_support.h"
-#include "fvg/import/import.h"
-#include "plan.h"
+#include "fuzz_import.h"
 
 namespace {
 fvg::fuzz::ScratchCleanup cleanup;
@@ -18,13 +16,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const auto list = WriteFile(dir / "list" / "cameras.txt", AsText(data, size));
   WriteFile(dir / "folder" / "view.txt", AsText(data, size));
   for (const auto& input : {list, dir / "folder"}) {
-    Reject([&] {
-      fvg::ImportOptions options;
-      options.format = fvg::ImportFormat::kPMatrices;
-      options.input = input;
-      options.out_dir = ScratchDir() / "unused";
-      fvg::import_detail::PlanPMatrices(options);
-    });
+    RejectImportPlan(fvg::ImportFormat::kPMatrices, input, fvg::import_detail::PlanPMatrices);
   }
   return 0;
 }

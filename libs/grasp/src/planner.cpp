@@ -193,6 +193,16 @@ double MeanGridSpacing(const SurfaceSnapshot& surface, const internal::Neighbour
 
 double CombinationsPerMove(const HandModel& hand) { return std::pow(9.0, hand.finger_count()); }
 
+// ChoosePalmPose's test of a palm: finger f's contact at grid point indices[f] (at positions[f])
+// passes every contact criterion with that palm and the IK solution found for it.
+PalmContactTest ContactCriteriaTest(internal::NeighbourSearch& search, const std::vector<int>& indices,
+                                    const std::vector<Eigen::Vector3d>& positions) {
+  return [&search, &indices, &positions](int f, const Rigid3d& palm, const IkResult& solution) {
+    search.SetPalm(palm);
+    return search.EvaluateContact(f, indices[f], positions[f], search.Normal(indices[f]), solution.joints).ok;
+  };
+}
+
 }  // namespace
 
 struct LocalGraspPlanner::Impl {
@@ -295,11 +305,8 @@ bool LocalGraspPlanner::Initialize(const SurfaceSnapshot& first) {
   }
   // The palm pose: every finger reaches its contact, preferably passing every contact criterion
   // there (approach side, links clear of the sphere).
-  const PalmContactTest contact_test = [&](int f, const Rigid3d& palm, const IkResult& solution) {
-    m.search.SetPalm(palm);
-    return m.search.EvaluateContact(f, indices[f], snapped[f], m.search.Normal(indices[f]), solution.joints).ok;
-  };
-  m.result.palm = ChoosePalmPose(m.hand, c, yaw, snapped, m.options.ik, m.options.palm, contact_test);
+  m.result.palm = ChoosePalmPose(m.hand, c, yaw, snapped, m.options.ik, m.options.palm,
+                                 ContactCriteriaTest(m.search, indices, snapped));
   if (!m.result.palm.found) {
     m.result.status = PlannerStatus::kInitialGraspUnreachable;
     m.result.message = m.result.palm.message;
@@ -552,12 +559,8 @@ PalmSearchResult ChoosePalmForSurface(const HandModel& hand, const SurfaceSnapsh
     std::vector<Eigen::Vector3d> contacts(n);
     for (int f = 0; f < n; ++f) contacts[f] = surface.positions[plane.indices[f]];
     const Eigen::Vector3d center(0.5 * (lo.x() + hi.x()), 0.5 * (lo.y() + hi.y()), plane.z);
-    const PalmContactTest contact_test = [&](int f, const Rigid3d& palm, const IkResult& solution) {
-      search.SetPalm(palm);
-      return search.EvaluateContact(f, plane.indices[f], contacts[f], search.Normal(plane.indices[f]),
-                                    solution.joints).ok;
-    };
-    PalmSearchResult r = ChoosePalmPose(hand, center, yaw, contacts, options.ik, options.palm, contact_test);
+    PalmSearchResult r = ChoosePalmPose(hand, center, yaw, contacts, options.ik, options.palm,
+                                        ContactCriteriaTest(search, plane.indices, contacts));
     if (r.found && (r.accepted || !best.found)) {
       best = std::move(r);
       best_indices = plane.indices;
