@@ -448,7 +448,7 @@ TEST(PlannerTest, WithoutAnyAcceptableGraspTheFailureIsReported) {
   EXPECT_EQ(a.source, GraspSource::kLocal);
   EXPECT_EQ(a.grasp.indices(), r.grasp.indices());
   EXPECT_TRUE(a.palm.world_from_palm.translation.isApprox(r.palm.world_from_palm.translation));
-  EXPECT_NE(a.message.find("found no acceptable force-closure grasp"), std::string::npos) << a.message;
+  EXPECT_NE(a.message.find("found no grasp that holds"), std::string::npos) << a.message;
 }
 
 // epsilon's torque scale is one length per object: the same for every grasp on a surface, so

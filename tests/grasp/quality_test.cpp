@@ -202,6 +202,43 @@ TEST(WrenchQualityTest, FrictionlessOrOneSidedGraspsAreNotForceClosure) {
   EXPECT_EQ(EvaluateWrenchQuality(p2, n2, c, options).epsilon_l1, 0.0);
 }
 
+// The normal error margin. Three contacts 120 deg apart on the equator of a sphere, every normal
+// tilted up by beta (n = cos(beta) e_r + sin(beta) z, as on a cone standing on its tip): a pushing
+// force in the cone of half-angle alpha = atan(mu) around -n has a z component of at most
+// -sin(beta) + mu cos(beta) (the cone's first edge is in the vertical plane), so no force
+// pushes up when beta >= alpha and the grasp cannot be force closure; below, it is (as at
+// beta = 0). Narrowed by a margin m the cones' half-angle is alpha - m: robust force closure
+// exactly when beta < alpha - m.
+TEST(WrenchQualityTest, NormalMarginNarrowsTheFrictionCones) {
+  const double mu = 0.5, alpha_deg = std::atan(mu) * 180.0 / M_PI;  // 26.57 deg
+  const Eigen::Vector3d c(0.0, 0.0, 0.1);
+  for (const double beta_deg : {5.0, 10.0, 20.0, 30.0}) {
+    const double beta = beta_deg * M_PI / 180.0;
+    std::vector<Eigen::Vector3d> p, n;
+    for (double a : {0.0, 120.0, 240.0}) {
+      p.push_back(c + Polar(a, 0.05));
+      n.push_back(std::cos(beta) * Polar(a) + std::sin(beta) * Eigen::Vector3d::UnitZ());
+    }
+    for (const double margin_deg : {0.0, 10.0, 20.0}) {
+      WrenchQualityOptions options;
+      options.friction = mu;
+      options.torque_scale = 0.05;
+      options.normal_margin_deg = margin_deg;
+      const WrenchQuality q = EvaluateWrenchQuality(p, n, c, options);
+      EXPECT_EQ(q.force_closure, beta_deg < alpha_deg) << "beta " << beta_deg;
+      EXPECT_EQ(q.robust_force_closure, beta_deg < alpha_deg - margin_deg) << "beta " << beta_deg << " margin " << margin_deg;
+      EXPECT_EQ(q.normal_margin_deg, margin_deg);
+      // The margin changes only the robust test: epsilon is that of the given cones.
+      WrenchQualityOptions plain = options;
+      plain.normal_margin_deg = 0.0;
+      EXPECT_EQ(q.epsilon_l1, EvaluateWrenchQuality(p, n, c, plain).epsilon_l1);
+    }
+  }
+  WrenchQualityOptions bad;
+  bad.normal_margin_deg = 90.0;
+  EXPECT_FALSE(bad.Check());
+}
+
 // epsilon is defined only with a torque scale: without one it is an error, not a per-grasp guess.
 TEST(WrenchQualityTest, NeedsATorqueScale) {
   std::vector<Eigen::Vector3d> p, n;

@@ -262,8 +262,8 @@ GlobalSearchResult GlobalGraspSearch(const HandModel& hand, const Rigid3d& world
     }
   }
 
-  // The best by the objective among the finals that hold (acceptable and force closure: a grasp
-  // to report, GraspHolds), else among the acceptable ones.
+  // The best by the objective among the finals that hold (acceptable and force closure with the
+  // normal error margin: a grasp to report, GraspHolds), else among the acceptable ones.
   const WrenchQualityOptions wrench = ScaledWrenchOptions(planner_options.wrench, surface);
   std::vector<const Grasp*> candidates, holding;
   for (Grasp& g : finals) {
@@ -272,7 +272,7 @@ GlobalSearchResult GlobalGraspSearch(const HandModel& hand, const Rigid3d& world
     std::vector<Eigen::Vector3d> p, nn;
     for (const auto& gc : g.contacts) { p.push_back(gc.position); nn.push_back(gc.normal); }
     g.wrench = EvaluateWrenchQuality(p, nn, surface.center, wrench);
-    if (g.wrench.force_closure) holding.push_back(&g);
+    if (g.wrench.robust_force_closure) holding.push_back(&g);
   }
   const int best_holding = BestByObjective(holding, planner_options);
   const int best = best_holding >= 0 ? -1 : BestByObjective(candidates, planner_options);

@@ -18,6 +18,8 @@ Json Points(const std::vector<Eigen::Vector3d>& v) {
 Json WrenchToJson(const WrenchQuality& w) {
   return {{"epsilon_l1", w.epsilon_l1},
           {"force_closure", w.force_closure},
+          {"robust_force_closure", w.robust_force_closure},
+          {"normal_margin_deg", w.normal_margin_deg},
           {"hull_facets", w.hull_facets},
           {"torque_scale_m", w.torque_scale},
           {"message", w.message}};

@@ -44,7 +44,10 @@ GroundTruthScore ScoreGraspOnGroundTruth(const Grasp& grasp, const TrueSurfaceQu
     score.contacts.push_back(t);
   }
   score.geometry = EvaluateGraspGeometry(points, normals);
-  score.wrench = EvaluateWrenchQuality(points, normals, torque_origin, wrench);
+  // The true normals carry no estimation error to tolerate.
+  WrenchQualityOptions exact = wrench;
+  exact.normal_margin_deg = 0.0;
+  score.wrench = EvaluateWrenchQuality(points, normals, torque_origin, exact);
   return score;
 }
 

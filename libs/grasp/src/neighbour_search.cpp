@@ -685,7 +685,7 @@ bool NeighbourSearch::ForceClosure(const std::vector<GraspContact>& contacts) co
   }
   WrenchQualityOptions wrench = options_.wrench;
   if (!(wrench.torque_scale > 0.0)) wrench.torque_scale = scale_;
-  const bool closure = EvaluateWrenchQuality(p, n, surface_->center, wrench).force_closure;
+  const bool closure = EvaluateWrenchQuality(p, n, surface_->center, wrench).robust_force_closure;
   if (on_grid) force_closure_.emplace(std::move(key), closure);
   return closure;
 }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 #include <limits>
 
 #include "fvg/core/error.h"
@@ -444,9 +445,8 @@ bool LocalGraspPlanner::RestartOnFinalSurface(const SurfaceSnapshot& final_surfa
           "planner: the restart's start grasp needs one contact per finger");
   Stopwatch watch;
   RestartRecord record;
-  record.reason = (m.result.grasp.acceptable ? std::string("the local grasp is not force closure")
-                                              : "the local grasp fails " + m.result.grasp.RejectionName()) +
-                  " on the final surface (" + ToString(m.result.status) + ")";
+  record.reason = "the local grasp " + WhyNotHolding(m.result.grasp) + " on the final surface (" +
+                  ToString(m.result.status) + ")";
   record.local_grasp = m.result.grasp;
   if (!start) {
     m.result.message += "; no acceptable grasp to restart from on the final surface";
@@ -483,13 +483,11 @@ bool LocalGraspPlanner::RestartOnFinalSurface(const SurfaceSnapshot& final_surfa
     m.result.message += "; restarted on the final surface from the global search's best grasp (" +
                         std::to_string(climb.moves) + " moves" +
                         (palm ? ", palm chosen for the final surface" : "") +
-                        "): passes every criterion, force closure";
+                        "): passes every criterion, force closure with the normal error margin";
   } else {
     if (palm) m.search.SetPalm(record.local_palm);
     m.result.message += "; a restart on the final surface from the global search's best grasp found no "
-                        "acceptable force-closure grasp (it " +
-                        (climb.grasp.acceptable ? std::string("is not force closure")
-                                                : "fails " + climb.grasp.RejectionName()) + ")";
+                        "grasp that holds (it " + WhyNotHolding(climb.grasp) + ")";
   }
   record.time_ms = watch.ElapsedMs();
   m.result.total_time_ms += record.time_ms;
@@ -497,7 +495,18 @@ bool LocalGraspPlanner::RestartOnFinalSurface(const SurfaceSnapshot& final_surfa
   return m.result.restart->found;
 }
 
-bool GraspHolds(const Grasp& grasp) { return grasp.acceptable && grasp.wrench.force_closure; }
+bool GraspHolds(const Grasp& grasp) { return grasp.acceptable && grasp.wrench.robust_force_closure; }
+
+std::string WhyNotHolding(const Grasp& grasp) {
+  if (!grasp.acceptable) return "fails " + grasp.RejectionName();
+  if (!grasp.wrench.force_closure) return "is not force closure";
+  if (!grasp.wrench.robust_force_closure) {
+    std::ostringstream s;
+    s << "is force closure, but not with the normal error margin of " << grasp.wrench.normal_margin_deg << " deg";
+    return s.str();
+  }
+  return "holds";
+}
 
 PalmSearchResult ChoosePalmForSurface(const HandModel& hand, const SurfaceSnapshot& surface,
                                       const LocalPlannerOptions& options, std::vector<int>* contact_indices) {

@@ -19,6 +19,7 @@ bool WrenchQualityOptions::Check(std::string* why) const {
   if (cone_edges < 3) return fail("friction cones need at least 3 edges");
   if (!std::isfinite(torque_scale) || torque_scale < 0.0) return fail("torque scale must be finite and >= 0");
   if (!(up.norm() > 0.0)) return fail("cone reference 'up' must be non-zero");
+  if (!(normal_margin_deg >= 0.0 && normal_margin_deg < 90.0)) return fail("the normal error margin must be in [0, 90) deg");
   return true;
 }
 
@@ -50,14 +51,11 @@ Eigen::MatrixXd PrimitiveWrenches(const std::vector<Eigen::Vector3d>& positions,
   return wrenches;
 }
 
-WrenchQuality EvaluateWrenchQuality(const std::vector<Eigen::Vector3d>& positions,
-                                    const std::vector<Eigen::Vector3d>& normals,
-                                    const Eigen::Vector3d& torque_origin, const WrenchQualityOptions& options) {
-  std::string why;
-  Require(options.Check(&why), "wrench quality: ", why);
+namespace {
+
+// Force closure and epsilon of the primitive wrenches (6 x count).
+WrenchQuality HullQuality(const Eigen::MatrixXd& wrenches) {
   WrenchQuality quality;
-  quality.torque_scale = options.torque_scale;
-  const Eigen::MatrixXd wrenches = PrimitiveWrenches(positions, normals, torque_origin, options);
   const int count = static_cast<int>(wrenches.cols());
   if (count < 7) {
     quality.message = "fewer than 7 primitive wrenches cannot enclose the origin in 6-D";
@@ -94,6 +92,27 @@ WrenchQuality EvaluateWrenchQuality(const std::vector<Eigen::Vector3d>& position
   int curlong = 0, totlong = 0;
   qh_memfreeshort(qh, &curlong, &totlong);
   if (sink) std::fclose(sink);
+  return quality;
+}
+
+}  // namespace
+
+WrenchQuality EvaluateWrenchQuality(const std::vector<Eigen::Vector3d>& positions,
+                                    const std::vector<Eigen::Vector3d>& normals,
+                                    const Eigen::Vector3d& torque_origin, const WrenchQualityOptions& options) {
+  std::string why;
+  Require(options.Check(&why), "wrench quality: ", why);
+  WrenchQuality quality = HullQuality(PrimitiveWrenches(positions, normals, torque_origin, options));
+  quality.torque_scale = options.torque_scale;
+  quality.normal_margin_deg = options.normal_margin_deg;
+  quality.robust_force_closure = quality.force_closure;
+  if (quality.force_closure && options.normal_margin_deg > 0.0) {
+    WrenchQualityOptions narrowed = options;
+    const double half_angle = std::atan(options.friction) - options.normal_margin_deg * M_PI / 180.0;
+    narrowed.friction = half_angle > 0.0 ? std::tan(half_angle) : 0.0;
+    quality.robust_force_closure =
+        narrowed.friction > 0.0 && HullQuality(PrimitiveWrenches(positions, normals, torque_origin, narrowed)).force_closure;
+  }
   return quality;
 }
 

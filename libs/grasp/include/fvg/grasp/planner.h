@@ -54,6 +54,9 @@ const char* ToString(PlannerObjective objective);  // "lexicographic" | "paper-a
 PlannerObjective ParsePlannerObjective(const std::string& text);
 std::vector<std::string> PlannerObjectiveNames();
 
+// The normal error margin of LocalPlannerOptions::wrench (deg).
+inline constexpr double kDefaultNormalMarginDeg = 10.0;
+
 struct LocalPlannerOptions {
   PlannerObjective objective = PlannerObjective::kLexicographic;
   // kLexicographic: the most of D a prism can make up for (docs/planner.md: why 0.1).
@@ -98,7 +101,11 @@ struct LocalPlannerOptions {
   ClikOptions ik;
   PalmSearchOptions palm;
   NormalEstimationOptions normals;
-  WrenchQualityOptions wrench;       // epsilon / force closure of the reported grasps
+  // Epsilon and force closure of the reported grasps. A grasp holds (GraspHolds) when it is force
+  // closure with a normal error margin (robust_force_closure): the hull's normals differ from
+  // the object's by several degrees where the views leave it loose (docs/planner.md: the
+  // measured errors and why 10 deg).
+  WrenchQualityOptions wrench{.normal_margin_deg = kDefaultNormalMarginDeg};
   bool Check(std::string* why = nullptr) const;
   // The paper's rule exactly: its objective (kPaperArea), no feasibility restoration (ends when
   // the 9^n neighbours all fail), no approach-side test, no link collisions.
@@ -291,10 +298,13 @@ class LocalGraspPlanner {
 PalmSearchResult ChoosePalmForSurface(const HandModel& hand, const SurfaceSnapshot& surface,
                                       const LocalPlannerOptions& options, std::vector<int>* contact_indices = nullptr);
 
-// A grasp to report: it passes every criterion of the planner and is force closure (its wrench
-// filled, as for a reported grasp). CEI/EEGI are proxies; a grasp that cannot resist every
-// wrench is no grasp.
+// A grasp to report: it passes every criterion of the planner and is force closure with the
+// planner's normal error margin (wrench.robust_force_closure; its wrench filled, as for a
+// reported grasp). CEI/EEGI are proxies; a grasp that cannot resist every wrench is no grasp.
 bool GraspHolds(const Grasp& grasp);
+// Why an acceptable grasp does not hold ("is not force closure", "is force closure, but not
+// with the normal error margin of 10 deg"), or which criterion it fails.
+std::string WhyNotHolding(const Grasp& grasp);
 
 // Threaded mode (stage 10): runs the planner on the newest snapshot of `channel` until a
 // final snapshot has been planned. Initialises it on the first snapshot when needed. Blocks.

@@ -67,6 +67,12 @@ struct WrenchQualityOptions {
   // -n_j + mu (cos(2 pi k/m) t1 + sin(2 pi k/m) t2), t1 = the component of `up` orthogonal to
   // n_j, normalised (the x axis when n_j is parallel to up), t2 = n_j x t1.
   Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
+  // Normal error margin (deg, in [0, 90)) of robust_force_closure: force closure also with every
+  // friction cone narrowed by this angle, mu' = tan(atan(mu) - margin). Cones of half-angle
+  // atan(mu) around the true normals contain the narrowed ones around normals estimated within
+  // the margin of them, so such a grasp stays force closure for every normal error up to the
+  // margin (positions as given). 0: robust_force_closure = force_closure.
+  double normal_margin_deg = 0.0;
   bool Check(std::string* why = nullptr) const;
 };
 
@@ -75,6 +81,9 @@ struct WrenchQuality {
   double epsilon_l1 = 0.0;      // radius of the largest origin-centred ball inside the hull (0 if none)
   int hull_facets = 0;
   double torque_scale = 0.0;    // lambda the torques were divided by (m)
+  // Force closure with the cones narrowed by options.normal_margin_deg (= force_closure at 0).
+  bool robust_force_closure = false;
+  double normal_margin_deg = 0.0;
   std::string message;          // why the hull could not be computed, if so
 };
 
