@@ -77,7 +77,13 @@ for name in names:
     fmt = lambda v, p=3: "" if v is None else f"{v:.{p}f}"
     source = g.get("source", "local")
     if "restart" in g:
-        source += f" (local fails {g['restart']['local_grasp']['rejection']})"
+        local = g["restart"]["local_grasp"]
+        if local.get("rejection"):
+            source += f" (local fails {local['rejection']})"
+        elif not local.get("force_closure"):
+            source += " (local not force closure)"
+        else:
+            source += " (local not force closure with the normal margin)"
     print(f"| {name} | {g['status']}{'' if g['acceptable'] else ' (fails ' + str(g['rejection']) + ')'} | {source} | "
           f"{g['cei_deg']:.2f} | {g['eegi_deg']:.2f} | {g['epsilon_l1']:.3f} | {fmt(eg)} | {fmt(ratio, 2)} | "
           f"{fmt(t.get('epsilon_l1'))} | {t.get('force_closure', '')} | {fmt(t.get('max_gap_mm'), 2)} | "
