@@ -26,7 +26,7 @@ namespace {
 // The command line. The setup's defaults are the options structs' (so every app that shares an
 // option shares its default); the methods' options are theirs (fvg::MethodFlags).
 struct Args {
-  std::string dataset, out, method = "sphere";
+  std::string dataset, out, method = fvg::kDefaultReconstructor;
   fvg::MethodFlags method_flags;
   std::string outside_image = fvg::ToString(fvg::VisualHullTestOptions{}.outside_image);
   std::string boundary = fvg::ToString(fvg::VisualHullTestOptions{}.boundary);
@@ -37,7 +37,7 @@ struct Args {
   int figure_view = 1;
   std::string center = fvg::ToString(fvg::SphereSetupOptions{}.center);
   bool no_consistency = false;
-  std::string suspects = "keep";
+  std::string suspects = fvg::ToString(fvg::DatasetSilhouetteOptions{}.suspects);
   std::string table_plane = fvg::ToString(fvg::SphereSetupOptions{}.table_plane);
 };
 

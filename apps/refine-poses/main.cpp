@@ -20,9 +20,10 @@ namespace fs = std::filesystem;
 int main(int argc, char** argv) {
   fs::path dataset_dir, out;
   fvg::PoseRefinementOptions options;
-  std::string detector = "sift", loss = fvg::RobustLossName(options.bundle.loss), align;
+  std::string detector = fvg::FeatureDetectorName(options.features.detector), loss = fvg::RobustLossName(options.bundle.loss), align;
   std::string schur = fvg::SchurSolverName(options.bundle.schur_solver);
-  std::string first_octave = "auto";
+  std::string first_octave =
+      options.features.auto_first_octave ? "auto" : std::to_string(options.features.sift_first_octave);
   double prior_translation_mm = options.bundle.prior_center_sigma_m * 1e3;
   double expected_translation_mm = options.matching.expected_translation_error_m * 1e3;
   double table_inlier_mm = options.table_inlier_m * 1e3;

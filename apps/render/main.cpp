@@ -15,24 +15,26 @@
 #include "fvg/sim/stations.h"
 
 int main(int argc, char** argv) {
+  // Flags bind to the options structs (their defaults are the flags' defaults); the values an
+  // option struct holds in other units or forms are converted from its default.
   std::string object;
   std::filesystem::path out;
-  int width = 640, height = 480;
-  double fx = 800.0, fy = 0.0;
+  fvg::RenderDatasetOptions options;
+  fvg::Scene scene;
+  int width = options.intrinsics.width, height = options.intrinsics.height;
+  double fx = options.intrinsics.fx, fy = 0.0;  // fy 0: = fx
   std::vector<double> distortion;
   fvg::StationOptions stations;
   std::string layout = "paper";
   int sphere_views = 13;
   std::vector<double> center;
-  std::string texture = "none", table_texture = "none";
-  double texture_cell = 0.01;
-  fvg::RenderDatasetOptions options;
-  double pose_error_mm = 0.0, hand_eye_mm = 0.0;
+  std::string texture = fvg::TextureKindName(scene.texture.kind),
+              table_texture = fvg::TextureKindName(scene.table_texture.kind);
+  double pose_error_mm = options.pose_error.translation_m * 1e3,
+         hand_eye_mm = options.pose_error.hand_eye_translation_m * 1e3;
   fvg::ObjectOptions object_options;
   std::vector<double> offset;
-  bool depth = false, no_top = false, shadows = false;
-  int threads = 0;
-  double table_extent = 1.0;
+  bool no_top = !stations.include_top;
 
   auto configure = [&](CLI::App& app) {
     app.add_option("--object", object,
@@ -63,10 +65,10 @@ int main(int argc, char** argv) {
         ->delimiter(',')->expected(3);
     app.add_option("--texture", texture, "Object texture: none, checker, noise, mixed")
         ->check(CLI::IsMember({"none", "checker", "noise", "mixed"}))->capture_default_str();
-    app.add_option("--texture-cell", texture_cell, "Texture feature size (m)")->capture_default_str();
+    app.add_option("--texture-cell", scene.texture.cell_size, "Texture feature size (m)")->capture_default_str();
     app.add_option("--table-texture", table_texture, "Table texture: none, checker, noise, mixed")
         ->check(CLI::IsMember({"none", "checker", "noise", "mixed"}))->capture_default_str();
-    app.add_option("--table-extent", table_extent, "Table half size (m)")->capture_default_str();
+    app.add_option("--table-extent", scene.table_half_extent, "Table half size (m)")->capture_default_str();
     app.add_option("--noise-sigma", options.render.noise_sigma, "Gaussian image noise (grey levels)")
         ->capture_default_str();
     app.add_option("--pose-error-deg", options.pose_error.rotation_deg,
@@ -88,16 +90,15 @@ int main(int argc, char** argv) {
     app.add_option("--scale", object_options.scale, "Uniform object scale")->capture_default_str();
     app.add_option("--offset", offset, "Object xy position on the table: x,y (m)")->delimiter(',')->expected(2);
     app.add_option("--yaw", object_options.yaw_deg, "Object rotation about the vertical (deg)")->capture_default_str();
-    fvg::AddThreadsOption(app, threads, "rendering");
+    fvg::AddThreadsOption(app, options.render.threads, "rendering");
     app.add_option("--antialias", options.render.supersampling,
                    "Image antialiasing: N x N rays per pixel (masks stay exact)")->capture_default_str();
-    app.add_flag("--shadows", shadows, "Cast the object's shadow (one shadow ray per lit point)");
-    app.add_flag("--depth", depth, "Also write depth/view_XXX.png (16-bit, 0.1 mm)");
+    app.add_flag("--shadows", scene.shadows, "Cast the object's shadow (one shadow ray per lit point)");
+    app.add_flag("--depth", options.write_depth, "Also write depth/view_XXX.png (16-bit, 0.1 mm)");
   };
 
   auto run = [&] {
     if (!offset.empty()) object_options.offset_xy = {offset[0], offset[1]};
-    fvg::Scene scene;
     fvg::ParseOptionValues([&] {
       std::string why;
       fvg::Require(object_options.Check(&why), "object options: ", why);
@@ -106,11 +107,8 @@ int main(int argc, char** argv) {
     });
     const fvg::TriangleMesh mesh = fvg::MakeObject(object, object_options);
     scene.object = mesh;
-    scene.texture.cell_size = texture_cell;
-    scene.table_texture.cell_size = 2.0 * texture_cell;
+    scene.table_texture.cell_size = 2.0 * scene.texture.cell_size;
     scene.table_texture.contrast = 0.6;
-    scene.table_half_extent = table_extent;
-    scene.shadows = shadows;
 
     options.intrinsics = fvg::DefaultIntrinsics(width, height, fx);
     if (fy > 0) options.intrinsics.fy = fy;
@@ -119,8 +117,6 @@ int main(int argc, char** argv) {
     fvg::RequireOption(options.intrinsics.IsValid(&why), "camera (--width, --height, --fx, --fy, --distortion): ", why);
     options.pose_error.translation_m = pose_error_mm * 1e-3;
     options.pose_error.hand_eye_translation_m = hand_eye_mm * 1e-3;
-    options.render.threads = threads;
-    options.write_depth = depth;
     fvg::RequireOption(options.Check(&why), "", why);  // before anything is written
     stations.include_top = !no_top;
     if (layout == "paper") fvg::RequireOption(stations.Check(&why), "stations: ", why);

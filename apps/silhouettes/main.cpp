@@ -16,11 +16,19 @@
 
 namespace fs = std::filesystem;
 
+namespace {
+// "B,G,R" of a colour key (the form --key-colour reads).
+std::string KeyColourText(const cv::Scalar& bgr) {
+  return std::to_string(static_cast<int>(bgr[0])) + "," + std::to_string(static_cast<int>(bgr[1])) + "," +
+         std::to_string(static_cast<int>(bgr[2]));
+}
+}  // namespace
+
 int main(int argc, char** argv) {
   fvg::DatasetSilhouetteOptions options;
   fvg::SilhouetteOptions& image = options.image;
-  std::string dataset_path, out_dir, threshold_mode = fvg::ToString(image.threshold_mode), key_colour = "0,255,0",
-                                     holes = "across-views", suspects = "keep",
+  std::string dataset_path, out_dir, threshold_mode = fvg::ToString(image.threshold_mode), key_colour = KeyColourText(image.key_colour),
+                                     holes = fvg::ToString(options.holes), suspects = fvg::ToString(options.suspects),
                                      outside = fvg::ToString(options.setup.hull.outside_image);
   bool all_blobs = false, allow_full = false, no_consistency = false;
   double full_fraction = 0.99;
@@ -98,7 +106,7 @@ int main(int argc, char** argv) {
             if (blob_fraction->count() == 0 && !all_blobs) image.blob_fraction = 1.0;
             if (holes_option->count() == 0) holes = "keep";
           }
-          options.holes = holes == "keep" ? fvg::HoleMode::kKeep : fvg::HoleMode::kAcrossViews;
+          options.holes = fvg::ParseHoleMode(holes);
           options.consistency = !no_consistency;
           options.suspects = fvg::ParseSuspectAction(suspects);
           options.setup.hull.outside_image = fvg::ParseOutsideImagePolicy(outside);

@@ -124,6 +124,19 @@ TEST(Consistency, HolesStayWhereAnotherViewSeesThroughThem) {
   EXPECT_EQ(none.holes_filled[patched], 0);
 }
 
+// The names fvg-silhouettes, fvg-reconstruct and fvg-run read (--holes, --suspect-views) and
+// show as defaults come from the enums and parse back to them.
+TEST(Consistency, HoleModeAndSuspectActionNamesParseBack) {
+  EXPECT_EQ(ToString(HoleMode::kAcrossViews), "across-views");
+  EXPECT_EQ(ToString(HoleMode::kKeep), "keep");
+  for (HoleMode mode : {HoleMode::kAcrossViews, HoleMode::kKeep}) EXPECT_EQ(ParseHoleMode(ToString(mode)), mode);
+  EXPECT_THROW(ParseHoleMode("fill"), Error);
+  EXPECT_EQ(ToString(DatasetSilhouetteOptions{}.holes), "across-views");
+  for (SuspectAction action : {SuspectAction::kKeep, SuspectAction::kDrop, SuspectAction::kRepair})
+    EXPECT_EQ(ParseSuspectAction(ToString(action)), action);
+  EXPECT_EQ(ToString(DatasetSilhouetteOptions{}.suspects), "keep");
+}
+
 TEST(DeepestPoint, InsideTheHullAndAtItsMiddle) {
   const testing::Ellipsoid e = TestEllipsoid();
   const AnalyticScene scene = MakeScene(e.AsHit(), Eigen::Vector3d(0, 0, 0.05));

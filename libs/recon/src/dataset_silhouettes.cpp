@@ -30,6 +30,20 @@ std::string ToString(SuspectAction action) {
   return "?";
 }
 
+HoleMode ParseHoleMode(const std::string& text) {
+  if (text == "across-views") return HoleMode::kAcrossViews;
+  if (text == "keep") return HoleMode::kKeep;
+  throw Error("unknown mode for large holes '" + text + "' (expected across-views or keep)");
+}
+
+std::string ToString(HoleMode mode) {
+  switch (mode) {
+    case HoleMode::kAcrossViews: return "across-views";
+    case HoleMode::kKeep: return "keep";
+  }
+  return "?";
+}
+
 bool DatasetSilhouetteOptions::Check(std::string* why) const {
   return image.Check(why) && consistency_options.Check(why) && setup.Check(why);
 }

@@ -141,6 +141,8 @@ using ReconstructorFactory = std::function<std::unique_ptr<Reconstructor>()>;
 // Adds a method (the factory's product is named `name`); throws fvg::Error when the name is taken
 // or when one of its options has the name of another method's option with another type or default.
 void RegisterReconstructor(const std::string& name, ReconstructorFactory factory);
+// The method an app runs when none is named: the paper's method in its fast mode.
+inline constexpr const char* kDefaultReconstructor = "sphere";
 // Registered names, built-in ones first: sphere, sphere-paper, exact-hull, voxel.
 std::vector<std::string> ReconstructorNames();
 bool HasReconstructor(const std::string& name);

@@ -32,6 +32,9 @@ enum class HoleMode {
   kAcrossViews,  // large holes kept where another view confirms them (default)
   kKeep,         // every large hole kept
 };
+// "across-views" | "keep"; throws fvg::Error otherwise.
+HoleMode ParseHoleMode(const std::string& text);
+std::string ToString(HoleMode mode);
 
 struct DatasetSilhouetteOptions {
   SilhouetteOptions image;      // thresholding and cleaning of the views taken from their images
