@@ -17,6 +17,7 @@
 #include "fvg/core/progress.h"
 #include "fvg/hull/exact_hull.h"
 #include "mark_domains.h"
+#include "plane_formulas.h"
 
 namespace fvg {
 namespace {
@@ -114,6 +115,12 @@ double PolygonArea(const ViewPolygons& v) {
   return std::abs(a);
 }
 
+// A plane of plane_formulas.h (n.X + h = 0, solid side n.X + h <= 0) as the CGAL plane whose
+// negative side clip() keeps.
+K::Plane_3 ClipPlane(const hull_detail::PlaneCoefficients<double>& p) {
+  return K::Plane_3(p.n[0], p.n[1], p.n[2], p.h);
+}
+
 }  // namespace
 
 TriangleMesh ComputeExactVisualHullCorefinement(const std::vector<ViewPolygons>& views, const AxisBox& box,
@@ -125,17 +132,16 @@ TriangleMesh ComputeExactVisualHullCorefinement(const std::vector<ViewPolygons>&
     bool cuts = false;
     const double near_depth = hull_detail::NearDepth(v.camera, box, &cuts);
     if (!cuts) continue;
-    const Eigen::Vector3d a = v.camera.OpticalAxis();
-    const Eigen::Vector3d c = v.camera.Center();
-    PMP::clip(result, K::Plane_3(-a.x(), -a.y(), -a.z(), a.dot(c) + near_depth), CGAL::parameters::clip_volume(true));
+    const auto p = hull_detail::NearPlane<double>(v.camera.OpticalAxis(), v.camera.Center(), near_depth);
+    PMP::clip(result, ClipPlane(p), CGAL::parameters::clip_volume(true));
   }
   for (const ViewPolygons& v : views) {
     if (!hull_detail::CutByFrustum(v, box)) continue;
     const auto d = hull_detail::FrustumCornerDirections(v.camera);
     const Eigen::Vector3d c = v.camera.Center();
     for (int k = 0; k < 4; ++k) {
-      const Eigen::Vector3d n = -d[k].cross(d[(k + 1) % 4]);  // outward
-      PMP::clip(result, K::Plane_3(n.x(), n.y(), n.z(), -n.dot(c)), CGAL::parameters::clip_volume(true));
+      const auto p = hull_detail::FrustumPlane<double>(d[k], d[(k + 1) % 4], c);
+      PMP::clip(result, ClipPlane(p), CGAL::parameters::clip_volume(true));
     }
   }
   std::vector<std::size_t> order(views.size());

@@ -3,6 +3,7 @@
 #include "built_in.h"
 #include "fvg/core/progress.h"
 #include "fvg/hull/exact_hull.h"
+#include "fvg/hull/hull_json.h"
 #include "fvg/hull/polygons.h"
 #include "fvg/recon/sphere_setup.h"
 
@@ -71,19 +72,7 @@ class ExactHullMethod : public Reconstructor {
     r.time_ms = watch.ElapsedMs();
     r.status = StatusOf(s.status);
     r.message = s.message;
-    r.details.update({{"algorithm", ToString(s.algorithm)},
-                      {"hull_time_ms", s.time_ms},
-                      {"polygon_edges", s.polygon_edges},
-                      {"volume", s.volume},
-                      {"area", s.area},
-                      {"closed", s.Ok()},
-                      {"candidate_faces", s.cone_faces},
-                      {"faces_on_hull", s.faces_on_hull},
-                      {"segments", s.segments},
-                      {"viewing_edges", s.viewing_edges},
-                      {"traced_edges", s.traced_edges},
-                      {"perturbed_predicates", s.perturbed_predicates},
-                      {"open_edges", s.open_edges}});
+    r.details.update(ToJson(s));
     return r;
   }
 

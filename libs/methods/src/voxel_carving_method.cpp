@@ -2,6 +2,7 @@
 // (fvg/hull/voxel_carving.h).
 #include "built_in.h"
 #include "fvg/core/progress.h"
+#include "fvg/hull/hull_json.h"
 #include "fvg/hull/voxel_carving.h"
 
 namespace fvg::methods {
@@ -29,10 +30,8 @@ class VoxelCarvingMethod : public Reconstructor {
     r.message = s.message;
     r.status = r.mesh.empty() ? ReconstructionStatus::kEmpty
                               : (s.closed ? ReconstructionStatus::kOk : ReconstructionStatus::kNotClosed);
-    r.details = {{"threads", voxel_.num_threads}, {"voxel_resolution", voxel_.resolution},
-                 {"voxel_size", s.voxel_size},    {"grid", {s.nx, s.ny, s.nz}},
-                 {"occupied", s.occupied},        {"carve_ms", s.time_ms},
-                 {"volume", s.mesh_volume},       {"closed", s.closed}};
+    r.details = ToJson(s);
+    r.details.update({{"threads", voxel_.num_threads}, {"voxel_resolution", voxel_.resolution}});
     return r;
   }
 
