@@ -9,6 +9,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "fvg/core/demand.h"
 #include "fvg/core/error.h"
 #include "fvg/core/fs.h"
 #include "fvg/core/limits.h"
@@ -225,7 +226,7 @@ ImportPlan Plan(const ImportOptions& options) {
     case ImportFormat::kColmap: return PlanColmap(options);
     case ImportFormat::kPMatrices: return PlanPMatrices(options);
   }
-  throw Error("unknown import format");
+  FVG_DEMAND(false, "ImportFormat " + std::to_string(static_cast<int>(options.format)) + " has no reader");
 }
 
 }  // namespace

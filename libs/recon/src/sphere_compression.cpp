@@ -277,7 +277,7 @@ struct SphereCompression::Impl {
   std::vector<PointState> states;
   std::vector<double> t;        // distance from the centre (current position)
   std::vector<double> fine;     // paper: fine step after the first entry
-  std::vector<int> block;       // paper: view that last showed the point outside (tested first)
+  std::vector<int> rejecter;    // paper: view that last showed the point outside (tested first)
   bool ignore_unseen = false;  // kIgnoreView: a point no view sees inside its image is outside
   // Fast mode.
   std::vector<PolarTable> tables;  // per view (also holds M_v c + m_v)
@@ -325,10 +325,10 @@ struct SphereCompression::Impl {
 
   Eigen::Vector3d PointAt(std::size_t i, double ti) const { return center + ti * topology->directions[i]; }
 
-  // Inside every silhouette? Tests the point's blocking view first and remembers the rejecter.
+  // Inside every silhouette? Tests the view that rejected the point last first and remembers the new rejecter.
   bool Inside(std::size_t i, const Eigen::Vector3d& p) {
     if (!hull->WithinBounds(p)) return false;  // below the support plane or outside the ball: no view needed
-    const int first = block[i];
+    const int first = rejecter[i];
     bool seen = false;
     for (int k = 0; k < num_views; ++k) {
       const int v = (first + k) % num_views;
@@ -336,7 +336,7 @@ struct SphereCompression::Impl {
       ++summary.projections_tested;
       const ViewTest r = hull->Classify(view, view.M * p + view.m, nullptr);
       if (!hull->CountsAsInside(r)) {
-        block[i] = v;
+        rejecter[i] = v;
         return false;
       }
       seen = seen || r == ViewTest::kInside;
@@ -814,7 +814,7 @@ SphereCompression::SphereCompression(std::shared_ptr<const VisualHullTest> hull,
   m.t.assign(count, radius);
   if (options.mode == CompressionMode::kPaper) {
     m.fine.assign(count, 0.0);
-    m.block.assign(count, 0);
+    m.rejecter.assign(count, 0);
   }
   m.active = count;
   // Floor of the paper's coarse step: the tolerance at the centre's scale (largest f / depth).
