@@ -116,7 +116,7 @@ TEST(Dataset, NamesAndPathsStayInsideTheFolder) {
   WriteImageAtomic(tmp.path() / "a" / "outside.png", cv::Mat::zeros(48, 64, CV_8UC3));
   const Json j = DatasetToJson(ds);
   const auto write = [&](const Json& doc) { WriteFileAtomic(root / "dataset.json", doc.dump()); };
-  for (const std::string name : std::vector<std::string>{"../../../x", "a/b", "..", ".", "a\\b", "tab\there"}) {
+  for (const std::string& name : std::vector<std::string>{"../../../x", "a/b", "..", ".", "a\\b", "tab\there"}) {
     Json bad = j;
     bad["views"][1]["name"] = name;
     write(bad);
