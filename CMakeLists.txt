@@ -28,6 +28,13 @@ endif()
 if(FVG_ASAN)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined -g)
   add_link_options(-fsanitize=address,undefined)
+  # Uninstrumented programs that load an instrumented module (the Python interpreter) need the
+  # sanitizer runtimes preloaded (the Python tests).
+  execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so OUTPUT_VARIABLE _fvg_libasan
+                  OUTPUT_STRIP_TRAILING_WHITESPACE)
+  execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libubsan.so OUTPUT_VARIABLE _fvg_libubsan
+                  OUTPUT_STRIP_TRAILING_WHITESPACE)
+  set(FVG_SANITIZER_PRELOAD "${_fvg_libasan}:${_fvg_libubsan}")
 endif()
 if(FVG_FUZZ)
   # Every library the readers use is instrumented for coverage; FVG_FUZZING makes fvg::NameFailures

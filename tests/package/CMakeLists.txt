@@ -6,6 +6,12 @@ add_test(NAME package.install_and_consume
                  ${CMAKE_CURRENT_SOURCE_DIR}/consumer ${CMAKE_CURRENT_BINARY_DIR}/work ${PROJECT_VERSION}
                  ${Python3_EXECUTABLE})
 set_tests_properties(package.install_and_consume PROPERTIES TIMEOUT 600)
+if(FVG_ASAN)
+  # The installed libraries are instrumented: the consumer is built and linked with the same
+  # sanitizers, and the installed Python module is loaded with their runtimes preloaded.
+  set_tests_properties(package.install_and_consume PROPERTIES ENVIRONMENT
+    "FVG_CONSUMER_SANITIZE=-fsanitize=address,undefined;FVG_PYTHON_PRELOAD=${FVG_SANITIZER_PRELOAD}")
+endif()
 
 # A listed source file that does not exist is a configure error naming it.
 add_test(NAME package.missing_source_is_an_error

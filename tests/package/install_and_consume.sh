@@ -15,8 +15,13 @@ for f in lib/cmake/fvg/fvgConfig.cmake lib/cmake/fvg/fvgConfigVersion.cmake incl
 done
 launcher=()
 if command -v ccache > /dev/null; then launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache); fi
+# A sanitized build installs instrumented libraries: the consumer needs the same sanitizers.
+sanitize=()
+if [[ -n "${FVG_CONSUMER_SANITIZE:-}" ]]; then
+  sanitize=(-DCMAKE_CXX_FLAGS="$FVG_CONSUMER_SANITIZE" -DCMAKE_EXE_LINKER_FLAGS="$FVG_CONSUMER_SANITIZE")
+fi
 cmake -S "$consumer" -B "$work/build" -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH="$prefix" \
-      -DFVG_EXPECTED_VERSION="$version" "${launcher[@]}" > "$work/configure.log" 2>&1 \
+      -DFVG_EXPECTED_VERSION="$version" "${launcher[@]}" ${sanitize[@]+"${sanitize[@]}"} > "$work/configure.log" 2>&1 \
   || { cat "$work/configure.log" >&2; exit 1; }
 cmake --build "$work/build" -j"${FVG_JOBS:-2}" > "$work/build.log" 2>&1 || { cat "$work/build.log" >&2; exit 1; }
 "$work/build/sphere_consumer"
@@ -26,7 +31,8 @@ line=$("$prefix/bin/fvg-reconstruct" --version)
 if [[ -n "$python" ]]; then
   site=$(find "$prefix" -name "_fvg*.so" -printf '%h\n' | head -1)
   [[ -n "$site" ]] || { echo "[package] error: the Python module was not installed" >&2; exit 1; }
-  PYTHONPATH="$(dirname "$site")" "$python" -c "
+  env ${FVG_PYTHON_PRELOAD:+LD_PRELOAD="$FVG_PYTHON_PRELOAD"} ASAN_OPTIONS="${ASAN_OPTIONS:-}${FVG_PYTHON_PRELOAD:+:detect_leaks=0}" \
+    PYTHONPATH="$(dirname "$site")" "$python" -c "
 import fvg, sys
 assert fvg.__version__ == '$version', fvg.__version__
 assert fvg.__file__.startswith('$prefix'), fvg.__file__

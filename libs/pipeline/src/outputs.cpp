@@ -445,8 +445,9 @@ void WriteRunReport(const PipelineResult& result, const PipelineOptions& options
                                      "Fig. 4): fixed points blue (shaded), moving grey, entered once orange.");
   {
     // The method's summary: its single values (lists such as the centres stay in summary.json).
+    const Json summary = run.ToJson();  // named: items() of a temporary's member would dangle
     Json table = Json::object();
-    for (const auto& [key, value] : run.ToJson()["reconstruction"].items())
+    for (const auto& [key, value] : summary.at("reconstruction").items())
       if (!value.is_array() && !value.is_object()) table[key] = value;
     report.AddTable(table, "reconstruction (" + run.reconstruction.method + ")");
   }
