@@ -29,12 +29,15 @@ if(FVG_ASAN)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined -g)
   add_link_options(-fsanitize=address,undefined)
   # Uninstrumented programs that load an instrumented module (the Python interpreter) need the
-  # sanitizer runtimes preloaded (the Python tests).
+  # sanitizer runtimes preloaded; CPython (and Snakemake) keep objects alive at exit on purpose,
+  # so leaks are not checked there. FVG_SANITIZED_INTERPRETER_ENV: the tests' environment for them.
   execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so OUTPUT_VARIABLE _fvg_libasan
                   OUTPUT_STRIP_TRAILING_WHITESPACE)
   execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libubsan.so OUTPUT_VARIABLE _fvg_libubsan
                   OUTPUT_STRIP_TRAILING_WHITESPACE)
   set(FVG_SANITIZER_PRELOAD "${_fvg_libasan}:${_fvg_libubsan}")
+  set(FVG_SANITIZED_INTERPRETER_ENV "LD_PRELOAD=${FVG_SANITIZER_PRELOAD}"
+      "ASAN_OPTIONS=halt_on_error=1:abort_on_error=1:detect_leaks=0:detect_stack_use_after_return=0")
 endif()
 if(FVG_FUZZ)
   # Every library the readers use is instrumented for coverage; FVG_FUZZING makes fvg::NameFailures

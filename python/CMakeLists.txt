@@ -41,12 +41,8 @@ if(FVG_BUILD_TESTS)
   add_test(NAME python.pytest
            COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests)
   set(_pytest_env "PYTHONPATH=${FVG_PYTHON_DIR};FVG_BIN_DIR=${CMAKE_BINARY_DIR}/bin;FVG_SOURCE_DATASETS=${FVG_SOURCE_DATASETS}")
-  if(FVG_ASAN)
-    # The interpreter is not instrumented: the sanitizer runtimes must be loaded before it for the
-    # module to load (scripts/asan.sh). CPython keeps objects alive at exit on purpose, so leaks
-    # are not checked in this test; every other report still halts it.
-    list(APPEND _pytest_env "LD_PRELOAD=${FVG_SANITIZER_PRELOAD}"
-         "ASAN_OPTIONS=halt_on_error=1:abort_on_error=1:detect_leaks=0:detect_stack_use_after_return=0")
+  if(FVG_ASAN)  # the interpreter is not instrumented (scripts/asan.sh)
+    list(APPEND _pytest_env ${FVG_SANITIZED_INTERPRETER_ENV})
   endif()
   set_tests_properties(python.pytest PROPERTIES TIMEOUT 600 ENVIRONMENT "${_pytest_env}")
 endif()

@@ -10,10 +10,7 @@ endif()
 add_test(NAME workflow.small
          COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/workflows/tests)
 set(_workflow_env "FVG_BIN_DIR=${CMAKE_BINARY_DIR}/bin;FVG_PYTHON_DIR=${FVG_PYTHON_DIR};FVG_SNAKEMAKE=${FVG_SNAKEMAKE}")
-if(FVG_ASAN)
-  # The interpreters that load the module are not instrumented: the sanitizer runtimes are
-  # preloaded, and leaks are not checked (CPython and Snakemake keep objects alive at exit).
-  list(APPEND _workflow_env "LD_PRELOAD=${FVG_SANITIZER_PRELOAD}"
-       "ASAN_OPTIONS=halt_on_error=1:abort_on_error=1:detect_leaks=0:detect_stack_use_after_return=0")
+if(FVG_ASAN)  # the interpreters that load the module are not instrumented (scripts/asan.sh)
+  list(APPEND _workflow_env ${FVG_SANITIZED_INTERPRETER_ENV})
 endif()
 set_tests_properties(workflow.small PROPERTIES TIMEOUT 600 ENVIRONMENT "${_workflow_env}")
