@@ -287,10 +287,7 @@ int main(int argc, char** argv) {
             ->capture_default_str();
         app.add_option("--friction", p.wrench.friction, "friction coefficient mu for epsilon / force closure")->capture_default_str();
         app.add_option("--cone-edges", p.wrench.cone_edges, "edges of the friction cones")->capture_default_str();
-        app.add_option("--normal-margin", p.wrench.normal_margin_deg,
-                       "a grasp holds when it is force closure with every friction cone narrowed by this angle "
-                       "(deg; the reconstruction's normal error it tolerates)")
-            ->check(CLI::Range(0.0, 89.0))->capture_default_str();
+        fvg::AddNormalMarginOption(app, p.wrench.normal_margin_deg);
         app.add_option("--torque-scale", p.wrench.torque_scale,
                        "epsilon's torque scale (m; default 0: the largest distance from the centre to the surface)")
             ->capture_default_str();

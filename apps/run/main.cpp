@@ -47,9 +47,7 @@ int main(int argc, char** argv) {
     app.add_option("--hand", options.hand_file, "Hand description (JSON; default: three-finger hand)");
     app.add_option("--max-cei", options.planner.max_cei_deg, "Phi_CEI (deg)")->capture_default_str();
     app.add_option("--max-eegi", options.planner.max_eegi_deg, "Phi_EEGI (deg)")->capture_default_str();
-    app.add_option("--normal-margin", options.planner.wrench.normal_margin_deg,
-                   "A grasp holds when it is force closure with every friction cone narrowed by this angle (deg)")
-        ->check(CLI::Range(0.0, 89.0))->capture_default_str();
+    fvg::AddNormalMarginOption(app, options.planner.wrench.normal_margin_deg);
     app.add_option("--objective", objective,
                    "Planner ranking: lexicographic (forces first, then the prism), paper-area (the paper's rule) or penalized")
         ->check(CLI::IsMember(fvg::PlannerObjectiveNames()))->capture_default_str();

@@ -206,6 +206,15 @@ CLI::Option* AddThreadsOption(CLI::App& app, int& threads, const std::string& wh
       ->capture_default_str();
 }
 
+CLI::Option* AddNormalMarginOption(CLI::App& app, double& margin_deg) {
+  return app
+      .add_option("--normal-margin", margin_deg,
+                  "A grasp holds when it is force closure with every friction cone narrowed by this angle "
+                  "(deg; the reconstruction's normal error it tolerates)")
+      ->check(CLI::Range(0.0, 89.0))
+      ->capture_default_str();
+}
+
 CLI::Option* AddCenterMethodOption(CLI::App& app, std::string& method) {
   return app
       .add_option("--center-method", method,

@@ -444,10 +444,10 @@ void WriteRunReport(const PipelineResult& result, const PipelineOptions& options
   figure("reconstruction_steps.png", "Intermediate steps of the sphere compression seen from one view (paper "
                                      "Fig. 4): fixed points blue (shaded), moving grey, entered once orange.");
   {
-    // The method's summary: its single values (lists such as the centres stay in summary.json).
-    const Json summary = run.ToJson();  // named: items() of a temporary's member would dangle
+    // The method's summary as summary.json holds it: its single values (lists such as the
+    // centres stay in summary.json).
     Json table = Json::object();
-    for (const auto& [key, value] : summary.at("reconstruction").items())
+    for (const auto& [key, value] : result.summary.at("planning").at("reconstruction").items())
       if (!value.is_array() && !value.is_object()) table[key] = value;
     report.AddTable(table, "reconstruction (" + run.reconstruction.method + ")");
   }

@@ -25,6 +25,7 @@ void WriteRunOutputs(const PipelineResult& result, const PipelineOptions& option
 void WriteRunFigures(PipelineResult* result, const PipelineOptions& options, const std::filesystem::path& dir);
 Json CompareRuns(const PlanningRun& a, const PlanningRun& b);
 Json RunSummaryJson(const PipelineResult& result, const PipelineOptions& options);
+// report.html; reads result.summary (RunSummaryJson's, filled before).
 void WriteRunReport(const PipelineResult& result, const PipelineOptions& options, const std::filesystem::path& dir);
 
 }  // namespace fvg

@@ -64,9 +64,13 @@ bool PipelineOptions::Check(std::string* why) const {
   try {
     CheckMethodOptionNames(method_options);
     const std::unique_ptr<Reconstructor> m = MakeReconstructor(method, method_options);
-    if (!m->GetTraits().progressive)
+    if (!m->GetTraits().progressive) {
+      std::string progressive;
+      for (const std::string& name : ReconstructorNames())
+        if (MakeReconstructor(name)->GetTraits().progressive) progressive += (progressive.empty() ? "" : ", ") + name;
       return fail("method " + method + " does not grow its surface step by step, which the planner follows "
-                  "(a progressive method: sphere or sphere-paper)");
+                  "(a progressive method: " + progressive + ")");
+    }
   } catch (const Error& e) {
     return fail(std::string("reconstruction: ") + e.what());
   }

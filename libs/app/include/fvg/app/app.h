@@ -80,6 +80,8 @@ CLI::Option* AddCenterMethodOption(CLI::App& app, std::string& method);
 CLI::Option* AddTablePlaneOption(CLI::App& app, std::string& choice);
 // --suspect-views keep|drop|repair.
 CLI::Option* AddSuspectViewsOption(CLI::App& app, std::string& action);
+// --normal-margin DEG: the normal error a grasp that holds tolerates (WrenchQualityOptions).
+CLI::Option* AddNormalMarginOption(CLI::App& app, double& margin_deg);
 // --threshold auto|fixed|otsu|colour-key and --threshold-value N (the grey level of fixed).
 std::pair<CLI::Option*, CLI::Option*> AddThresholdOptions(CLI::App& app, std::string& mode, double& value);
 // --method: fvg/methods/method_flags.h (the registry's names).

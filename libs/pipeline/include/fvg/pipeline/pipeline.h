@@ -97,7 +97,7 @@ struct PipelineOptions {
   // surface step by step (progressive: sphere, the default, or sphere-paper), since the planner
   // follows that surface while it grows. Its options by their registry names, as fvg-reconstruct's
   // flags ({"ns": 6144, "max-centers": 8}); options not given keep the method's defaults.
-  std::string method = "sphere";
+  std::string method = kDefaultReconstructor;
   Json method_options = Json::object();
 
   // ---- Planner ----
