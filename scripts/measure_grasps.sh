@@ -3,8 +3,9 @@
 # of docs/planner.md: the smooth prism, the sphere and the seven YCB meshes of ../shared/datasets,
 # each rendered by fvg-render (13 views, 640x480) and reconstructed by fvg-reconstruct with its
 # defaults, then planned by fvg-plan (defaults: global search on, scored on the dataset's
-# ground-truth mesh). Extra arguments go to fvg-plan (e.g. --objective penalized). Prints a
-# markdown table and the median of local / global epsilon.
+# ground-truth mesh: each fingertip pad cast onto it, the nearest-point model beside it). Extra
+# arguments go to fvg-plan (e.g. --objective penalized). Prints a markdown table, the median of
+# local / global epsilon, and a table of the two ground-truth models per finger.
 #   scripts/measure_grasps.sh BUILD_DIR OUT_DIR [fvg-plan options...]
 # FVG_RECONSTRUCT_OPTIONS (words) go to fvg-reconstruct, e.g. "--center-method centroid-rays".
 # Renders and reconstructions are kept in OUT_DIR and reused; about two minutes the first time.
@@ -53,10 +54,13 @@ done
 python3 - "$out" "$tag" "${objects[@]}" <<'EOF'
 import json, math, os, statistics, sys
 out, tag, names = sys.argv[1], sys.argv[2], sys.argv[3:]
+fmt = lambda v, p=3: "" if v is None else f"{v:.{p}f}"
+yes = lambda v: "" if v is None else ("yes" if v else "no")
+joined = lambda values, p: " / ".join("misses" if v is None else f"{v:.{p}f}" for v in values)
 print("| object | status | source | CEI (deg) | EEGI (deg) | eps local | eps global | local / global | eps on object | "
       "force closure on object | largest gap (mm) | on air | planning (ms) | global search (ms) |")
 print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
-ratios = []
+ratios, truths = [], []
 for name in names:
     path = os.path.join(out, name, f"plan-{tag}", "grasp.json")
     if not os.path.exists(path):
@@ -74,7 +78,8 @@ for name in names:
         ratio = 0.0  # no acceptable grasp: counts as nothing
     ratios.append(ratio if ratio is not None else 0.0)
     t = g.get("ground_truth", {})
-    fmt = lambda v, p=3: "" if v is None else f"{v:.{p}f}"
+    if t:
+        truths.append((name, t))
     source = g.get("source", "local")
     if "restart" in g:
         local = g["restart"]["local_grasp"]
@@ -84,10 +89,27 @@ for name in names:
             source += " (local not force closure)"
         else:
             source += " (local not force closure with the normal margin)"
+    gap = (joined([t["max_gap_mm"]], 2) if "max_gap_mm" in t else "")
     print(f"| {name} | {g['status']}{'' if g['acceptable'] else ' (fails ' + str(g['rejection']) + ')'} | {source} | "
           f"{g['cei_deg']:.2f} | {g['eegi_deg']:.2f} | {g['epsilon_l1']:.3f} | {fmt(eg)} | {fmt(ratio, 2)} | "
-          f"{fmt(t.get('epsilon_l1'))} | {t.get('force_closure', '')} | {fmt(t.get('max_gap_mm'), 2)} | "
+          f"{fmt(t.get('epsilon_l1'))} | {yes(t.get('force_closure'))} | {gap} | "
           f"{t.get('contacts_on_air', '')} | {g['planning_time_ms']:.0f} | "
           f"{fmt(glob.get('summary', {}).get('time_ms'), 0)} |")
 print(f"\nmedian local / global epsilon over {len(ratios)} objects: {statistics.median(ratios):.3f}")
+
+# The two ground-truth models side by side: the pad cast (the score) and the nearest point.
+if truths:
+    pad = truths[0][1]["contacts"][0]["pad_radius_mm"]
+    print(f"\nground truth: the pad cast (pad radius {pad:.1f} mm) and the nearest point; gaps per finger, signed "
+          "(> 0: the fingertip closes beyond the planned contact); normal errors against the planned normals")
+    print("| object | force closure (pad) | eps (pad) | gaps (mm, pad) | normal errors (deg, pad) | on air (pad) | "
+          "force closure (nearest) | eps (nearest) | gaps (mm, nearest) | normal errors (deg, nearest) |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    for name, t in truths:
+        c, n = t["contacts"], t["nearest_point"]
+        print(f"| {name} | {yes(t['force_closure'])} | {t['epsilon_l1']:.3f} | "
+              f"{joined([x['signed_gap_mm'] for x in c], 2)} | {joined([x['normal_error_deg'] for x in c], 0)} | "
+              f"{t['contacts_on_air']} | {yes(n['force_closure'])} | {n['epsilon_l1']:.3f} | "
+              f"{joined([x['nearest_signed_gap_mm'] for x in c], 2)} | "
+              f"{joined([x['nearest_normal_error_deg'] for x in c], 0)} |")
 EOF

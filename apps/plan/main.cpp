@@ -193,7 +193,7 @@ void Run(Args& a) {
   }
   fvg::Json truth_json = nullptr;
   if (truth) {
-    const fvg::GroundTruthScore score = fvg::ScorePlanOnMesh(result, *truth, planner, a.truth);
+    const fvg::GroundTruthScore score = fvg::ScorePlanOnMesh(result, *truth, hand, planner, a.plan.trajectory, a.truth);
     truth_json = fvg::GroundTruthToJson(score);
     grasp["ground_truth"] = truth_json;
     fvg::LogInfo("on the ground truth (" + truth_how + "): largest contact gap " + std::to_string(1e3 * score.max_gap) +
@@ -228,7 +228,9 @@ void Run(Args& a) {
                                {"contacts_on_air", truth_json["contacts_on_air"]},
                                {"epsilon_l1", truth_json["epsilon_l1"]},
                                {"force_closure", truth_json["force_closure"]},
-                               {"holds", truth_json["holds"]}};
+                               {"holds", truth_json["holds"]},
+                               {"model", truth_json["model"]},
+                               {"nearest_point_force_closure", truth_json["nearest_point"]["force_closure"]}};
   fvg::WriteSummary(out, "fvg-plan", summary);
   fvg::LogInfo(std::string("status ") + fvg::ToString(result.status) + ", grasp from " + fvg::ToString(result.source) + ": CEI " +
                std::to_string(result.grasp.geometry.cei_deg) + " deg, EEGI " +

@@ -1,7 +1,9 @@
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <map>
+#include <random>
 
 #include "../hull/synthetic_views.h"
 #include "eval_inputs.h"
@@ -194,6 +196,70 @@ TEST(GraspTruth, MeshTrueSurfaceOfASphere) {
     }
     for (auto& f : mesh.faces) std::swap(f[1], f[2]);
   }
+}
+
+// A wedge (a triangular prism along z) whose apex edge, on the z axis, is as sharp as a thin rim:
+// cross-section A = (0, 0), B = (-40, 10), C = (-40, -10) mm, z in [-20, 20] mm. Its side faces'
+// normals (0.243, +-0.970, 0) are 152 deg apart, so outside the apex the normal of one of them can
+// point away from the query point.
+TriangleMesh Wedge() {
+  TriangleMesh m;
+  const Eigen::Vector2d corners[3] = {{0.0, 0.0}, {-0.04, 0.01}, {-0.04, -0.01}};
+  for (const double z : {-0.02, 0.02})
+    for (const auto& c : corners) m.vertices.emplace_back(c.x(), c.y(), z);
+  const std::vector<std::array<int, 3>> faces = {{0, 2, 1}, {3, 4, 5}, {0, 1, 4}, {0, 4, 3},
+                                                 {1, 2, 5}, {1, 5, 4}, {2, 0, 3}, {2, 3, 5}};
+  const Eigen::Vector3d inner(-0.027, 0.0, 0.0);
+  for (auto f : faces) {  // outward by the centroid, independently of the listing
+    const Eigen::Vector3d& a = m.vertices[f[0]];
+    if ((m.vertices[f[1]] - a).cross(m.vertices[f[2]] - a).dot(a - inner) < 0.0) std::swap(f[1], f[2]);
+    m.faces.push_back(f);
+  }
+  return m;
+}
+
+bool InsideWedge(const Eigen::Vector3d& p) {
+  return std::abs(p.z()) < 0.02 && p.x() < 0.0 && p.x() > -0.04 && std::abs(p.y()) < -0.25 * p.x();
+}
+
+// The side of a query point comes from the closest feature's pseudo-normal: right all around the
+// sharp apex, where one face's normal says "inside" for points outside.
+TEST(GraspTruth, MeshTrueSurfaceSideAtASharpEdge) {
+  const MeshTrueSurface truth(Wedge(), "wedge");
+  for (int deg = -70; deg <= 70; deg += 10)
+    for (const double d : {0.001, 0.01}) {
+      const Eigen::Vector3d p(d * std::cos(deg * M_PI / 180.0), d * std::sin(deg * M_PI / 180.0), 0.003);
+      const TrueSurfacePoint q = truth.Closest(p);
+      EXPECT_LT((q.point - Eigen::Vector3d(0, 0, 0.003)).norm(), 1e-12) << deg;  // the apex edge
+      EXPECT_EQ(q.side, 1) << deg << " deg, " << d << " m";
+    }
+  // Points inside and outside everywhere around it (faces, edges, corners) against the solid.
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> x(-0.05, 0.01), yz(-0.03, 0.03);
+  for (int i = 0; i < 4000; ++i) {
+    const Eigen::Vector3d p(x(rng), yz(rng), yz(rng));
+    const TrueSurfacePoint q = truth.Closest(p);
+    if ((p - q.point).norm() < 1e-9) continue;
+    EXPECT_EQ(q.side, InsideWedge(p) ? -1 : 1) << p.transpose();
+  }
+}
+
+// A pad (r = 8 mm) closing along -x on the apex, its centre line 3 mm to the side: it touches the
+// apex edge when x_c^2 + 3^2 = 8^2, a travel of 2 + 8 - sqrt(55) = 2.5838 mm beyond the planned
+// contact (2, 3) mm, normal (sqrt(55), 3, 0) / 8 (22.0 deg off the planned one). The nearest
+// point is the apex too, with a side face's normal, 76 deg off the planned normal.
+TEST(GraspTruth, PadClosesOnASharpMeshEdge) {
+  const MeshTrueSurface truth(Wedge(), "wedge");
+  GroundTruthOptions options;
+  options.pad_radius = {0.008};
+  const Eigen::Vector3d contact(0.002, 0.003, 0.001);
+  const GroundTruthContact c = CastPadOnTruth(contact, Eigen::Vector3d(1, 0, 0), 0.008, truth.Query(), options);
+  ASSERT_EQ(c.cast, PadCast::kTouches);
+  EXPECT_NEAR(c.signed_gap, 0.0025838015, 1e-6);
+  EXPECT_LT((c.point - Eigen::Vector3d(0, 0, 0.001)).norm(), 1e-9);
+  EXPECT_LT((c.normal - Eigen::Vector3d(std::sqrt(55.0), 3.0, 0.0) / 8.0).norm(), 1e-4);
+  const TrueSurfacePoint nearest = truth.Closest(contact);
+  EXPECT_NEAR(std::acos(nearest.normal.x()) * 180.0 / M_PI, 75.96, 0.01);
 }
 
 // fvg-eval plans a grasp on the sphere method's surface and scores it on the truth: on a sphere

@@ -136,7 +136,8 @@ const char* const kMetricKeys[] = {"acc_mean", "acc_median", "acc_p95", "acc_max
 
 // A grasp planned on a sphere method's surface and, with a ground truth, scored on the object.
 void EvaluateGrasp(const EvalInputs& in, const Reconstruction& r, const EvalOptions& options, Json* m) {
-  const SurfacePlan plan = PlanOnSurface(MakeTriFingerHand(), *r.snapshot, options.grasp_plan);
+  const HandModel hand = MakeTriFingerHand();
+  const SurfacePlan plan = PlanOnSurface(hand, *r.snapshot, options.grasp_plan);
   const PlannerResult& p = plan.planner;
   (*m)["grasp_status"] = ToString(p.status);
   (*m)["grasp_objective"] = ToString(options.grasp_plan.planner.objective);
@@ -152,7 +153,8 @@ void EvaluateGrasp(const EvalInputs& in, const Reconstruction& r, const EvalOpti
   (*m)["grasp_planning_ms"] = p.total_time_ms;
   if (!in.has_truth || p.grasp.contacts.empty() || !(p.torque_scale > 0.0)) return;
   const MeshTrueSurface truth(in.truth, in.dataset.GroundTruthMeshPath().string());
-  const GroundTruthScore score = ScorePlanOnMesh(p, truth, options.grasp_plan.planner, options.grasp_truth);
+  const GroundTruthScore score = ScorePlanOnMesh(p, truth, hand, options.grasp_plan.planner, options.grasp_plan.trajectory,
+                                                  options.grasp_truth);
   (*m)["grasp_gt_epsilon"] = score.wrench.epsilon_l1;
   (*m)["grasp_gt_force_closure"] = score.wrench.force_closure;
   (*m)["grasp_gt_max_gap_mm"] = 1e3 * score.max_gap;

@@ -371,9 +371,10 @@ void WriteEvaluationReport(const std::filesystem::path& out, const std::vector<E
     report.AddParagraph(
         "The default planner (as fvg-plan: the compression replayed toward the surface, objective " +
         Cell(results.front().metrics.value("grasp_objective", Json())) +
-        ") on each sphere method's surface; with a ground-truth mesh every contact is moved onto the nearest true "
-        "point with the true normal there: grasp_gt_max_gap_mm is the largest contact gap to the object, grasp_gt_on_air "
-        "the fingertips more than 3 mm outside it; epsilon and force closure are recomputed there with the same torque "
+        ") on each sphere method's surface; with a ground-truth mesh each fingertip pad (a sphere of the hand's link "
+        "radius) closes along its approach until it touches the object, the contact normal pointing from there to the "
+        "pad's centre: grasp_gt_max_gap_mm is the largest travel beyond a planned contact, grasp_gt_on_air the pads "
+        "that travel more than 3 mm or miss; epsilon and force closure are recomputed there with the same torque "
         "origin and scale.");
     report.AddTable(grasp_table, "", true, grasp_shown);
   }

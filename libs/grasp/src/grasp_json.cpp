@@ -181,17 +181,36 @@ Json GlobalSearchToJson(const GlobalSearchResult& global, const Grasp& local, co
 }
 
 Json GroundTruthToJson(const GroundTruthScore& score) {
+  // A pad that misses has no gap: null.
+  auto mm = [](double m) { return std::isfinite(m) ? Json(1e3 * m) : Json(nullptr); };
   Json contacts = Json::array();
   for (const auto& c : score.contacts)
-    contacts.push_back({{"true_point", ToJson(c.point)},
+    contacts.push_back({{"cast", ToString(c.cast)},
+                        {"pad_radius_mm", 1e3 * c.pad_radius},
+                        {"true_point", ToJson(c.point)},
                         {"true_normal", ToJson(c.normal)},
-                        {"gap_mm", 1e3 * c.gap},
-                        {"signed_gap_mm", 1e3 * c.signed_gap},
+                        {"pad_center", c.cast == PadCast::kTouches ? ToJson(c.pad_center) : Json(nullptr)},
+                        {"gap_mm", mm(c.gap)},
+                        {"signed_gap_mm", mm(c.signed_gap)},
                         {"normal_error_deg", c.normal_error_deg},
-                        {"on_air", c.on_air}});
+                        {"on_air", c.on_air},
+                        {"cast_steps", c.cast_steps},
+                        {"nearest_point", ToJson(c.nearest_point)},
+                        {"nearest_normal", ToJson(c.nearest_normal)},
+                        {"nearest_gap_mm", 1e3 * c.nearest_gap},
+                        {"nearest_signed_gap_mm", 1e3 * c.nearest_signed_gap},
+                        {"nearest_normal_error_deg", c.nearest_normal_error_deg}});
+  const GroundTruthModelScore& n = score.nearest;
   return {{"source", score.source},
+          {"model", "pad_cast"},
+          {"model_description",
+           "each fingertip pad, a sphere of the finger's link radius centred at contact + r n as planned, closes "
+           "along -n from delta_f back until it touches the object; the contact is the touching point, its normal "
+           "the direction from there to the pad's centre; gap = the travel beyond the planned contact"},
+          {"approach_distance_mm", 1e3 * score.approach_distance},
+          {"max_travel_mm", 1e3 * score.max_travel},
           {"contacts", contacts},
-          {"max_gap_mm", 1e3 * score.max_gap},
+          {"max_gap_mm", mm(score.max_gap)},
           {"contacts_on_air", score.contacts_on_air},
           {"on_air_gap_mm", 1e3 * score.on_air_gap},
           {"cei_deg", score.geometry.cei_deg},
@@ -201,7 +220,15 @@ Json GroundTruthToJson(const GroundTruthScore& score) {
           {"force_closure", score.wrench.force_closure},
           {"torque_origin", ToJson(score.torque_origin)},
           {"torque_scale_m", score.wrench.torque_scale},
-          {"holds", score.Holds()}};
+          {"holds", score.Holds()},
+          {"nearest_point",
+           {{"description", "each planned contact moved to the nearest true point, with that face's normal"},
+            {"max_gap_mm", 1e3 * n.max_gap},
+            {"contacts_on_air", n.contacts_on_air},
+            {"cei_deg", n.geometry.cei_deg},
+            {"eegi_deg", n.geometry.eegi_deg},
+            {"epsilon_l1", n.wrench.epsilon_l1},
+            {"force_closure", n.wrench.force_closure}}}};
 }
 
 Json TrajectoriesToJson(const std::vector<FingerTrajectory>& trajectories, const TrajectoryOptions& options) {

@@ -248,7 +248,9 @@ Json RunSummaryJson(const PipelineResult& result, const PipelineOptions& options
                                   {"contacts_on_air", truth["contacts_on_air"]},
                                   {"epsilon_l1", truth["epsilon_l1"]},
                                   {"force_closure", truth["force_closure"]},
-                                  {"holds", truth["holds"]}};
+                                  {"holds", truth["holds"]},
+                                  {"model", truth["model"]},
+                                  {"nearest_point_force_closure", truth["nearest_point"]["force_closure"]}};
   }
   if (result.accuracy) j["accuracy"] = result.accuracy->ToJson();
   j["time_to_final_grasp_ms"] = result.run.stats.time_to_final_grasp_ms;
@@ -331,26 +333,37 @@ void WriteRunReport(const PipelineResult& result, const PipelineOptions& options
   if (result.grasp_truth) {
     const GroundTruthScore& t = *result.grasp_truth;
     report.AddSubsection("The grasp on the real object");
+    const double pad_mm = t.contacts.empty() ? 0.0 : 1e3 * t.contacts.front().pad_radius;
     report.AddParagraph("The planner sees the visual hull, which contains the object but bulges over cavities and "
-                        "between the views. Each contact moved onto the nearest point of the ground-truth mesh (" +
-                        t.source + "), with the true normal there; a fingertip more than " +
-                        Fixed(1e3 * t.on_air_gap, 1) + " mm outside the object closes on air.");
+                        "between the views. Each fingertip pad (a sphere of the finger's link radius, " +
+                        Fixed(pad_mm, 1) + " mm) closes along its approach from " + Fixed(1e3 * t.approach_distance, 1) +
+                        " mm back until it touches the ground-truth mesh (" + t.source +
+                        "); the contact normal points from the touching point to the pad's centre, as a fingertip "
+                        "feels an edge. A pad that must travel more than " + Fixed(1e3 * t.on_air_gap, 1) +
+                        " mm beyond the planned contact, or misses, closes on air. Beside it, the nearest true point "
+                        "to each planned contact and its face normal.");
+    auto gap = [](double m) { return std::isfinite(m) ? Fixed(1e3 * m, 2) : std::string("misses"); };
     Json contacts = Json::array();
     for (std::size_t f = 0; f < t.contacts.size(); ++f) {
       const auto& c = t.contacts[f];
       contacts.push_back({{"finger", f < result.hand.fingers.size() ? result.hand.fingers[f].name : std::to_string(f)},
-                          {"gap (mm)", Fixed(1e3 * c.signed_gap, 2)},
+                          {"gap (mm)", gap(c.signed_gap)},
                           {"normal error (deg)", Fixed(c.normal_error_deg, 1)},
-                          {"on air", c.on_air}});
+                          {"on air", c.on_air},
+                          {"nearest-point gap (mm)", Fixed(1e3 * c.nearest_signed_gap, 2)},
+                          {"nearest-point normal error (deg)", Fixed(c.nearest_normal_error_deg, 1)}});
     }
-    report.AddTable(contacts, "contacts against the ground truth (gap > 0: outside the object)", true,
-                    {"finger", "gap (mm)", "normal error (deg)", "on air"});
-    report.AddTable(Json{{"largest gap (mm)", Fixed(1e3 * t.max_gap, 2)},
+    report.AddTable(contacts, "contacts against the ground truth (gap > 0: the finger travels beyond the planned contact)",
+                    true,
+                    {"finger", "gap (mm)", "normal error (deg)", "on air", "nearest-point gap (mm)",
+                     "nearest-point normal error (deg)"});
+    report.AddTable(Json{{"largest gap (mm)", gap(t.max_gap)},
                          {"contacts on air", t.contacts_on_air},
                          {"CEI on the object (deg)", t.geometry.cei_deg},
                          {"EEGI on the object (deg)", t.geometry.eegi_deg},
                          {"epsilon L1 on the object", t.wrench.epsilon_l1},
                          {"force closure on the object", t.wrench.force_closure},
+                         {"force closure at the nearest points", t.nearest.wrench.force_closure},
                          {"torque scale (m)", t.wrench.torque_scale}},
                     "epsilon with the same torque origin and scale as on the reconstruction");
   }

@@ -503,7 +503,8 @@ PipelineResult RunPipeline(const PipelineOptions& options) {
     stage("grasp_on_ground_truth", [&] {
       const MeshTrueSurface truth(*result.ground_truth, options.object.empty() ? result.dataset.GroundTruthMeshPath().string()
                                                                               : "the rendered object (" + options.object + ")");
-      result.grasp_truth = ScorePlanOnMesh(result.run.planner, truth, options.planner, options.grasp_truth);
+      result.grasp_truth = ScorePlanOnMesh(result.run.planner, truth, result.hand, options.planner, options.trajectories,
+                                           options.grasp_truth);
       std::ostringstream line;
       line.setf(std::ios::fixed);
       line.precision(2);
