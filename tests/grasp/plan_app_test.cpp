@@ -6,6 +6,7 @@
 #include "fvg/core/json.h"
 #include "fvg/grasp/criteria.h"
 #include "fvg/grasp/synthetic.h"
+#include "fvg/grasp/trajectory.h"
 #include "fvg/hand/hand.h"
 #include "fvg/io/mesh_io.h"
 #include "fvg/recon/surface_io.h"
@@ -78,6 +79,17 @@ TEST(PlanAppTest, WritesGraspJsonForASmoothPrismSurface) {
   EXPECT_EQ(grasp["ground_truth"]["contacts_on_air"], 0);
   EXPECT_TRUE(grasp["ground_truth"]["force_closure"].get<bool>());
   EXPECT_EQ(grasp["ground_truth"]["torque_scale_m"], grasp["torque"]["scale_m"]);
+  // Scored with the default hand's pads, closing from delta_f back; the nearest-point model beside it.
+  EXPECT_EQ(grasp["ground_truth"]["model"], "pad_cast");
+  EXPECT_DOUBLE_EQ(grasp["ground_truth"]["approach_distance_mm"].get<double>(), 1e3 * TrajectoryOptions{}.floating_distance);
+  const HandModel hand = MakeTriFingerHand();
+  for (std::size_t f = 0; f < grasp["ground_truth"]["contacts"].size(); ++f) {
+    const Json& c = grasp["ground_truth"]["contacts"][f];
+    EXPECT_EQ(c["cast"], "touches");
+    EXPECT_DOUBLE_EQ(c["pad_radius_mm"].get<double>(), 1e3 * hand.fingers[f].link_radius);
+    EXPECT_LT(c["nearest_gap_mm"].get<double>(), 0.5);
+  }
+  EXPECT_TRUE(grasp["ground_truth"]["nearest_point"]["force_closure"].get<bool>());
   EXPECT_TRUE(std::filesystem::exists(dir.path() / "plan" / "trajectories.json"));
   const Json summary = ReadJsonFile(dir.path() / "plan" / "summary.json");
   EXPECT_TRUE(summary.contains("ground_truth"));

@@ -93,7 +93,13 @@ TEST(EndToEnd, SmoothPrismLockStepGraspHoldsOnTheObject) {
   EXPECT_TRUE(t.wrench.force_closure);
   EXPECT_LT(t.max_gap, 0.005) << "largest contact gap to the prism " << t.max_gap;
   EXPECT_EQ(t.wrench.torque_scale, r.run.planner.torque_scale);
+  ASSERT_EQ(t.contacts.size(), r.hand.fingers.size());
+  for (std::size_t f = 0; f < t.contacts.size(); ++f) {  // the hand's pads cast onto the prism
+    EXPECT_EQ(t.contacts[f].pad_radius, r.hand.fingers[f].link_radius);
+    EXPECT_EQ(t.contacts[f].cast, PadCast::kTouches);
+  }
   ASSERT_TRUE(r.summary["grasp"].contains("ground_truth"));
+  EXPECT_EQ(r.summary["grasp"]["ground_truth"]["model"], "pad_cast");
 }
 
 // A method the pipeline has only through the registry: a spherical front shrinking from the
