@@ -152,6 +152,35 @@ TEST(GroundTruthPadTest, ClosesOnABoxEdgeAlongTheDirectionToThePadCentre) {
   EXPECT_EQ(score.nearest.wrench.epsilon_l1, EvaluateWrenchQuality(p, n, Eigen::Vector3d::Zero(), wrench).epsilon_l1);
 }
 
+// The box-edge contact above with two fingers on the opposite face, x = -a, at y = +-20 mm (all
+// at z = 0; mu 0.5). At the nearest points the edge contact pushes along -y only: the opposite
+// fingers' +x pushes f2 + f3 must be met by its friction, <= 0.5 f1, and its push f1 by their
+// friction, <= 0.5 (f2 + f3), so no squeeze balances and the grasp is not force closure. The pad's
+// contact pushes along -(sqrt 55, 3, 0)/8, whose y part needs friction 3/sqrt 55 = 0.40 (< 0.46,
+// mu cos 22.5 deg, inside every 8-edge cone) of the x part: a squeeze with every force strictly
+// inside its cone, and the grasp is force closure.
+TEST(GroundTruthPadTest, AnEdgeContactHoldsWithThePadNotAtTheNearestPoint) {
+  const double a = 0.03;
+  Grasp grasp;
+  for (const auto& [position, normal] :
+       {std::pair{Eigen::Vector3d(a + 0.002, a + 0.003, 0.0), Eigen::Vector3d(1, 0, 0)},
+        std::pair{Eigen::Vector3d(-a - 0.001, 0.02, 0.0), Eigen::Vector3d(-1, 0, 0)},
+        std::pair{Eigen::Vector3d(-a - 0.001, -0.02, 0.0), Eigen::Vector3d(-1, 0, 0)}}) {
+    GraspContact gc;
+    gc.position = position;
+    gc.normal = normal;
+    grasp.contacts.push_back(gc);
+  }
+  WrenchQualityOptions wrench;
+  wrench.friction = 0.5;
+  wrench.torque_scale = 0.05;
+  const GroundTruthScore score = ScoreGraspOnGroundTruth(grasp, Box(a), Eigen::Vector3d::Zero(), wrench, Pad(0.008));
+  EXPECT_FALSE(score.nearest.wrench.force_closure);
+  EXPECT_TRUE(score.wrench.force_closure);
+  EXPECT_GT(score.wrench.epsilon_l1, 0.0);
+  EXPECT_TRUE(score.Holds());  // gaps 2.58, 1, 1 mm
+}
+
 // On a flat face, approached along its normal, the pad touches the nearest point of the planned
 // contact after the planned contact's distance to the face: the two models agree.
 TEST(GroundTruthPadTest, OnAFlatFaceEqualsTheNearestPoint) {
