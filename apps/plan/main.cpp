@@ -255,7 +255,7 @@ int main(int argc, char** argv) {
         app.add_option("--ground-truth", a.ground_truth,
                        "object mesh to score the grasp on (default: the dataset's, named by summary.json beside the surface)");
         app.add_flag("--no-ground-truth", a.no_ground_truth, "do not score the grasp on a ground-truth mesh");
-        app.add_option("--on-air-gap", a.truth.on_air_gap, "ground truth: a contact farther than this outside the object closes on air (m)")
+        app.add_option("--on-air-gap", a.truth.on_air_gap, "ground truth: a fingertip pad that must travel farther than this beyond its planned contact to touch the object (or touches nothing) closes on air (m)")
             ->capture_default_str();
         app.add_option("--replay-steps", a.plan.replay_steps, "compression snapshots replayed from the sphere to the surface (0: sphere then surface)")
             ->check(fvg::WithinLimit(0, fvg::limits::kReplaySteps))->capture_default_str();
