@@ -125,7 +125,10 @@ TEST(SignedField, BandedFieldsMatchTheDenseReference) {
         EXPECT_EQ(b.edge_px, d.edge_px) << what;
         EXPECT_EQ(b.boundary_px, d.boundary_px) << what;
         EXPECT_EQ(b.background_boundary_px, d.background_boundary_px) << what;
-        EXPECT_EQ(cv::countNonZero(b.outside_set != d.outside_set), 0) << what;
+        int outside_set_differs = 0;
+        for (int y = 0; y < mask.rows; ++y)
+          for (int x = 0; x < mask.cols; ++x) outside_set_differs += b.InOutsideSet(x, y) != d.InOutsideSet(x, y);
+        EXPECT_EQ(outside_set_differs, 0) << what;
         // The float field is the exact one in both.
         EXPECT_EQ(cv::countNonZero(banded.SignedDistanceField(0) != dense.SignedDistanceField(0)), 0) << what;
         // Every image point is classified alike (the blurred mask where it is read).

@@ -3,13 +3,38 @@
 // uses directly (no per-query virtual or pimpl indirection).
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <mutex>
+#include <new>
+#include <type_traits>
+#include <utility>
 #include <opencv2/core.hpp>
 #include <vector>
 
 #include "fvg/recon/visual_hull_test.h"
 
 namespace fvg {
+
+// std::allocator whose resize leaves new elements default-initialised (for arithmetic types:
+// unwritten), for buffers that are filled completely right after.
+template <class T>
+struct DefaultInitAllocator : std::allocator<T> {
+  template <class U>
+  struct rebind {
+    using other = DefaultInitAllocator<U>;
+  };
+  DefaultInitAllocator() = default;
+  template <class U>
+  DefaultInitAllocator(const DefaultInitAllocator<U>&) noexcept {}
+  template <class U>
+  void construct(U* p) noexcept(std::is_nothrow_default_constructible_v<U>) {
+    ::new (static_cast<void*>(p)) U;
+  }
+  template <class U, class... Args>
+  void construct(U* p, Args&&... args) {
+    ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+  }
+};
 
 struct HullView {
   Camera camera;
@@ -24,12 +49,18 @@ struct HullView {
   // Hot path copy of phi, fixed point (1/16 px, clamped to +-2047 px): half the memory of the
   // float field, so more of the 13 fields stays in cache. Exact inside the silhouette and up
   // to recon_detail::kFieldBandPx outside it; beyond, a 1-Lipschitz lower bound (signed_field.h).
-  std::vector<std::int16_t> phi_q;
+  std::vector<std::int16_t, DefaultInitAllocator<std::int16_t>> phi_q;  // every element written when built
   const std::int16_t* phi_data = nullptr;
   int phi_stride = 0;  // elements per row
-  cv::Mat blurred;     // CV_32F like phi: the mask (0/1) blurred, kSubpixel only
+  // The mask (0/1) blurred, kSubpixel only, CV_32F on padded coordinates like phi, over the
+  // padded rectangle blurred_box (where Classify can read it: the whole padded image in the
+  // dense construction, the outline's band in the banded one). Padded (x, y) is element
+  // blurred_data[blurred_offset + y * blurred_stride + x].
+  cv::Mat blurred;
+  cv::Rect blurred_box;
   const float* blurred_data = nullptr;
   int blurred_stride = 0;
+  std::ptrdiff_t blurred_offset = 0;  // -(blurred_box.y * blurred_stride + blurred_box.x)
   double margin_out = 0.0;  // phi > margin_out: certainly outside (kSubpixel)
   double margin_in = 0.0;   // phi < -margin_in: certainly inside (kSubpixel)
   // Polar-table support (sphere compression; see visual_hull_test.cpp): every point the test
@@ -39,7 +70,15 @@ struct HullView {
   // also those on the image edge).
   std::vector<float> boundary_px;
   std::vector<float> background_boundary_px;
-  cv::Mat outside_set;  // T', CV_8UC1 (non-zero: in T')
+  // T' over the image rectangle outside_set_box (CV_8UC1, non-zero: in T'); beyond that box
+  // T' is the background (mask == 0), see InOutsideSet.
+  cv::Mat outside_set;
+  cv::Rect outside_set_box;
+  bool InOutsideSet(int x, int y) const {
+    if (outside_set_box.contains(cv::Point(x, y)))
+      return outside_set.at<std::uint8_t>(y - outside_set_box.y, x - outside_set_box.x) != 0;
+    return mask.at<std::uint8_t>(y, x) == 0;
+  }
   // kSubpixel: centres (image pixels) of the 1/kContourSubdivision pixel sub-cells
   // that the classification boundary (the iso-0.5 line of the bilinear blurred mask) may cross;
   // every boundary point lies within kContourPad of one. Tighter polar tables than the outline
@@ -105,7 +144,7 @@ struct VisualHullTest::Impl {
       if (phi) *phi = value;
       if (value > view.margin_out) return ViewTest::kOutside;
       if (value < -view.margin_in) return ViewTest::kInside;
-      const float* b0 = view.blurred_data + static_cast<std::ptrdiff_t>(y0) * view.blurred_stride + x0;
+      const float* b0 = view.blurred_data + (view.blurred_offset + static_cast<std::ptrdiff_t>(y0) * view.blurred_stride + x0);
       const float* b1 = b0 + view.blurred_stride;
       const double ba = b0[0] + fx * (b0[1] - b0[0]);
       const double bb = b1[0] + fx * (b1[1] - b1[0]);

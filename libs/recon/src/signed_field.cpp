@@ -129,21 +129,53 @@ struct Band {
   std::vector<std::vector<std::pair<int, int>>> runs;
 };
 
-Band FindBand(const cv::Mat& padded_coverage, int dilate_tiles) {
+// Row y of the padded image (frame_value on its one-pixel frame, `image` inside) into `row`
+// (wp elements), without materialising the padded image.
+void PaddedRow(const cv::Mat& image, std::uint8_t frame_value, int y, std::uint8_t* row) {
+  const int wp = image.cols + 2;
+  if (y == 0 || y == image.rows + 1) {
+    std::memset(row, frame_value, wp);
+    return;
+  }
+  row[0] = row[wp - 1] = frame_value;
+  std::memcpy(row + 1, image.ptr<std::uint8_t>(y - 1), image.cols);
+}
+
+// The padded rectangle `r` of the image padded by one pixel of frame_value (CV_8UC1).
+cv::Mat PaddedPatch(const cv::Mat& image, std::uint8_t frame_value, const cv::Rect& r) {
+  cv::Mat patch(r.size(), CV_8UC1, cv::Scalar(frame_value));
+  const cv::Rect inner = r & cv::Rect(1, 1, image.cols, image.rows);
+  if (inner.area() > 0) image(inner - cv::Point(1, 1)).copyTo(patch(inner - r.tl()));
+  return patch;
+}
+
+// d[x] = whether padded pixel x of `row` differs from its right neighbour or from the pixel
+// below it (`next`), for x in [0, n - 1); restrict-qualified so that the loop vectorises.
+void RowChanges(const std::uint8_t* __restrict row, const std::uint8_t* __restrict next, std::uint8_t* __restrict d,
+                int n) {
+  for (int x = 0; x + 1 < n; ++x) d[x] = static_cast<std::uint8_t>((row[x] ^ row[x + 1]) | (row[x] ^ next[x]));
+  d[n - 1] = static_cast<std::uint8_t>(row[n - 1] ^ next[n - 1]);
+}
+
+Band FindBand(const cv::Mat& coverage, std::uint8_t frame_value, int dilate_tiles) {
   Band b;
-  const int wp = padded_coverage.cols, hp = padded_coverage.rows;
+  const int wp = coverage.cols + 2, hp = coverage.rows + 2;
   b.tiles_x = (wp + kTile - 1) / kTile;
   b.tiles_y = (hp + kTile - 1) / kTile;
   std::vector<std::uint8_t> changed(static_cast<std::size_t>(b.tiles_x) * b.tiles_y, 0);
   // Per row: which pixels differ from their right or lower neighbour (a loop the compiler
   // vectorises), then per tile whether any does (8 bytes at a time).
   std::vector<std::uint8_t> diff(static_cast<std::size_t>(b.tiles_x) * kTile, 0);
+  // Padded rows y and y + 1 in two buffers, taking turns.
+  std::vector<std::uint8_t> rows(2 * static_cast<std::size_t>(wp));
+  PaddedRow(coverage, frame_value, 0, rows.data());
   for (int y = 0; y < hp; ++y) {
-    const std::uint8_t* row = padded_coverage.ptr<std::uint8_t>(y);
-    const std::uint8_t* next = y + 1 < hp ? padded_coverage.ptr<std::uint8_t>(y + 1) : row;
+    std::uint8_t* const row = rows.data() + (y & 1) * wp;
+    std::uint8_t* const next = rows.data() + ((y + 1) & 1) * wp;
+    if (y + 1 < hp) PaddedRow(coverage, frame_value, y + 1, next);
+    else std::memcpy(next, row, wp);
     std::uint8_t* d = diff.data();
-    for (int x = 0; x + 1 < wp; ++x) d[x] = static_cast<std::uint8_t>((row[x] ^ row[x + 1]) | (row[x] ^ next[x]));
-    d[wp - 1] = static_cast<std::uint8_t>(row[wp - 1] ^ next[wp - 1]);
+    RowChanges(row, next, d, wp);
     std::uint8_t* trow = changed.data() + static_cast<std::size_t>(y / kTile) * b.tiles_x;
     for (int tx = 0; tx < b.tiles_x; ++tx) {
       std::uint64_t any = 0;
@@ -190,13 +222,14 @@ void BuildFieldsBanded(HullView& v, const cv::Mat& coverage, const cv::Mat& bina
                        bool subpixel, double sigma) {
   const int w = binary.cols, h = binary.rows;
   const int wp = w + 2, hp = h + 2;
-  cv::Mat padded;
-  cv::copyMakeBorder(binary, padded, 1, 1, 1, 1, cv::BORDER_CONSTANT, cv::Scalar(frame_value));
+  // The padded images (a one-pixel frame of frame_value) are read through PaddedRow and
+  // PaddedPatch, never copied whole.
   const bool frame_is_object = frame_value != 0;
 
   // ---- phi (fixed point) ----
   v.phi_stride = wp;
-  v.phi_q.assign(static_cast<std::size_t>(wp) * hp, 0);
+  v.phi_q.clear();
+  v.phi_q.resize(static_cast<std::size_t>(wp) * hp);  // every element is written below
   const cv::Rect image_box = cv::boundingRect(binary);
   const bool has_mask = image_box.area() > 0;
   const cv::Rect box(image_box.x + 1, image_box.y + 1, image_box.width, image_box.height);  // padded
@@ -214,28 +247,28 @@ void BuildFieldsBanded(HullView& v, const cv::Mat& coverage, const cv::Mat& bina
   // (d - 0.5) * 16 = 16 d - 8). The boxes below overwrite what they cover.
   const int bx0 = has_mask ? box.x : 0, bx1 = has_mask ? box.x + box.width - 1 : 0;
   const int by0 = has_mask ? box.y : 0, by1 = has_mask ? box.y + box.height - 1 : 0;
+  // In 16-bit integers (SSE2 has 16-bit min and max; the loops vectorise): distances clamped to
+  // kFarClamp px, whose 16 d - 8 already exceeds kQuantisedMax. Per column, the Chebyshev
+  // distance to the box along x (`far` without a mask) and the distance to the frame.
+  static constexpr int kFarClamp = (kQuantisedMax + 8) / 16 + 1;
+  auto clamp16 = [](int d) { return static_cast<std::int16_t>(std::min(d, static_cast<int>(kFarClamp))); };
+  std::vector<std::int16_t> box_dx(wp), frame_dx(wp);
+  for (int x = 0; x < wp; ++x) {
+    box_dx[x] = clamp16(has_mask ? std::max(std::max(bx0 - x, x - bx1), 0) : far);
+    frame_dx[x] = clamp16(frame_is_object ? std::min(x, wp - 1 - x) : far);
+  }
+  const std::int16_t* bdx = box_dx.data();
+  const std::int16_t* fdx = frame_dx.data();
   for (int y = 0; y < hp; ++y) {
     std::int16_t* out = v.phi_q.data() + static_cast<std::size_t>(y) * wp;
-    const int dy = std::max(std::max(by0 - y, y - by1), 0);
-    const int fy = std::min(y, hp - 1 - y);
-    if (!has_mask) {
-      for (int x = 0; x < wp; ++x) {
-        const int d = frame_is_object ? std::min(fy, std::min(x, wp - 1 - x)) : far;
-        out[x] = static_cast<std::int16_t>(std::min(16 * d - 8, static_cast<int>(kQuantisedMax)));
-      }
-    } else if (frame_is_object) {
-      for (int x = 0; x < wp; ++x) {
-        const int d = std::min(std::max(std::max(std::max(bx0 - x, x - bx1), 0), dy), std::min(fy, std::min(x, wp - 1 - x)));
-        out[x] = static_cast<std::int16_t>(std::min(16 * d - 8, static_cast<int>(kQuantisedMax)));
-      }
-    } else {
-      for (int x = 0; x < wp; ++x) {
-        const int d = std::max(std::max(std::max(bx0 - x, x - bx1), 0), dy);
-        out[x] = static_cast<std::int16_t>(std::min(16 * d - 8, static_cast<int>(kQuantisedMax)));
-      }
+    const std::int16_t dy = clamp16(has_mask ? std::max(std::max(by0 - y, y - by1), 0) : far);
+    const std::int16_t fy = clamp16(frame_is_object ? std::min(y, hp - 1 - y) : far);
+    for (int x = 0; x < wp; ++x) {
+      const std::int16_t d = std::min(std::max(bdx[x], dy), std::min(fy, fdx[x]));
+      out[x] = std::min(static_cast<std::int16_t>(16 * d - 8), kQuantisedMax);
     }
   }
-  const bool any_background = cv::countNonZero(padded) < static_cast<int>(padded.total());
+  const bool any_background = !frame_is_object || image_box != cv::Rect(0, 0, w, h) || cv::countNonZero(binary) < w * h;
   cv::Mat inside_d2;
   const cv::Rect inside_box = Clip(cv::Rect(box.x - 1, box.y - 1, box.width + 2, box.height + 2), wp, hp);
   if (has_mask) {
@@ -249,12 +282,14 @@ void BuildFieldsBanded(HullView& v, const cv::Mat& coverage, const cv::Mat& bina
     binary(image_part - cv::Point(1, 1)).copyTo(feature(image_part - band_box.tl()));
     cv::Mat outside_d2;
     SquaredDistanceTransform(feature, &outside_d2);
-    const cv::Mat inside_feature = padded(inside_box) == 0;
+    const cv::Mat inside_feature = PaddedPatch(binary, frame_value, inside_box) == 0;
     SquaredDistanceTransform(inside_feature, &inside_d2);
     const int cap2 = kFieldBandPx * kFieldBandPx;
     const DistanceQuantiser& quantiser = Quantiser();
+    std::vector<std::uint8_t> padded_row(wp);
+    const std::uint8_t* p = padded_row.data();
     for (int y = band_box.y; y < band_box.y + band_box.height; ++y) {
-      const std::uint8_t* p = padded.ptr<std::uint8_t>(y);
+      PaddedRow(binary, frame_value, y, padded_row.data());
       const int* od = outside_d2.ptr<int>(y - band_box.y);
       std::int16_t* out = v.phi_q.data() + static_cast<std::size_t>(y) * wp;
       const bool frame_row = y == 0 || y == hp - 1;
@@ -303,12 +338,10 @@ void BuildFieldsBanded(HullView& v, const cv::Mat& coverage, const cv::Mat& bina
   v.phi_data = v.phi_q.data();
 
   // ---- band tiles ----
-  cv::Mat padded_coverage;
-  cv::copyMakeBorder(coverage, padded_coverage, 1, 1, 1, 1, cv::BORDER_CONSTANT, cv::Scalar(frame_value));
   // OpenCV's float Gaussian kernel: size round(8 sigma + 1) | 1. The band holds every pixel
   // within its radius + 3 px of a change (the margins reach at most about that far).
   const int kernel_radius = (static_cast<int>(std::lround(8.0 * sigma + 1.0)) | 1) / 2;
-  const Band band = FindBand(padded_coverage, subpixel ? 1 + (kernel_radius + 3) / kTile : 1);
+  const Band band = FindBand(coverage, frame_value, subpixel ? 1 + (kernel_radius + 3) / kTile : 1);
   // Calls f(y, x0, x1) for the band pixels of padded row y (x in [x0, x1)), row-major.
   auto for_band_rows = [&](int y_begin, int y_end, auto&& f) {
     for (int y = y_begin; y < y_end; ++y)
@@ -320,34 +353,65 @@ void BuildFieldsBanded(HullView& v, const cv::Mat& coverage, const cv::Mat& bina
     for (const auto& [x0, x1] : band.runs[ty])
       run_rects.push_back(Clip(cv::Rect(x0, ty * kTile, x1 - x0, kTile), wp, hp));
 
+  cv::Rect blur_box;  // where the blurred mask is kept
   if (subpixel) {
     // The blurred mask on the band only: elsewhere phi is beyond the margins (the mask is
     // constant within 16 px), so Classify, the margins and the sets below never read it there.
     // The unit mask is converted where the blur of the runs reads it (a kernel radius around).
     // Blurred on the runs grown by one pixel: the cells of band pixels read their right and
-    // lower neighbours.
+    // lower neighbours. Stored over the rectangle that holds them (HullView::blurred_box).
     std::vector<cv::Rect> blur_rects;
-    for (const cv::Rect& r : run_rects) blur_rects.push_back(Clip(cv::Rect(r.x - 1, r.y - 1, r.width + 2, r.height + 2), wp, hp));
+    for (const cv::Rect& r : run_rects) {
+      blur_rects.push_back(Clip(cv::Rect(r.x - 1, r.y - 1, r.width + 2, r.height + 2), wp, hp));
+      blur_box = blur_box.area() > 0 ? (blur_box | blur_rects.back()) : blur_rects.back();
+    }
     // Each rectangle is blurred from a copy of it and the kernel's reach around it (clipped
     // where the image ends, which BORDER_REPLICATE then continues as the whole image's blur does).
     const int reach = kernel_radius + 1;
-    v.blurred.create(hp, wp, CV_32F);
+    auto grown = [&](const cv::Rect& r) {
+      return Clip(cv::Rect(r.x - reach, r.y - reach, r.width + 2 * reach, r.height + 2 * reach), wp, hp);
+    };
+    v.blurred.create(std::max(blur_box.height, 1), std::max(blur_box.width, 1), CV_32F);
+    v.blurred_box = blur_box;
+    // Rectangles merged while blurring their bounding box costs no more than blurring both, a
+    // call costing about as much as blurring kBlurCallPx pixels (OpenCV builds its filter per
+    // call; callgrind: ~20 k instructions a call, ~6 a pixel): a silhouette's band becomes its
+    // box, the frame's band a few strips. Overlaps are blurred twice to the same values.
+    constexpr double kBlurCallPx = 3000.0;
+    auto cost = [&](const cv::Rect& r) { return grown(r).area() + kBlurCallPx; };
+    for (bool merged = true; merged;) {
+      merged = false;
+      for (std::size_t i = 0; i < blur_rects.size() && !merged; ++i)
+        for (std::size_t j = i + 1; j < blur_rects.size(); ++j) {
+          const cv::Rect both = blur_rects[i] | blur_rects[j];
+          if (cost(both) <= cost(blur_rects[i]) + cost(blur_rects[j])) {
+            blur_rects[i] = both;
+            blur_rects.erase(blur_rects.begin() + static_cast<std::ptrdiff_t>(j));
+            merged = true;
+            break;
+          }
+        }
+    }
     cv::Mat unit, blurred_around;
     for (const cv::Rect& r : blur_rects) {
-      const cv::Rect around = Clip(cv::Rect(r.x - reach, r.y - reach, r.width + 2 * reach, r.height + 2 * reach), wp, hp);
-      padded_coverage(around).convertTo(unit, CV_32F, 1.0 / 255.0);
+      const cv::Rect around = grown(r);
+      PaddedPatch(coverage, frame_value, around).convertTo(unit, CV_32F, 1.0 / 255.0);
       cv::GaussianBlur(unit, blurred_around, cv::Size(0, 0), sigma, sigma, cv::BORDER_REPLICATE);
-      blurred_around(r - around.tl()).copyTo(v.blurred(r));
+      blurred_around(r - around.tl()).copyTo(v.blurred(r - blur_box.tl()));
     }
     v.blurred_data = v.blurred.ptr<float>(0);
     v.blurred_stride = static_cast<int>(v.blurred.step1());
+    v.blurred_offset = -(static_cast<std::ptrdiff_t>(blur_box.y) * v.blurred_stride + blur_box.x);
+  }
+  // Padded pixel (x, y) of the blurred mask (band pixels and their right and lower neighbours).
+  auto blurred_at = [&](int x, int y) { return v.blurred_data[v.blurred_offset + static_cast<std::ptrdiff_t>(y) * v.blurred_stride + x]; };
+  if (subpixel) {
     // Margins (see BuildFieldsDense): only band pixels can raise them above 0.
     double worst_out = 0.0, worst_in = 0.0;
     for_band_rows(0, hp, [&](int y, int x0, int x1) {
       const std::int16_t* ph = v.phi_q.data() + static_cast<std::size_t>(y) * v.phi_stride;
-      const float* bl = v.blurred.ptr<float>(y);
       for (int x = x0; x < x1; ++x) {
-        if (bl[x] >= 0.5f) worst_out = std::max(worst_out, ph[x] / 16.0);
+        if (blurred_at(x, y) >= 0.5f) worst_out = std::max(worst_out, ph[x] / 16.0);
         else worst_in = std::max(worst_in, -ph[x] / 16.0);
       }
     });
@@ -356,54 +420,80 @@ void BuildFieldsBanded(HullView& v, const cv::Mat& coverage, const cv::Mat& bina
   }
 
   // ---- outline sets (image coordinates) ----
-  cv::Mat in_set = binary.clone(), out_set;
-  cv::bitwise_not(binary, out_set);
-  for_band_rows(1, hp - 1, [&](int py, int x0, int x1) {
-    const int y = py - 1;
-    std::uint8_t* irow = in_set.ptr<std::uint8_t>(y);
-    std::uint8_t* orow = out_set.ptr<std::uint8_t>(y);
-    for (int px = std::max(x0, 1); px < std::min(x1, wp - 1); ++px) {
-      const int x = px - 1;
-      if (subpixel) {
+  // S' and T' differ from the mask (S' = mask, T' = background) only on the band and the
+  // pixels the 3x3 dilation reaches from it: they are kept over the band's bounding rectangle
+  // grown by 2 px (`sets_box`), and read through the mask beyond.
+  cv::Rect band_image_box;  // the band's bounding box in image coordinates
+  for (const cv::Rect& r : run_rects) {
+    const cv::Rect ir = Clip(r - cv::Point(1, 1), w, h);
+    if (ir.area() <= 0) continue;
+    band_image_box = band_image_box.area() > 0 ? (band_image_box | ir) : ir;
+  }
+  const cv::Rect sets_box =
+      band_image_box.area() > 0
+          ? Clip(cv::Rect(band_image_box.x - 2, band_image_box.y - 2, band_image_box.width + 4, band_image_box.height + 4), w, h)
+          : cv::Rect();
+  cv::Mat in_set = binary(sets_box).clone(), out_set;
+  cv::bitwise_not(in_set, out_set);
+  if (subpixel) {
+    for_band_rows(1, hp - 1, [&](int py, int x0, int x1) {
+      const int y = py - 1;
+      std::uint8_t* irow = in_set.ptr<std::uint8_t>(y - sets_box.y);
+      std::uint8_t* orow = out_set.ptr<std::uint8_t>(y - sets_box.y);
+      for (int px = std::max(x0, 1); px < std::min(x1, wp - 1); ++px) {
+        const int x = px - 1 - sets_box.x;
         const double ph = v.phi_q[static_cast<std::size_t>(py) * v.phi_stride + px] / 16.0;
-        const float bl = v.blurred.ptr<float>(py)[px];
+        const float bl = blurred_at(px, py);
         irow[x] = (bl >= 0.5f || ph < -v.margin_in) ? 255 : 0;
         orow[x] = (bl < 0.5f || ph > v.margin_out) ? 255 : 0;
       }
+    });
+    // Dilated over the whole box in one call: away from the band (16 px and more from a change
+    // of the coverage) both sets equal the mask or its complement in a constant 3x3
+    // neighbourhood, which the dilation leaves as it is; the box's frame (value 0 beyond it)
+    // never raises a maximum.
+    if (!in_set.empty()) {
+      const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3));
+      cv::dilate(in_set, in_set, kernel, cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
+      cv::dilate(out_set, out_set, kernel, cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
     }
-  });
-  std::vector<cv::Rect> image_rects;  // the band runs in image coordinates
-  for (const cv::Rect& r : run_rects) {
-    const cv::Rect ir = Clip(r - cv::Point(1, 1), w, h);
-    if (ir.area() > 0) image_rects.push_back(ir);
   }
-  if (subpixel) {
-    const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3));
-    cv::Mat in_dilated = in_set.clone(), out_dilated = out_set.clone();
-    for (const cv::Rect& r : image_rects) {
-      cv::dilate(in_set(r), in_dilated(r), kernel, cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
-      cv::dilate(out_set(r), out_dilated(r), kernel, cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
-    }
-    in_set = in_dilated;
-    out_set = out_dilated;
-  }
+  // Pixel (x, y) of S' (complement false) or T' (true).
+  auto in_sets = [&](const cv::Mat& local, bool complement, int x, int y) {
+    if (sets_box.contains(cv::Point(x, y))) return local.at<std::uint8_t>(y - sets_box.y, x - sets_box.x) != 0;
+    return (binary.at<std::uint8_t>(y, x) != 0) != complement;
+  };
   // Outline pixels (see BuildFieldsDense), row-major: away from the band no pixel has a
   // 4-neighbour of the other class, so only the band and (with_edge) the image edge count.
-  auto collect_outline = [&](const cv::Mat& set, bool with_edge, std::vector<float>* out) {
-    auto test = [&](int x, int y) {
-      const std::uint8_t* row = set.ptr<std::uint8_t>(y);
-      if (!row[x]) return;
-      const std::uint8_t* up = y > 0 ? set.ptr<std::uint8_t>(y - 1) : nullptr;
-      const std::uint8_t* down = y + 1 < set.rows ? set.ptr<std::uint8_t>(y + 1) : nullptr;
-      const bool edge = !up || !down || x == 0 || x + 1 == set.cols;
-      if ((with_edge && edge) || (up && !up[x]) || (down && !down[x]) || (x > 0 && !row[x - 1]) ||
-          (x + 1 < set.cols && !row[x + 1])) {
+  auto collect_outline = [&](const cv::Mat& local, bool complement, bool with_edge, std::vector<float>* out) {
+    // Row y's pointers into `local` when the row and its neighbours are in it (the pixels of
+    // sets_box shrunk by 1 px, with their 4-neighbours, are all in `local`).
+    const std::uint8_t *row = nullptr, *up = nullptr, *down = nullptr;
+    int y = 0;
+    auto test = [&](int x) {
+      const int lx = x - sets_box.x;
+      bool keep;
+      if (row && lx >= 1 && lx + 1 < sets_box.width) {
+        if (!row[lx]) return;
+        keep = !up[lx] || !down[lx] || !row[lx - 1] || !row[lx + 1];  // not on the image edge
+      } else {
+        if (!in_sets(local, complement, x, y)) return;
+        const bool edge = y == 0 || y + 1 == h || x == 0 || x + 1 == w;
+        keep = (with_edge && edge) || (y > 0 && !in_sets(local, complement, x, y - 1)) ||
+               (y + 1 < h && !in_sets(local, complement, x, y + 1)) || (x > 0 && !in_sets(local, complement, x - 1, y)) ||
+               (x + 1 < w && !in_sets(local, complement, x + 1, y));
+      }
+      if (keep) {
         out->push_back(static_cast<float>(x));
         out->push_back(static_cast<float>(y));
       }
     };
     std::vector<std::pair<int, int>> spans;
-    for (int y = 0; y < h; ++y) {
+    for (y = 0; y < h; ++y) {
+      const int ly = y - sets_box.y;
+      row = ly >= 1 && ly + 1 < sets_box.height ? local.ptr<std::uint8_t>(ly) : nullptr;
+      up = row ? local.ptr<std::uint8_t>(ly - 1) : nullptr;
+      down = row ? local.ptr<std::uint8_t>(ly + 1) : nullptr;
       // The x ranges to test in this row: the band's runs, and the image edge with_edge.
       spans.clear();
       for (const auto& [px0, px1] : band.runs[(y + 1) / kTile]) {
@@ -421,65 +511,80 @@ void BuildFieldsBanded(HullView& v, const cv::Mat& coverage, const cv::Mat& bina
       std::sort(spans.begin(), spans.end());
       int next = 0;  // first x not yet tested
       for (const auto& [x0, x1] : spans) {
-        for (int x = std::max(x0, next); x < x1; ++x) test(x, y);
+        for (int x = std::max(x0, next); x < x1; ++x) test(x);
         next = std::max(next, x1);
       }
     }
   };
-  collect_outline(in_set, true, &v.boundary_px);
-  collect_outline(out_set, false, &v.background_boundary_px);
+  collect_outline(in_set, false, true, &v.boundary_px);
+  collect_outline(out_set, true, false, &v.background_boundary_px);
   v.outside_set = out_set;
+  v.outside_set_box = sets_box;
   if (!subpixel) return;
-  for (int y = 0; y < in_set.rows; ++y) {
-    const std::uint8_t* row = in_set.ptr<std::uint8_t>(y);
-    if (y == 0 || y + 1 == in_set.rows) {
-      for (int x = 0; x < in_set.cols; ++x)
-        if (row[x]) {
+  for (int y = 0; y < h; ++y) {
+    if (y == 0 || y + 1 == h) {
+      for (int x = 0; x < w; ++x)
+        if (in_sets(in_set, false, x, y)) {
           v.edge_px.push_back(static_cast<float>(x));
           v.edge_px.push_back(static_cast<float>(y));
         }
       continue;
     }
-    for (int x = 0; x < in_set.cols; x += std::max(1, in_set.cols - 1))
-      if (row[x]) {
+    for (int x = 0; x < w; x += std::max(1, w - 1))
+      if (in_sets(in_set, false, x, y)) {
         v.edge_px.push_back(static_cast<float>(x));
         v.edge_px.push_back(static_cast<float>(y));
       }
   }
   // Sub-cells the outline may cross: only cells with corners of both classes, all in the band.
-  for_band_rows(1, v.blurred.rows - 2, [&](int y, int x0, int x1) {
-    AppendContourCells(v.blurred, y, std::max(x0, 1), std::min(x1, v.blurred.cols - 2), &v.contour_x, &v.contour_y);
+  for_band_rows(1, hp - 2, [&](int y, int x0, int x1) {
+    AppendContourCells(v.blurred, blur_box.tl(), y, std::max(x0, 1), std::min(x1, wp - 2), &v.contour_x, &v.contour_y);
   });
 }
 
-void AppendContourCells(const cv::Mat& blurred, int y, int x_begin, int x_end, std::vector<float>* xs,
+void AppendContourCells(const cv::Mat& blurred, cv::Point origin, int y, int x_begin, int x_end, std::vector<float>* xs,
                         std::vector<float>* ys) {
   constexpr int kSub = HullView::kContourSubdivision;
   double grid[kSub + 1][kSub + 1];
-  const float* r0 = blurred.ptr<float>(y);
-  const float* r1 = blurred.ptr<float>(y + 1);
-  for (int x = x_begin; x < x_end; ++x) {
-    const double b00 = r0[x], b10 = r0[x + 1], b01 = r1[x], b11 = r1[x + 1];
-    const double lo = std::min(std::min(b00, b10), std::min(b01, b11));
-    const double hi = std::max(std::max(b00, b10), std::max(b01, b11));
-    if (!(lo < 0.5 + 1e-9 && hi >= 0.5 - 1e-9)) continue;
-    for (int sy = 0; sy <= kSub; ++sy)
-      for (int sx = 0; sx <= kSub; ++sx) {
-        const double fx = static_cast<double>(sx) / kSub, fy = static_cast<double>(sy) / kSub;
-        const double a = b00 + fx * (b10 - b00);
-        const double b = b01 + fx * (b11 - b01);
-        grid[sy][sx] = a + fy * (b - a);
-      }
-    for (int sy = 0; sy < kSub; ++sy)
-      for (int sx = 0; sx < kSub; ++sx) {
-        const double c0 = grid[sy][sx], c1 = grid[sy][sx + 1], c2 = grid[sy + 1][sx], c3 = grid[sy + 1][sx + 1];
-        const double slo = std::min(std::min(c0, c1), std::min(c2, c3));
-        const double shi = std::max(std::max(c0, c1), std::max(c2, c3));
-        if (!(slo < 0.5 + 1e-9 && shi >= 0.5 - 1e-9)) continue;
-        // Padded cell (x, y) spans image coordinates [x - 1, x] x [y - 1, y].
-        xs->push_back(static_cast<float>(x - 1 + (sx + 0.5) / kSub));
-        ys->push_back(static_cast<float>(y - 1 + (sy + 0.5) / kSub));
-      }
+  const float* r0 = blurred.ptr<float>(y - origin.y);
+  const float* r1 = blurred.ptr<float>(y + 1 - origin.y);
+  // First, in chunks and in float (a loop that vectorises), which cells have corners on both
+  // sides: for float corners, "lo < 0.5 + 1e-9 and hi >= 0.5 - 1e-9" in double is exactly
+  // "lo <= 0.5f and hi >= 0.5f" (the floats next to 0.5 are 3e-8 and 6e-8 away).
+  constexpr int kChunk = 64;
+  std::uint8_t crossed[kChunk];
+  for (int chunk = x_begin; chunk < x_end; chunk += kChunk) {
+    const int n = std::min(kChunk, x_end - chunk);
+    const float* a0 = r0 + (chunk - origin.x);
+    const float* a1 = r1 + (chunk - origin.x);
+    for (int k = 0; k < n; ++k) {
+      const float lo = std::min(std::min(a0[k], a0[k + 1]), std::min(a1[k], a1[k + 1]));
+      const float hi = std::max(std::max(a0[k], a0[k + 1]), std::max(a1[k], a1[k + 1]));
+      crossed[k] = static_cast<std::uint8_t>((lo <= 0.5f) & (hi >= 0.5f));
+    }
+    for (int k = 0; k < n; ++k) {
+      if (!crossed[k]) continue;
+      const int x = chunk + k;
+      const int i = x - origin.x;
+      const double b00 = r0[i], b10 = r0[i + 1], b01 = r1[i], b11 = r1[i + 1];
+      for (int sy = 0; sy <= kSub; ++sy)
+        for (int sx = 0; sx <= kSub; ++sx) {
+          const double fx = static_cast<double>(sx) / kSub, fy = static_cast<double>(sy) / kSub;
+          const double a = b00 + fx * (b10 - b00);
+          const double b = b01 + fx * (b11 - b01);
+          grid[sy][sx] = a + fy * (b - a);
+        }
+      for (int sy = 0; sy < kSub; ++sy)
+        for (int sx = 0; sx < kSub; ++sx) {
+          const double c0 = grid[sy][sx], c1 = grid[sy][sx + 1], c2 = grid[sy + 1][sx], c3 = grid[sy + 1][sx + 1];
+          const double slo = std::min(std::min(c0, c1), std::min(c2, c3));
+          const double shi = std::max(std::max(c0, c1), std::max(c2, c3));
+          if (!(slo < 0.5 + 1e-9 && shi >= 0.5 - 1e-9)) continue;
+          // Padded cell (x, y) spans image coordinates [x - 1, x] x [y - 1, y].
+          xs->push_back(static_cast<float>(x - 1 + (sx + 0.5) / kSub));
+          ys->push_back(static_cast<float>(y - 1 + (sy + 0.5) / kSub));
+        }
+    }
   }
 }
 

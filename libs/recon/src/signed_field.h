@@ -40,8 +40,9 @@ cv::Mat ExactSignedDistanceField(const cv::Mat& padded);
 // On any axis-aligned sub-rectangle of a cell a bilinear patch takes its extremes at the
 // corners, so a sub-cell (1 / HullView::kContourSubdivision px) whose corners are all >= 0.5
 // (all < 0.5) holds no boundary point; appends the centres (image pixels) of the others (with
-// 1e-9 of slack for rounding) of the padded cells (x, y), x in [x_begin, x_end), of `blurred`.
-void AppendContourCells(const cv::Mat& blurred, int y, int x_begin, int x_end, std::vector<float>* xs,
+// 1e-9 of slack for rounding) of the padded cells (x, y), x in [x_begin, x_end), of `blurred`,
+// whose element (0, 0) is padded pixel `origin`.
+void AppendContourCells(const cv::Mat& blurred, cv::Point origin, int y, int x_begin, int x_end, std::vector<float>* xs,
                         std::vector<float>* ys);
 
 // Fills v.phi_q / phi_data / phi_stride and, with `subpixel`, blurred, margins, contour

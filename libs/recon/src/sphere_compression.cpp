@@ -146,7 +146,7 @@ FVG_CLONES_V3 void BuildPolarTable(const HullView& view, bool subpixel, const Ei
   const int px = static_cast<int>(std::lround(table->cx));
   const int py = static_cast<int>(std::lround(table->cy));
   // Inner extent: only when c's image is an object pixel away from every item of the outline.
-  bool inner = view.outside_set.at<std::uint8_t>(py, px) == 0;
+  bool inner = !view.InOutsideSet(px, py);
   auto fill_outer = [&](double dx, double dy, double item_pad) {
     const double rho = std::sqrt(dx * dx + dy * dy);
     const float value = static_cast<float>((rho + item_pad) * (1.0 + 1e-6) + 1e-3);

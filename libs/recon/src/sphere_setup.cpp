@@ -131,8 +131,9 @@ SphereSetup PrepareSphereSetup(std::vector<Camera> cameras, std::vector<cv::Mat>
   // Per view (in parallel): centroid and outer contour points.
   std::vector<Silhouette> silhouettes(masks.size());
   tbb::parallel_for(std::size_t{0}, masks.size(), [&](std::size_t i) {
-    const cv::Mat binary = options.hull.mask_is_coverage ? cv::Mat(masks[i] >= 128) : cv::Mat(masks[i] > 0);
-    silhouettes[i] = AnalyzeMask(binary, SilhouetteOptions::NoCleaning());
+    // AnalyzeMask takes every non-zero pixel as object.
+    const cv::Mat object = options.hull.mask_is_coverage ? cv::Mat(masks[i] >= 128) : masks[i];
+    silhouettes[i] = AnalyzeMask(object, SilhouetteOptions::NoCleaning());
   });
   for (std::size_t i = 0; i < masks.size(); ++i) {
     const Silhouette& sil = silhouettes[i];

@@ -97,8 +97,10 @@ void BuildFieldsDense(HullView& v, const cv::Mat& coverage, const cv::Mat& binar
     padded_coverage.convertTo(unit, CV_32F, 1.0 / 255.0);
     cv::GaussianBlur(unit, v.blurred, cv::Size(0, 0), sigma, sigma,
                      cv::BORDER_REPLICATE);
+    v.blurred_box = cv::Rect(0, 0, v.blurred.cols, v.blurred.rows);
     v.blurred_data = v.blurred.ptr<float>(0);
     v.blurred_stride = static_cast<int>(v.blurred.step1());
+    v.blurred_offset = 0;
     // Margins: bilinear phi at q > m implies every corner's phi > m - sqrt(2) (phi is
     // 1-Lipschitz on centres at most sqrt(2) apart), so m = sqrt(2) + the largest phi of a
     // centre whose blurred class is "inside" while phi says outside (and vice versa).
@@ -164,6 +166,7 @@ void BuildFieldsDense(HullView& v, const cv::Mat& coverage, const cv::Mat& binar
   collect_outline(in_set, true, &v.boundary_px);
   collect_outline(out_set, false, &v.background_boundary_px);
   v.outside_set = out_set;
+  v.outside_set_box = cv::Rect(0, 0, out_set.cols, out_set.rows);
   if (subpixel) {
     for (int y = 0; y < in_set.rows; ++y) {
       const std::uint8_t* row = in_set.ptr<std::uint8_t>(y);
@@ -181,7 +184,8 @@ void BuildFieldsDense(HullView& v, const cv::Mat& coverage, const cv::Mat& binar
     // 2 px of the image edge, and a boundary point met there while walking out of the region
     // is covered by the S' pixels on the image edge (edge_px).
     for (int y = 1; y + 2 < v.blurred.rows; ++y)
-      recon_detail::AppendContourCells(v.blurred, y, 1, v.blurred.cols - 2, &v.contour_x, &v.contour_y);
+      recon_detail::AppendContourCells(v.blurred, cv::Point(0, 0), y, 1, v.blurred.cols - 2, &v.contour_x,
+                                       &v.contour_y);
   }
 }
 
@@ -227,9 +231,10 @@ VisualHullTest::VisualHullTest(std::vector<Camera> cameras, const std::vector<cv
     v.camera = cam;
     v.width = in.cols;
     v.height = in.rows;
-    cv::Mat coverage = options.mask_is_coverage ? in.clone() : cv::Mat(in > 0);
+    cv::Mat coverage = options.mask_is_coverage ? in : cv::Mat(in > 0);  // read only
     if (cam.intrinsics.HasDistortion()) coverage = UndistortMask(coverage, cam.intrinsics, frame_value);
-    const cv::Mat binary = coverage >= 128;
+    // A binary mask's coverage is already 0/255 (its object: >= 128).
+    const cv::Mat binary = options.mask_is_coverage ? cv::Mat(coverage >= 128) : coverage;
     v.mask = binary;
     const Eigen::Matrix3d K = cam.intrinsics.K();
     v.M = K * cam.cam_from_world.RotationMatrix();

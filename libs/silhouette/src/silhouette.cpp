@@ -300,16 +300,22 @@ Silhouette Clean(cv::Mat mask, const SilhouetteOptions& o, Silhouette s) {
   }
 
   s.mask = mask;
-  const cv::Moments m = cv::moments(mask, true);
-  s.area_px = m.m00;
-  if (m.m00 > 0) {
-    s.centroid = Eigen::Vector2d(m.m10 / m.m00, m.m01 / m.m00);
-    s.bbox = cv::boundingRect(mask);
+  // Moments and contours on the object's bounding box only (the rest is background).
+  const cv::Rect box = cv::boundingRect(mask);
+  s.area_px = 0.0;
+  if (box.area() > 0) {
+    const cv::Moments m = cv::moments(mask(box), true);
+    s.area_px = m.m00;
+    // The box's moments moved to the image origin: sums of integers, exact in double, so the
+    // centroid is the one of the whole image's moments to the last bit.
+    s.centroid = Eigen::Vector2d((m.m10 + box.x * m.m00) / m.m00, (m.m01 + box.y * m.m00) / m.m00);
+    s.bbox = box;
     s.touches_border = s.bbox.x == 0 || s.bbox.y == 0 || s.bbox.x + s.bbox.width == mask.cols ||
                        s.bbox.y + s.bbox.height == mask.rows;
     std::vector<std::vector<cv::Point>> contours;
     std::vector<cv::Vec4i> hierarchy;
-    cv::findContours(mask.clone(), contours, hierarchy, cv::RETR_CCOMP, cv::CHAIN_APPROX_NONE);
+    // findContours leaves its input unchanged (OpenCV >= 3.2) and pads the box with background.
+    cv::findContours(mask(box), contours, hierarchy, cv::RETR_CCOMP, cv::CHAIN_APPROX_NONE, box.tl());
     for (std::size_t i = 0; i < contours.size(); ++i) {
       Contour c;
       c.is_hole = hierarchy[i][3] >= 0;  // RETR_CCOMP: holes have a parent
