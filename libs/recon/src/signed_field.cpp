@@ -404,19 +404,27 @@ void BuildFieldsBanded(HullView& v, const cv::Mat& coverage, const cv::Mat& bina
     v.blurred_offset = -(static_cast<std::ptrdiff_t>(blur_box.y) * v.blurred_stride + blur_box.x);
   }
   // Padded pixel (x, y) of the blurred mask (band pixels and their right and lower neighbours).
-  auto blurred_at = [&](int x, int y) { return v.blurred_data[v.blurred_offset + static_cast<std::ptrdiff_t>(y) * v.blurred_stride + x]; };
+  auto blurred_at = [&](int x, int y) -> const float& {
+    return v.blurred_data[v.blurred_offset + static_cast<std::ptrdiff_t>(y) * v.blurred_stride + x];
+  };
   if (subpixel) {
     // Margins (see BuildFieldsDense): only band pixels can raise them above 0.
-    double worst_out = 0.0, worst_in = 0.0;
+    // In 1/16 px (the maxima of phi_q / 16.0 are those of phi_q, divided by 16 exactly).
+    int worst_out_q = 0, worst_in_q = 0;
     for_band_rows(0, hp, [&](int y, int x0, int x1) {
-      const std::int16_t* ph = v.phi_q.data() + static_cast<std::size_t>(y) * v.phi_stride;
-      for (int x = x0; x < x1; ++x) {
-        if (blurred_at(x, y) >= 0.5f) worst_out = std::max(worst_out, ph[x] / 16.0);
-        else worst_in = std::max(worst_in, -ph[x] / 16.0);
+      const std::int16_t* ph = v.phi_q.data() + static_cast<std::size_t>(y) * v.phi_stride + x0;
+      const float* bl = &blurred_at(x0, y);
+      int out_q = worst_out_q, in_q = worst_in_q;  // locals: the loop vectorises
+      for (int k = 0; k < x1 - x0; ++k) {
+        const bool inside = bl[k] >= 0.5f;
+        out_q = std::max(out_q, inside ? static_cast<int>(ph[k]) : 0);
+        in_q = std::max(in_q, inside ? 0 : -static_cast<int>(ph[k]));
       }
+      worst_out_q = out_q;
+      worst_in_q = in_q;
     });
-    v.margin_out = worst_out + 1.41421357 + 1.0 / 16.0 + 1e-6;
-    v.margin_in = worst_in + 1.41421357 + 1.0 / 16.0 + 1e-6;
+    v.margin_out = worst_out_q / 16.0 + 1.41421357 + 1.0 / 16.0 + 1e-6;
+    v.margin_in = worst_in_q / 16.0 + 1.41421357 + 1.0 / 16.0 + 1e-6;
   }
 
   // ---- outline sets (image coordinates) ----
@@ -436,16 +444,20 @@ void BuildFieldsBanded(HullView& v, const cv::Mat& coverage, const cv::Mat& bina
   cv::Mat in_set = binary(sets_box).clone(), out_set;
   cv::bitwise_not(in_set, out_set);
   if (subpixel) {
+    // phi_q / 16.0 < -margin_in  <=>  phi_q < ceil(-16 margin_in), and
+    // phi_q / 16.0 > margin_out  <=>  phi_q > floor(16 margin_out) (scaling by 16 is exact).
+    const int in_below = static_cast<int>(std::ceil(-16.0 * v.margin_in));
+    const int out_above = static_cast<int>(std::floor(16.0 * v.margin_out));
     for_band_rows(1, hp - 1, [&](int py, int x0, int x1) {
-      const int y = py - 1;
-      std::uint8_t* irow = in_set.ptr<std::uint8_t>(y - sets_box.y);
-      std::uint8_t* orow = out_set.ptr<std::uint8_t>(y - sets_box.y);
-      for (int px = std::max(x0, 1); px < std::min(x1, wp - 1); ++px) {
-        const int x = px - 1 - sets_box.x;
-        const double ph = v.phi_q[static_cast<std::size_t>(py) * v.phi_stride + px] / 16.0;
-        const float bl = blurred_at(px, py);
-        irow[x] = (bl >= 0.5f || ph < -v.margin_in) ? 255 : 0;
-        orow[x] = (bl < 0.5f || ph > v.margin_out) ? 255 : 0;
+      const int px0 = std::max(x0, 1), px1 = std::min(x1, wp - 1);
+      if (px1 <= px0) return;
+      std::uint8_t* irow = in_set.ptr<std::uint8_t>(py - 1 - sets_box.y) + (px0 - 1 - sets_box.x);
+      std::uint8_t* orow = out_set.ptr<std::uint8_t>(py - 1 - sets_box.y) + (px0 - 1 - sets_box.x);
+      const std::int16_t* ph = v.phi_q.data() + static_cast<std::size_t>(py) * v.phi_stride + px0;
+      const float* bl = &blurred_at(px0, py);
+      for (int k = 0; k < px1 - px0; ++k) {
+        irow[k] = (bl[k] >= 0.5f || ph[k] < in_below) ? 255 : 0;
+        orow[k] = (bl[k] < 0.5f || ph[k] > out_above) ? 255 : 0;
       }
     });
     // Dilated over the whole box in one call: away from the band (16 px and more from a change
@@ -470,23 +482,39 @@ void BuildFieldsBanded(HullView& v, const cv::Mat& coverage, const cv::Mat& bina
     // sets_box shrunk by 1 px, with their 4-neighbours, are all in `local`).
     const std::uint8_t *row = nullptr, *up = nullptr, *down = nullptr;
     int y = 0;
-    auto test = [&](int x) {
-      const int lx = x - sets_box.x;
-      bool keep;
-      if (row && lx >= 1 && lx + 1 < sets_box.width) {
-        if (!row[lx]) return;
-        keep = !up[lx] || !down[lx] || !row[lx - 1] || !row[lx + 1];  // not on the image edge
-      } else {
-        if (!in_sets(local, complement, x, y)) return;
-        const bool edge = y == 0 || y + 1 == h || x == 0 || x + 1 == w;
-        keep = (with_edge && edge) || (y > 0 && !in_sets(local, complement, x, y - 1)) ||
-               (y + 1 < h && !in_sets(local, complement, x, y + 1)) || (x > 0 && !in_sets(local, complement, x - 1, y)) ||
-               (x + 1 < w && !in_sets(local, complement, x + 1, y));
+    auto keep = [&](int x) {
+      out->push_back(static_cast<float>(x));
+      out->push_back(static_cast<float>(y));
+    };
+    auto test_generic = [&](int x) {
+      if (!in_sets(local, complement, x, y)) return;
+      const bool edge = y == 0 || y + 1 == h || x == 0 || x + 1 == w;
+      if ((with_edge && edge) || (y > 0 && !in_sets(local, complement, x, y - 1)) ||
+          (y + 1 < h && !in_sets(local, complement, x, y + 1)) || (x > 0 && !in_sets(local, complement, x - 1, y)) ||
+          (x + 1 < w && !in_sets(local, complement, x + 1, y)))
+        keep(x);
+    };
+    // Pixels x in [xa, xb) of row y, in order; where the pixel and its 4-neighbours lie in
+    // `local` (0/255 bytes, never the image edge there) in chunks: a flag per pixel first (a
+    // loop that vectorises), then the few outline pixels.
+    auto test_range = [&](int xa, int xb) {
+      int fa = xb, fb = xb;
+      if (row) {
+        fa = std::clamp(sets_box.x + 1, xa, xb);
+        fb = std::clamp(sets_box.x + sets_box.width - 1, fa, xb);
       }
-      if (keep) {
-        out->push_back(static_cast<float>(x));
-        out->push_back(static_cast<float>(y));
+      for (int x = xa; x < fa; ++x) test_generic(x);
+      constexpr int kChunk = 64;
+      std::uint8_t flag[kChunk];
+      for (int c = fa; c < fb; c += kChunk) {
+        const int n = std::min(kChunk, fb - c);
+        const int l = c - sets_box.x;
+        for (int k = 0; k < n; ++k)
+          flag[k] = static_cast<std::uint8_t>(row[l + k] & ~(up[l + k] & down[l + k] & row[l + k - 1] & row[l + k + 1]));
+        for (int k = 0; k < n; ++k)
+          if (flag[k]) keep(c + k);
       }
+      for (int x = fb; x < xb; ++x) test_generic(x);
     };
     std::vector<std::pair<int, int>> spans;
     for (y = 0; y < h; ++y) {
@@ -511,7 +539,7 @@ void BuildFieldsBanded(HullView& v, const cv::Mat& coverage, const cv::Mat& bina
       std::sort(spans.begin(), spans.end());
       int next = 0;  // first x not yet tested
       for (const auto& [x0, x1] : spans) {
-        for (int x = std::max(x0, next); x < x1; ++x) test(x);
+        if (x1 > std::max(x0, next)) test_range(std::max(x0, next), x1);
         next = std::max(next, x1);
       }
     }
