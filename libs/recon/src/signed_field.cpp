@@ -34,6 +34,9 @@ void SquaredDistanceTransform(const cv::Mat& feature, cv::Mat* out) {
     for (int x = 0; x < w; ++x) r[x] = std::min(r[x], down[x] + 1);
   }
   // Phase 2: per row, the lower envelope of the parabolas (x - i)^2 + g(i)^2, in integers.
+  // Inside a run of feature pixels of the row (g = 0) the result is 0, and outside the run
+  // the parabolas of its inner pixels lie above those of its two ends: only the ends enter
+  // the envelope (a row through a silhouette is mostly such runs), the inner pixels get 0.
   std::vector<int> s(w), t(w), g2(w);
   for (int y = 0; y < h; ++y) {
     const int* gr = g.ptr<int>(y);
@@ -45,6 +48,7 @@ void SquaredDistanceTransform(const cv::Mat& feature, cv::Mat* out) {
     s[0] = 0;
     t[0] = 0;
     for (int u = 1; u < w; ++u) {
+      if (gs[u] == 0 && gs[u - 1] == 0 && u + 1 < w && gs[u + 1] == 0) continue;  // inside a run
       while (q >= 0 && f(t[q], s[q]) > f(t[q], u)) --q;
       if (q < 0) {
         q = 0;
@@ -62,7 +66,7 @@ void SquaredDistanceTransform(const cv::Mat& feature, cv::Mat* out) {
       }
     }
     for (int u = w - 1; u >= 0; --u) {
-      d[u] = f(u, s[q]);
+      d[u] = gs[u] == 0 ? 0 : f(u, s[q]);
       if (u == t[q]) --q;
     }
   }
