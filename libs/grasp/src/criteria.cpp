@@ -4,6 +4,7 @@
 #include <limits>
 
 #include "fvg/grasp/planner.h"
+#include "neighbour_search.h"
 
 namespace fvg {
 namespace {
@@ -33,6 +34,7 @@ bool LinksChecked(const LocalPlannerOptions& o, const HandModel& hand) {
 using C = GraspContact;
 using S = CriterionScope;
 using T = CriterionTest;
+using X = internal::CriterionContext;
 
 const std::array<GraspCriterion, kDiscardReasonCount> kCriteria = {{
     {DiscardReason::kLostPoint, S::kContact, T::kAtMost, "lost_point", "contacts on lost grid points", "",
@@ -41,50 +43,70 @@ const std::array<GraspCriterion, kDiscardReasonCount> kCriteria = {{
        double lost = 0;
        for (const auto& c : g.contacts) lost += c.lost;
        return lost;
-     }},
+     },
+     [](X& x) { return x.contact().lost ? 1.0 : 0.0; }},
     {DiscardReason::kBelowMinHeight, S::kContact, T::kAtLeast, "below_min_height", "lowest contact height (world z)",
      "m", [](const LocalPlannerOptions& o) { return o.min_contact_height; },
      [](const LocalPlannerOptions& o, const HandModel&) { return std::isfinite(o.min_contact_height); },
-     [](const Grasp& g) { return WorstContact(g, [](const C& c) { return c.position.z(); }, false); }},
+     [](const Grasp& g) { return WorstContact(g, [](const C& c) { return c.position.z(); }, false); },
+     [](X& x) { return x.contact().position.z(); }},
     {DiscardReason::kUnreachable, S::kContact, T::kBelow, "unreachable", "largest CLIK position error", "m",
      [](const LocalPlannerOptions& o) { return o.ik.tolerance; }, Always,
-     [](const Grasp& g) { return WorstContact(g, [](const C& c) { return c.ik_error; }, true); }},
+     [](const Grasp& g) { return WorstContact(g, [](const C& c) { return c.ik_error; }, true); },
+     [](X& x) {
+       x.SolveIk();
+       return x.contact().ik_error;
+     }},
     {DiscardReason::kJointLimits, S::kContact, T::kAtMost, "joint_limits", "largest excess over a joint limit", "rad",
      [](const LocalPlannerOptions&) { return 1e-9; }, Always,
-     [](const Grasp& g) { return WorstContact(g, [](const C& c) { return c.joint_limit_excess; }, true); }},
+     [](const Grasp& g) { return WorstContact(g, [](const C& c) { return c.joint_limit_excess; }, true); },
+     [](X& x) { return x.contact().joint_limit_excess = x.JointLimitExcess(); }},
     {DiscardReason::kFingerCondition, S::kContact, T::kAtMost, "finger_condition",
      "largest finger Jacobian condition number", "", [](const LocalPlannerOptions& o) { return o.max_finger_condition; },
-     Always, [](const Grasp& g) { return WorstContact(g, [](const C& c) { return c.finger_condition; }, true); }},
+     Always, [](const Grasp& g) { return WorstContact(g, [](const C& c) { return c.finger_condition; }, true); },
+     [](X& x) {
+       x.FingerJacobian();
+       return x.contact().condition;
+     }},
     {DiscardReason::kApproachSide, S::kContact, T::kAbove, "approach_side",
      "smallest height of the last joint above the contact's tangent plane", "m",
      [](const LocalPlannerOptions&) { return 0.0; },
      [](const LocalPlannerOptions& o, const HandModel&) { return o.require_outside_approach; },
-     [](const Grasp& g) { return WorstContact(g, [](const C& c) { return c.approach_clearance; }, false); }},
+     [](const Grasp& g) { return WorstContact(g, [](const C& c) { return c.approach_clearance; }, false); },
+     [](X& x) { return x.contact().approach_clearance = x.ApproachClearance(); }},
     {DiscardReason::kLinkSurface, S::kContact, T::kAtLeast, "link_surface",
      "smallest clearance of a link (capsule, fingertip pad excepted) to the surface points (minus the depth of "
      "the palm, where every link chain starts, when it is inside the surface)", "m",
      [](const LocalPlannerOptions&) { return 0.0; }, LinksChecked,
-     [](const Grasp& g) { return WorstContact(g, [](const C& c) { return c.link_surface_clearance; }, false); }},
+     [](const Grasp& g) { return WorstContact(g, [](const C& c) { return c.link_surface_clearance; }, false); },
+     [](X& x) { return x.links_checked() ? x.contact().link_surface_clearance = x.LinkSurfaceClearance() : kNaN; }},
     {DiscardReason::kSafetyDistance, S::kCombination, T::kAtLeast, "safety_distance",
      "smallest distance between two fingertips", "m", [](const LocalPlannerOptions& o) { return o.safety_distance; },
-     Always, [](const Grasp& g) { return g.min_fingertip_distance; }},
+     Always, [](const Grasp& g) { return g.min_fingertip_distance; },
+     [](X& x) { return x.combination().min_fingertip_distance = x.MinFingertipDistance(); }},
     {DiscardReason::kLinkCollision, S::kCombination, T::kAtLeast, "link_collision",
      "smallest clearance between two fingers' links (capsules)", "m", [](const LocalPlannerOptions&) { return 0.0; },
-     LinksChecked, [](const Grasp& g) { return g.link_clearance; }},
+     LinksChecked, [](const Grasp& g) { return g.link_clearance; },
+     [](X& x) { return x.links_checked() ? x.combination().link_clearance = x.LinkClearance() : kNaN; }},
     {DiscardReason::kHandCondition, S::kCombination, T::kAtMost, "hand_condition", "hand Jacobian condition number", "",
      [](const LocalPlannerOptions& o) { return o.max_hand_condition; }, Always,
-     [](const Grasp& g) { return g.hand_condition; }},
+     [](const Grasp& g) { return g.hand_condition; },
+     [](X& x) { return x.combination().hand_condition = x.HandCondition(); }},
     {DiscardReason::kDegenerate, S::kCombination, T::kAtMost, "degenerate", "contacts collinear (1) or not (0)", "",
      [](const LocalPlannerOptions&) { return 0.0; }, Always,
-     [](const Grasp& g) { return g.geometry.degenerate ? 1.0 : 0.0; }},
+     [](const Grasp& g) { return g.geometry.degenerate ? 1.0 : 0.0; },
+     [](X& x) { return x.GripPlane().degenerate ? 1.0 : 0.0; }},
     {DiscardReason::kCei, S::kCombination, T::kAtMost, "cei", "coplanarity error index CEI", "deg",
-     [](const LocalPlannerOptions& o) { return o.max_cei_deg; }, Always, [](const Grasp& g) { return g.geometry.cei_deg; }},
+     [](const LocalPlannerOptions& o) { return o.max_cei_deg; }, Always, [](const Grasp& g) { return g.geometry.cei_deg; },
+     [](X& x) { return x.combination().geometry.cei_deg; }},
     {DiscardReason::kEegi, S::kCombination, T::kAtMost, "eegi", "equilateral error grasp index EEGI", "deg",
      [](const LocalPlannerOptions& o) { return o.max_eegi_deg; }, Always,
-     [](const Grasp& g) { return g.geometry.eegi_deg; }},
+     [](const Grasp& g) { return g.geometry.eegi_deg; },
+     [](X& x) { return x.combination().geometry.eegi_deg; }},
     {DiscardReason::kUnboundedPrism, S::kCombination, T::kAtMost, "unbounded_prism",
      "outer polygon unbounded (1) or not (0)", "", [](const LocalPlannerOptions&) { return 0.0; }, Always,
-     [](const Grasp& g) { return g.geometry.prism_bounded ? 0.0 : 1.0; }},
+     [](const Grasp& g) { return g.geometry.prism_bounded ? 0.0 : 1.0; },
+     [](X& x) { return x.OuterPolygon().prism_bounded ? 0.0 : 1.0; }},
 }};
 
 Json Number(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }

@@ -12,7 +12,7 @@ namespace {
 // Link clearances beyond this are reported as this (the search around a capsule stops there).
 constexpr double kLinkHorizon = 0.02;
 
-double JointLimitExcess(const FingerModel& finger, const Eigen::VectorXd& q) {
+double ExcessOverJointLimits(const FingerModel& finger, const Eigen::VectorXd& q) {
   double excess = 0.0;
   for (int i = 0; i < finger.dof() && i < q.size(); ++i)
     excess = std::max({excess, finger.joints[i].lower - q[i], q[i] - finger.joints[i].upper});
@@ -44,6 +44,10 @@ NeighbourSearch::NeighbourSearch(const HandModel& hand, const LocalPlannerOption
   links_checked_ = false;
   if (options_.check_link_collisions)
     for (const auto& f : hand_.fingers) links_checked_ = links_checked_ || f.link_radius > 0.0;
+  for (const GraspCriterion& criterion : GraspCriteria()) {
+    enabled_[static_cast<int>(criterion.reason)] = criterion.enabled(options_, hand_);
+    thresholds_[static_cast<int>(criterion.reason)] = criterion.threshold(options_);
+  }
   slot_.resize(hand_.finger_count());
   stamp_.resize(hand_.finger_count());
 }
@@ -204,61 +208,115 @@ Eigen::Vector3d NeighbourSearch::Normal(int gi) {
   return normal_cache_[gi];
 }
 
-CandidateEval NeighbourSearch::EvaluateContact(int finger_index, int grid_index, const Eigen::Vector3d& position,
-                                               const Eigen::Vector3d& normal, const Eigen::VectorXd& seed) {
-  const FingerModel& finger = hand_.fingers[finger_index];
-  CandidateEval c;
-  c.grid_index = grid_index;
-  c.position = position;
-  c.normal = normal;
-  // The contact criteria in list order (fvg/grasp/criteria.h); the lost point is the caller's.
-  if (position.z() < options_.min_contact_height) {
-    c.joints = seed;
-    c.reason = DiscardReason::kBelowMinHeight;
-    return c;
-  }
-  const IkResult ik = SolveFingerIk(finger, world_from_palm_, position, seed, options_.ik);
+bool CriterionContext::links_checked() const { return search_.links_checked_; }
+
+void CriterionContext::SolveIk() {
+  CandidateEval& c = *contact_;
+  const IkResult ik = SolveFingerIk(search_.hand_.fingers[finger_], search_.world_from_palm_, c.position, *seed_,
+                                    search_.options_.ik);
   c.joints = ik.joints;
   c.condition = ik.condition;
   c.ik_error = ik.error;
-  if (ik.status == IkStatus::kNotConverged) {
-    c.reason = DiscardReason::kUnreachable;
-    return c;
-  }
-  c.joint_limit_excess = JointLimitExcess(finger, ik.joints);
-  if (ik.status == IkStatus::kJointLimits) {
-    c.reason = DiscardReason::kJointLimits;
-    return c;
-  }
-  const Eigen::MatrixXd jacobian = FingertipJacobian(finger, world_from_palm_, ik.joints);
+}
+
+double CriterionContext::JointLimitExcess() {
+  return ExcessOverJointLimits(search_.hand_.fingers[finger_], contact_->joints);
+}
+
+void CriterionContext::FingerJacobian() {
+  CandidateEval& c = *contact_;
+  const Eigen::MatrixXd jacobian = FingertipJacobian(search_.hand_.fingers[finger_], search_.world_from_palm_, c.joints);
   Eigen::JacobiSVD<Eigen::MatrixXd> svd(jacobian);
   const auto& s = svd.singularValues();
   c.sigma_max = s[0];
   c.sigma_min = s[std::min<int>(2, static_cast<int>(s.size()) - 1)];
-  if (!(ik.condition <= options_.max_finger_condition)) {
-    c.reason = DiscardReason::kFingerCondition;
-    return c;
-  }
-  c.links = MakeFingerCapsules(finger, world_from_palm_, ik.joints);
+}
+
+double CriterionContext::ApproachClearance() {
+  CandidateEval& c = *contact_;
+  c.links = MakeFingerCapsules(search_.hand_.fingers[finger_], search_.world_from_palm_, c.joints);
   const Eigen::Vector3d& last_joint = c.links.points[c.links.points.size() - 2];
-  c.approach_clearance = (last_joint - position).dot(normal);
-  if (options_.require_outside_approach && !(c.approach_clearance > 0.0)) {
-    c.reason = DiscardReason::kApproachSide;
-    return c;
-  }
-  if (links_checked_) {
-    if (PalmInsideSurface()) {
-      c.link_surface_clearance = -palm_depth_;
-      c.reason = DiscardReason::kLinkSurface;
-      return c;
+  return (last_joint - c.position).dot(c.normal);
+}
+
+double CriterionContext::LinkSurfaceClearance() {
+  // Every link chain starts at the palm: inside the surface, no link clears it.
+  if (search_.PalmInsideSurface()) return -search_.palm_depth_;
+  return fvg::LinkSurfaceClearance(contact_->links, search_.points_, kLinkHorizon, 0.0);
+}
+
+double CriterionContext::MinFingertipDistance() {
+  const int n = search_.hand_.finger_count();
+  double closest2 = std::numeric_limits<double>::infinity();
+  bool same_point = false;
+  for (int a = 0; a < n; ++a)
+    for (int b = a + 1; b < n; ++b) {
+      closest2 = std::min(closest2, (contacts_[a]->position - contacts_[b]->position).squaredNorm());
+      same_point = same_point || contacts_[a]->grid_index == contacts_[b]->grid_index;
     }
-    c.link_surface_clearance = LinkSurfaceClearance(c.links, points_, kLinkHorizon, 0.0);
-    if (c.link_surface_clearance < 0.0) {
-      c.reason = DiscardReason::kLinkSurface;
-      return c;
+  return same_point ? 0.0 : std::sqrt(closest2);
+}
+
+double CriterionContext::LinkClearance() {
+  const int n = search_.hand_.finger_count();
+  double clearance = std::numeric_limits<double>::infinity();
+  for (int a = 0; a < n && clearance >= 0.0; ++a)
+    for (int b = a + 1; b < n && clearance >= 0.0; ++b)
+      clearance = std::min(clearance, CapsulesClearance(contacts_[a]->links, contacts_[b]->links, 0.0));
+  return clearance;
+}
+
+double CriterionContext::HandCondition() {
+  const int n = search_.hand_.finger_count();
+  double largest = 0.0, smallest = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < n; ++i) {
+    largest = std::max(largest, contacts_[i]->sigma_max);
+    smallest = std::min(smallest, contacts_[i]->sigma_min);
+  }
+  return smallest > 1e-12 ? largest / smallest : std::numeric_limits<double>::infinity();
+}
+
+const GraspGeometry& CriterionContext::GripPlane() {
+  const int n = search_.hand_.finger_count();
+  std::vector<Eigen::Vector3d>& positions = search_.scratch_positions_;
+  std::vector<Eigen::Vector3d>& normals = search_.scratch_normals_;
+  positions.resize(n);
+  normals.resize(n);
+  for (int i = 0; i < n; ++i) {
+    positions[i] = contacts_[i]->position;
+    normals[i] = contacts_[i]->normal;
+  }
+  search_.geometry_.Indices(positions.data(), normals.data(), n, &combination_->geometry);
+  return combination_->geometry;
+}
+
+const GraspGeometry& CriterionContext::OuterPolygon() {
+  search_.geometry_.Prism(&combination_->geometry, false);
+  return combination_->geometry;
+}
+
+bool NeighbourSearch::PassesCriteria(CriterionScope scope, CriterionContext& context, DiscardReason* failed) const {
+  for (const GraspCriterion& criterion : GraspCriteria()) {
+    if (criterion.scope != scope) continue;
+    const double value = criterion.measure(context);
+    const int index = static_cast<int>(criterion.reason);
+    if (enabled_[index] && !criterion.Passes(value, thresholds_[index])) {
+      *failed = criterion.reason;
+      return false;
     }
   }
-  c.ok = true;
+  return true;
+}
+
+CandidateEval NeighbourSearch::EvaluateContact(int finger_index, int grid_index, const Eigen::Vector3d& position,
+                                               const Eigen::Vector3d& normal, const Eigen::VectorXd& seed) {
+  CandidateEval c;
+  c.grid_index = grid_index;
+  c.position = position;
+  c.normal = normal;
+  c.joints = seed;  // until the IK has run
+  CriterionContext context(*this, finger_index, seed, &c);
+  c.ok = PassesCriteria(CriterionScope::kContact, context, &c.reason);
   return c;
 }
 
@@ -268,14 +326,15 @@ const CandidateEval& NeighbourSearch::Candidate(int finger, int gi, const Eigen:
   if (pool_used_ == pool_.size()) pool_.emplace_back();
   CandidateEval& slot = pool_[pool_used_++];
   slot_[finger][gi] = &slot;
-  if (Lost(gi)) {
+  if (Lost(gi)) {  // fails the first criterion (kLostPoint) without any IK
     slot = CandidateEval{};
     slot.grid_index = gi;
     slot.lost = true;
     slot.position = surface_->positions[gi];
     slot.normal = Outward(gi);
     slot.joints = seed;
-    slot.reason = DiscardReason::kLostPoint;
+    CriterionContext context(*this, finger, seed, &slot);
+    slot.ok = PassesCriteria(CriterionScope::kContact, context, &slot.reason);
   } else {
     slot = EvaluateContact(finger, gi, surface_->positions[gi], Normal(gi), seed);
     ++ik_solves_;
@@ -302,70 +361,14 @@ Ranking NeighbourSearch::ObjectiveRanking() const {
 }
 
 bool NeighbourSearch::EvaluateCombination(const CandidateEval* const* contacts, ComboEval* out) {
-  const int n = hand_.finger_count();
   ComboEval& e = *out;
   e.passed = false;
+  e.min_fingertip_distance = kNaN;
   e.link_clearance = kNaN;
   e.hand_condition = kNaN;
   e.deviation = kNaN;
-  // The combination criteria in list order (fvg/grasp/criteria.h).
-  double closest2 = std::numeric_limits<double>::infinity();
-  bool same_point = false;
-  for (int a = 0; a < n; ++a)
-    for (int b = a + 1; b < n; ++b) {
-      closest2 = std::min(closest2, (contacts[a]->position - contacts[b]->position).squaredNorm());
-      same_point = same_point || contacts[a]->grid_index == contacts[b]->grid_index;
-    }
-  e.min_fingertip_distance = same_point ? 0.0 : std::sqrt(closest2);
-  if (same_point || closest2 < options_.safety_distance * options_.safety_distance) {
-    e.reason = DiscardReason::kSafetyDistance;
-    return false;
-  }
-  if (links_checked_) {
-    double clearance = std::numeric_limits<double>::infinity();
-    for (int a = 0; a < n && clearance >= 0.0; ++a)
-      for (int b = a + 1; b < n && clearance >= 0.0; ++b)
-        clearance = std::min(clearance, CapsulesClearance(contacts[a]->links, contacts[b]->links, 0.0));
-    e.link_clearance = clearance;
-    if (clearance < 0.0) {
-      e.reason = DiscardReason::kLinkCollision;
-      return false;
-    }
-  }
-  double largest = 0.0, smallest = std::numeric_limits<double>::infinity();
-  for (int i = 0; i < n; ++i) {
-    largest = std::max(largest, contacts[i]->sigma_max);
-    smallest = std::min(smallest, contacts[i]->sigma_min);
-  }
-  e.hand_condition = smallest > 1e-12 ? largest / smallest : std::numeric_limits<double>::infinity();
-  if (!(e.hand_condition <= options_.max_hand_condition)) {
-    e.reason = DiscardReason::kHandCondition;
-    return false;
-  }
-  scratch_positions_.resize(n);
-  scratch_normals_.resize(n);
-  for (int i = 0; i < n; ++i) {
-    scratch_positions_[i] = contacts[i]->position;
-    scratch_normals_[i] = contacts[i]->normal;
-  }
-  geometry_.Indices(scratch_positions_.data(), scratch_normals_.data(), n, &e.geometry);
-  if (e.geometry.degenerate) {
-    e.reason = DiscardReason::kDegenerate;
-    return false;
-  }
-  if (e.geometry.cei_deg > options_.max_cei_deg) {
-    e.reason = DiscardReason::kCei;
-    return false;
-  }
-  if (e.geometry.eegi_deg > options_.max_eegi_deg) {
-    e.reason = DiscardReason::kEegi;
-    return false;
-  }
-  geometry_.Prism(&e.geometry, false);
-  if (!e.geometry.prism_bounded) {
-    e.reason = DiscardReason::kUnboundedPrism;
-    return false;
-  }
+  CriterionContext context(*this, contacts, out);
+  if (!PassesCriteria(CriterionScope::kCombination, context, &e.reason)) return false;
   e.deviation = Deviation(e.geometry);
   e.passed = true;
   return true;

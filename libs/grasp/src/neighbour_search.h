@@ -4,6 +4,7 @@
 // one surface) and per combination, the objectives' ranking, and the hill climb over the 9^n
 // combinations of "each contact or one of its ring neighbours".
 #include <Eigen/Core>
+#include <array>
 #include <deque>
 #include <functional>
 #include <limits>
@@ -57,6 +58,46 @@ struct Ranking {
   bool Beats(double candidate, double target) const;
 };
 
+class NeighbourSearch;
+
+// What a criterion's measure (GraspCriterion::measure, the list in criteria.cpp) works on: one
+// finger's contact on one point, or one combination of contacts that passed theirs. The stages
+// several criteria share (the finger's IK, its Jacobian, its capsules; the grip-plane indices,
+// the outer polygon) are computed on first use, in list order; each writes its record fields.
+class CriterionContext {
+ public:
+  CriterionContext(NeighbourSearch& search, int finger, const Eigen::VectorXd& seed, CandidateEval* contact)
+      : search_(search), finger_(finger), seed_(&seed), contact_(contact) {}
+  CriterionContext(NeighbourSearch& search, const CandidateEval* const* contacts, ComboEval* combination)
+      : search_(search), contacts_(contacts), combination_(combination) {}
+
+  bool links_checked() const;
+
+  // Contact criteria.
+  CandidateEval& contact() { return *contact_; }
+  void SolveIk();                 // joints, condition, ik_error
+  double JointLimitExcess();      // of the IK solution
+  void FingerJacobian();          // sigma_max, sigma_min (the hand condition's)
+  double ApproachClearance();     // (last joint - p) . n, after building the finger's capsules
+  double LinkSurfaceClearance();  // the capsules against the surface found so far
+
+  // Combination criteria.
+  ComboEval& combination() { return *combination_; }
+  double MinFingertipDistance();  // 0 when two fingers share a point
+  double LinkClearance();         // between two fingers' capsules (stops at the first overlap)
+  double HandCondition();
+  const GraspGeometry& GripPlane();  // the contacts' CEI, EEGI (geometry.degenerate: none)
+  const GraspGeometry& OuterPolygon();
+
+ private:
+  NeighbourSearch& search_;
+  int finger_ = -1;
+  const Eigen::VectorXd* seed_ = nullptr;
+  CandidateEval* contact_ = nullptr;
+  const CandidateEval* const* contacts_ = nullptr;
+  ComboEval* combination_ = nullptr;
+};
+
 class NeighbourSearch {
  public:
   NeighbourSearch(const HandModel& hand, const LocalPlannerOptions& options);
@@ -106,6 +147,12 @@ class NeighbourSearch {
                     const std::function<void(const Grasp&)>& on_move = {});
 
  private:
+  friend class CriterionContext;
+  // Walks the criteria of `scope` in list order until one fails (its reason in *failed).
+  bool PassesCriteria(CriterionScope scope, CriterionContext& context, DiscardReason* failed) const;
+  std::array<bool, kDiscardReasonCount> enabled_{};     // GraspCriterion::enabled, threshold for this
+  std::array<double, kDiscardReasonCount> thresholds_{};  // hand and these options
+
   struct ScanResult {
     std::vector<const CandidateEval*> best;
     double best_deviation = kNaN, best_area = kNaN, best_score = kNaN;

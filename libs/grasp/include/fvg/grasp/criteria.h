@@ -3,7 +3,9 @@
 // index, CEI and EEGI; plus the project's approach-side and link-collision tests), as one list in
 // evaluation order. A combination is rejected by the first criterion it fails; the planner and
 // the global search count rejections by that reason, grasp.json lists every criterion of the
-// reported grasp with its threshold and recorded value.
+// reported grasp with its threshold and recorded value. The planner's neighbour search walks this
+// list: each criterion's measure computes its value (sharing the IK, Jacobian, capsules and
+// grip-plane geometry with the others), records it and is checked against its threshold.
 #include <array>
 #include <optional>
 #include <string>
@@ -16,6 +18,9 @@ namespace fvg {
 struct LocalPlannerOptions;
 struct Grasp;
 struct HandModel;
+namespace internal {
+class CriterionContext;  // the neighbour search's contact or combination (neighbour_search.h)
+}
 
 // Why a combination was rejected; the enumerators are in evaluation order (GraspCriteria()).
 enum class DiscardReason : int {
@@ -57,6 +62,10 @@ struct GraspCriterion {
   bool (*enabled)(const LocalPlannerOptions&, const HandModel&);
   // The value of a grasp the test is applied to (the worst contact for contact criteria).
   double (*recorded)(const Grasp&);
+  // How the planner measures it on one contact or combination: computes the value, records it in
+  // the contact's or combination's field (what `recorded` reads back from the Grasp) and returns
+  // it; NaN when not measured (an off criterion that costs work).
+  double (*measure)(internal::CriterionContext&);
   bool Passes(double value, double limit) const;
 };
 
