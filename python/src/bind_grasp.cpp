@@ -289,7 +289,7 @@ void BindGrasp(py::module_& m) {
 
   auto global = OptionsClass<GlobalSearchOptions>(m, "GlobalSearchOptions");
   global.def_readwrite("normal_tolerance_deg", &GlobalSearchOptions::normal_tolerance_deg)
-      .def_readwrite("max_triples", &GlobalSearchOptions::max_triples)
+      .def_readwrite("max_combinations", &GlobalSearchOptions::max_combinations)
       .def_readwrite("max_points", &GlobalSearchOptions::max_points)
       .def_readwrite("refine_top", &GlobalSearchOptions::refine_top);
   m.def(

@@ -12,6 +12,7 @@
 #include "fvg/grasp/planner.h"
 #include "fvg/grasp/synthetic.h"
 #include "fvg/grasp/trajectory.h"
+#include "fvg/hand/kinematics.h"
 #include "fvg_test.h"
 
 namespace fvg {
@@ -629,27 +630,109 @@ TEST(GlobalSearchTest, FindsAGraspAtLeastAsGoodAsTheLocalOne) {
     EXPECT_LE(global.best.geometry.eegi_deg, 10.0);
     long long sum = global.discarded.passed;
     for (long long c : global.discarded.by_reason) sum += c;
-    EXPECT_EQ(sum, global.triples_evaluated);
+    EXPECT_EQ(sum, global.combinations_evaluated);
     // The same torque scale for both epsilons.
     EXPECT_EQ(global.best.wrench.torque_scale, local.torque_scale);
   }
 }
 
-TEST(GlobalSearchTest, FourFingersByMultiStart) {
+TEST(GlobalSearchTest, FourFingersByThePrunedExhaustiveSearch) {
   const AnalyticShape ellipsoid = AnalyticShape::Ellipsoid(Eigen::Vector3d(0, 0, 0.05), Eigen::Vector3d(0.05, 0.05, 0.04));
   const SurfaceSnapshot s = SampleShapeSnapshot(ellipsoid, MakeSphereGridTopology(10));
   LocalGraspPlanner planner(MakeSymmetricHand(4));
   ASSERT_TRUE(planner.Initialize(s));
-  GlobalSearchOptions options;
-  options.multi_start_heights = 2;
-  options.multi_start_yaws = 1;
   const GlobalSearchResult global =
-      GlobalGraspSearch(planner.hand(), planner.Result().palm.world_from_palm, s, planner.options(), options);
-  EXPECT_EQ(global.method, "multi-start local search");
-  EXPECT_EQ(global.starts, 2);
+      GlobalGraspSearch(planner.hand(), planner.Result().palm.world_from_palm, s, planner.options());
+  EXPECT_EQ(global.method, "pruned exhaustive");  // 600 points: no decimation
+  ASSERT_EQ(global.reachable.size(), 4u);
   ASSERT_TRUE(global.found) << global.message;
   EXPECT_EQ(global.best.contacts.size(), 4u);
   EXPECT_TRUE(global.best.wrench.force_closure);
+  long long sum = global.discarded.passed;
+  for (long long c : global.discarded.by_reason) sum += c;
+  EXPECT_EQ(sum, global.combinations_evaluated);
+}
+
+// A tiny hand-made surface: two points on each side face of a box (exact face normals, at
+// uneven heights and lateral offsets, so that one combination is best). Brute force over all
+// combinations of contacts for the four fingers, each evaluated on its own, is the truth;
+// the search without decimation, keeping every passing combination, must find the same grasp.
+TEST(GlobalSearchTest, FourFingersMatchBruteForceOnATinySurface) {
+  const Eigen::Vector3d centre(0, 0, 0.05);
+  const double half = 0.03;
+  const std::array<Eigen::Vector3d, 4> face_normals = {Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(),
+                                                        -Eigen::Vector3d::UnitX(), -Eigen::Vector3d::UnitY()};
+  const double heights[4][2] = {{-0.006, 0.009}, {-0.008, 0.007}, {-0.004, 0.010}, {-0.009, 0.006}};
+  const double offsets[4][2] = {{0.004, -0.002}, {-0.003, 0.005}, {0.002, -0.004}, {-0.001, 0.003}};
+  auto topology = std::make_shared<SurfaceTopology>();
+  SurfaceSnapshot surface;
+  surface.center = centre;
+  surface.final = true;
+  for (int f = 0; f < 4; ++f) {
+    const Eigen::Vector3d lateral = Eigen::Vector3d::UnitZ().cross(face_normals[f]);
+    for (int k = 0; k < 2; ++k) {
+      const Eigen::Vector3d p =
+          centre + half * face_normals[f] + offsets[f][k] * lateral + heights[f][k] * Eigen::Vector3d::UnitZ();
+      surface.positions.push_back(p);
+      surface.normals.push_back(face_normals[f]);
+      surface.states.push_back(PointState::kFixed);
+      topology->directions.push_back((p - centre).normalized());
+      topology->neighbors.push_back({-1, -1, -1, -1, -1, -1, -1, -1});
+    }
+  }
+  surface.topology = topology;
+  const int n = static_cast<int>(surface.positions.size());
+
+  const HandModel hand = MakeSymmetricHand(4);
+  LocalPlannerOptions options;
+  options.use_snapshot_normals = true;
+  options.wrench.cone_edges = 4;  // the evaluations' force-closure tests (6-D hulls) are most of the time
+  LocalGraspPlanner planner(hand, options);
+  ASSERT_TRUE(planner.Initialize(surface));
+  const Rigid3d palm = planner.Result().palm.world_from_palm;
+
+  // Brute force: the best holding grasp by the objective, else the best acceptable one, over
+  // every combination whose fingers all reach their points (the finger's IK from rest, as every
+  // evaluation seeds it: the others fail as unreachable).
+  std::array<std::vector<int>, 4> reached;
+  for (int f = 0; f < 4; ++f)
+    for (int i = 0; i < n; ++i)
+      if (SolveFingerIk(hand.fingers[f], palm, surface.positions[i], hand.fingers[f].rest, options.ik).status !=
+          IkStatus::kNotConverged)
+        reached[f].push_back(i);
+  std::vector<Grasp> all;
+  for (int a : reached[0])
+    for (int b : reached[1])
+      for (int c : reached[2])
+        for (int d : reached[3])
+          all.push_back(EvaluateGraspOnSurface(hand, palm, surface, surface.normals, {a, b, c, d}, options));
+  std::vector<const Grasp*> acceptable, holding;
+  for (const Grasp& g : all) {
+    if (g.acceptable) acceptable.push_back(&g);
+    if (GraspHolds(g)) holding.push_back(&g);
+  }
+  ASSERT_GT(acceptable.size(), 1u);  // a choice to make
+  const std::vector<const Grasp*>& pool = holding.empty() ? acceptable : holding;
+  const Grasp* truth = pool[BestByObjective(pool, options)];
+  for (const Grasp* g : pool)  // one best (no tie for the search to break otherwise)
+    if (g != truth) {
+      ASSERT_LT(g->score, truth->score);
+    }
+
+  GlobalSearchOptions global_options;
+  global_options.max_points = 0;
+  global_options.refine_top = 1000000;
+  const GlobalSearchResult global = GlobalGraspSearch(hand, palm, surface, planner.options(), global_options);
+  ASSERT_TRUE(global.found) << global.message;
+  EXPECT_EQ(global.method, "pruned exhaustive");
+  EXPECT_EQ(global.searched_points, n);
+  EXPECT_EQ(global.best.indices(), truth->indices());
+  EXPECT_EQ(global.best.score, truth->score);
+  EXPECT_EQ(GraspHolds(global.best), GraspHolds(*truth));
+  // The pruning evaluates a subset of the combinations, and only acceptable ones pass.
+  EXPECT_LE(global.combinations_evaluated, static_cast<long long>(all.size()));
+  EXPECT_LE(global.discarded.passed, static_cast<long long>(acceptable.size()));
+  EXPECT_GT(global.discarded.passed, 0);
 }
 
 }  // namespace

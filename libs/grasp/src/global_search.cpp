@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <unordered_map>
 
@@ -24,7 +25,7 @@ bool GlobalSearchOptions::Check(std::string* why) const {
   if (!(normal_tolerance_deg > 0 && normal_tolerance_deg <= 180))
     return fail("global search normal tolerance must be in (0, 180] degrees");
   if (max_points < 0 || refine_top < 0) return fail("global search max_points and refine_top must be >= 0");
-  if (max_triples < 1) return fail("global search max_triples must be >= 1");
+  if (max_combinations < 1) return fail("global search max_combinations must be >= 1");
   if (multi_start_heights < 1 || multi_start_yaws < 1) return fail("global search multi-start counts must be >= 1");
   return true;
 }
@@ -63,8 +64,13 @@ struct NormalGrid {
 
 // A passing combination of the exhaustive stage.
 struct Found {
-  double deviation, area, score;
-  const CandidateEval *a, *b, *c;
+  double score;
+  std::vector<const CandidateEval*> contacts;  // per finger
+  std::vector<int> Indices() const {
+    std::vector<int> indices;
+    for (const CandidateEval* c : contacts) indices.push_back(c->grid_index);
+    return indices;
+  }
 };
 
 }  // namespace
@@ -116,8 +122,8 @@ GlobalSearchResult GlobalGraspSearch(const HandModel& hand, const Rigid3d& world
     if (climb.grasp.acceptable) finals.push_back(std::move(climb.grasp));
   };
 
-  if (fingers != 3) {
-    // Multi-start: initial grasps like the planner's (fingers at their base azimuths around the
+  if (fingers < 3) {
+    // Two fingers have no grip plane to prune with. Multi-start: initial grasps like the planner's (fingers at their base azimuths around the
     // centre), at several heights over the object and palm yaws, each climbed.
     result.method = "multi-start local search";
     double z_low = std::numeric_limits<double>::infinity(), z_high = -z_low, radius = 0.0;
@@ -154,7 +160,12 @@ GlobalSearchResult GlobalGraspSearch(const HandModel& hand, const Rigid3d& world
     for (std::size_t i = 0; i < n; ++i)
       if (!lost(i)) usable.push_back(i);
     std::vector<std::size_t> searched = usable;
-    if (options.max_points > 0 && static_cast<int>(usable.size()) > options.max_points) {
+    // The pruned search grows as points^(n - 1): n fingers keep max_points^(2 / (n - 1)) points,
+    // the size of the three-finger search at max_points.
+    const int max_points =
+        fingers == 3 ? options.max_points
+                     : static_cast<int>(std::lround(options.max_points * std::pow(3.0 / fingers, 3.0)));
+    if (max_points > 0 && static_cast<int>(usable.size()) > max_points) {
       double spacing = 0.0;
       int count = 0;
       for (std::size_t i : usable)
@@ -169,7 +180,7 @@ GlobalSearchResult GlobalGraspSearch(const HandModel& hand, const Rigid3d& world
                                 ((long long)std::floor(v.y()) + 100000) * 200003LL + ((long long)std::floor(v.z()) + 100000);
           kept.emplace(key, i);
         }
-        if (static_cast<int>(kept.size()) <= options.max_points) {
+        if (static_cast<int>(kept.size()) <= max_points) {
           searched.clear();
           for (const auto& kv : kept) searched.push_back(kv.second);
           std::sort(searched.begin(), searched.end());
@@ -182,8 +193,8 @@ GlobalSearchResult GlobalGraspSearch(const HandModel& hand, const Rigid3d& world
     result.method = result.voxel_size > 0.0 ? "pruned exhaustive + refinement" : "pruned exhaustive";
 
     // Contact criteria of every searched point for every finger (seeded at rest).
-    std::vector<std::vector<CandidateEval>> reachable(3);
-    for (int f = 0; f < 3; ++f) {
+    std::vector<std::vector<CandidateEval>> reachable(fingers);
+    for (int f = 0; f < fingers; ++f) {
       const FingerModel& finger = hand.fingers[f];
       const Eigen::Vector3d first_joint = world_from_palm * (finger.palm_from_base * finger.joints[0].origin);
       for (std::size_t i : searched) {
@@ -194,71 +205,114 @@ GlobalSearchResult GlobalGraspSearch(const HandModel& hand, const Rigid3d& world
       result.reachable.push_back(static_cast<long long>(reachable[f].size()));
     }
 
+    // The pruning (global_search.h): in an ideal grasp of n fingers the normals lie in the grip
+    // plane, any two at a multiple of 360/n deg, and they sum to zero.
+    const int last = fingers - 1;
     const double tol = options.normal_tolerance_deg * M_PI / 180.0;
     const double chord = 2.0 * std::sin(0.5 * tol);
     NormalGrid grid{std::max(chord, 0.02), {}};
-    for (std::size_t k = 0; k < reachable[2].size(); ++k) grid.Insert(reachable[2][k].normal, static_cast<int>(k));
-    const double cos_lo = std::cos(std::min(M_PI, (120.0 * M_PI / 180.0) + tol));
-    const double cos_hi = std::cos(std::max(0.0, (120.0 * M_PI / 180.0) - tol));
+    for (std::size_t k = 0; k < reachable[last].size(); ++k) grid.Insert(reachable[last][k].normal, static_cast<int>(k));
+    // Cosine intervals of the angle between two normals: k 360/n deg +- tol, k = 1 .. n/2.
+    std::vector<std::pair<double, double>> cos_bands;
+    for (int k = 1; k <= fingers / 2; ++k) {
+      const double ideal = (360.0 * k / fingers) * M_PI / 180.0;
+      cos_bands.emplace_back(std::cos(std::min(M_PI, ideal + tol)), std::cos(std::max(0.0, ideal - tol)));
+    }
+    auto angle_allowed = [&](double cosine) {
+      for (const auto& [lo, hi] : cos_bands)
+        if (cosine >= lo && cosine <= hi) return true;
+      return false;
+    };
     const double chord2 = chord * chord;
     const double sin_tol = std::sin(tol);
     auto better = [](const Found& x, const Found& y) { return x.score > y.score; };
 
-    // The best refine_top passing triples by the objective, worst first.
+    // The best refine_top passing combinations by the objective, worst first.
     std::vector<Found> found;
     const std::size_t keep = std::max(1, options.refine_top);
-    const CandidateEval* combo[3];
+    std::vector<const CandidateEval*> combo(fingers, nullptr);
+    Eigen::Vector3d plane_normal = Eigen::Vector3d::Zero();  // of fingers 0 and 1's normals
     ComboEval e;
+    // Contact k within the tolerance of the plane through contact 0: its offsets to the earlier
+    // contacts nearly perpendicular to the plane normal.
+    auto near_plane = [&](int k) {
+      const Eigen::Vector3d& p = combo[k]->position;
+      double longest = 0.0;
+      for (int j = 0; j < k; ++j) longest = std::max(longest, (p - combo[j]->position).norm());
+      return !(std::abs((p - combo[0]->position).dot(plane_normal)) > sin_tol * longest);
+    };
+    auto angles_allowed = [&](const CandidateEval& c, int k) {
+      for (int j = 0; j < k; ++j)
+        if (!angle_allowed(combo[j]->normal.dot(c.normal))) return false;
+      return true;
+    };
+    auto evaluate = [&]() {
+      if (result.combinations_evaluated >= options.max_combinations) {
+        result.complete = false;
+        return;
+      }
+      ++result.combinations_evaluated;
+      if (!search.EvaluateCombination(combo.data(), &e)) {
+        result.discarded.Add(e.reason);
+        return;
+      }
+      result.discarded.AddPassed();
+      Found f{search.Score(e.geometry, e.deviation), combo};
+      if (found.size() < keep || better(f, found.front())) {
+        found.push_back(std::move(f));
+        std::sort(found.begin(), found.end(), [&](const Found& x, const Found& y) { return better(y, x); });
+        if (found.size() > keep) found.erase(found.begin());
+      }
+    };
+    // The last finger: its normal near minus the sum of the others', looked up in the grid.
+    auto choose_last = [&]() {
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+      for (int j = 0; j < last; ++j) sum += combo[j]->normal;
+      if (sum.norm() < 1e-9) return;
+      const Eigen::Vector3d wanted = -sum.normalized();
+      grid.Query(wanted, chord, [&](int k) {
+        const CandidateEval& candidate = reachable[last][k];
+        if ((candidate.normal - wanted).squaredNorm() > chord2) return;
+        combo[last] = &candidate;
+        if (!near_plane(last)) return;
+        evaluate();
+      });
+    };
+    // Fingers 2 .. n-2 (four fingers and more): every reachable point whose normal is at an
+    // allowed angle to the others' and within the tolerance of the plane.
+    std::function<void(int)> choose = [&](int k) {
+      if (k == last) return choose_last();
+      for (const CandidateEval& candidate : reachable[k]) {
+        if (std::abs(candidate.normal.dot(plane_normal)) > sin_tol || !angles_allowed(candidate, k)) continue;
+        combo[k] = &candidate;
+        if (near_plane(k)) choose(k + 1);
+      }
+    };
     for (const auto& a : reachable[0]) {
+      combo[0] = &a;
       for (const auto& b : reachable[1]) {
         ++result.pairs_considered;
-        const double c = a.normal.dot(b.normal);
-        if (c < cos_lo || c > cos_hi) continue;
-        const Eigen::Vector3d sum = a.normal + b.normal;
-        if (sum.norm() < 1e-9) continue;
-        // The grip plane contains p_b - p_a and is nearly perpendicular to both normals, so it is
-        // close to the plane spanned by the normals: p_b - p_a must lie near that plane.
+        if (!angle_allowed(a.normal.dot(b.normal))) continue;
+        // The grip plane contains the contacts and is nearly perpendicular to every normal, so
+        // it is close to the plane spanned by the first two normals.
         const Eigen::Vector3d across = a.normal.cross(b.normal);
         if (across.norm() < 1e-9) continue;
-        const Eigen::Vector3d w = across.normalized();
-        const Eigen::Vector3d ab = b.position - a.position;
-        if (std::abs(ab.dot(w)) > sin_tol * ab.norm()) continue;
-        ++result.pairs_kept;
-        const Eigen::Vector3d wanted = -sum.normalized();
-        combo[0] = &a;
+        plane_normal = across.normalized();
         combo[1] = &b;
-        grid.Query(wanted, chord, [&](int k) {
-          const CandidateEval& third = reachable[2][k];
-          if ((third.normal - wanted).squaredNorm() > chord2) return;
-          const Eigen::Vector3d ak = third.position - a.position;
-          if (std::abs(ak.dot(w)) > sin_tol * std::max(ak.norm(), (third.position - b.position).norm())) return;
-          if (result.triples_evaluated >= options.max_triples) { result.complete = false; return; }
-          ++result.triples_evaluated;
-          combo[2] = &third;
-          if (!search.EvaluateCombination(combo, &e)) {
-            result.discarded.Add(e.reason);
-            return;
-          }
-          result.discarded.AddPassed();
-          const Found f{e.deviation, e.geometry.prism_area, search.Score(e.geometry, e.deviation), &a, &b, &third};
-          if (found.size() < keep || better(f, found.front())) {
-            found.push_back(f);
-            std::sort(found.begin(), found.end(), [&](const Found& x, const Found& y) { return better(y, x); });
-            if (found.size() > keep) found.erase(found.begin());
-          }
-        });
+        if (!near_plane(1)) continue;
+        ++result.pairs_kept;
+        choose(2);
       }
     }
     // Best first.
     std::reverse(found.begin(), found.end());
     if (result.voxel_size > 0.0) {
       // Refinement on the full surface with the planner's neighbour search.
-      for (const Found& f : found) climb_from({f.a->grid_index, f.b->grid_index, f.c->grid_index}, false);
+      for (const Found& f : found) climb_from(f.Indices(), false);
     } else {
       std::vector<Eigen::VectorXd> rest;
       for (const auto& f : hand.fingers) rest.push_back(f.rest);
-      for (const Found& f : found)
-        finals.push_back(search.EvaluateIndices({f.a->grid_index, f.b->grid_index, f.c->grid_index}, rest));
+      for (const Found& f : found) finals.push_back(search.EvaluateIndices(f.Indices(), rest));
     }
   }
 
@@ -279,7 +333,7 @@ GlobalSearchResult GlobalGraspSearch(const HandModel& hand, const Rigid3d& world
   result.found = best_holding >= 0 || best >= 0;
   if (result.found) result.best = best_holding >= 0 ? *holding[best_holding] : finals[best];
   result.message = result.found ? "best acceptable grasp found" : "no grasp passes every criterion";
-  if (!result.complete) result.message += " (stopped at max_triples)";
+  if (!result.complete) result.message += " (stopped at max_combinations)";
   result.time_ms = watch.ElapsedMs();
   return result;
 }

@@ -153,7 +153,7 @@ Json GlobalSearchToJson(const GlobalSearchResult& global, const Grasp& local, co
                   {"reachable_points", global.reachable},
                   {"pairs_considered", global.pairs_considered},
                   {"pairs_kept", global.pairs_kept},
-                  {"triples_evaluated", global.triples_evaluated},
+                  {"combinations_evaluated", global.combinations_evaluated},
                   {"discarded", DiscardCountsToJson(global.discarded)},
                   {"climb_discarded", DiscardCountsToJson(global.climb_discarded)},
                   {"time_ms", global.time_ms}};

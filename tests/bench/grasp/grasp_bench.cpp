@@ -118,7 +118,7 @@ void BM_GlobalSearch(benchmark::State& state) {
   long long triples = 0;
   for (auto _ : state) {
     const GlobalSearchResult r = GlobalGraspSearch(planner.hand(), palm, sequence.back(), planner.options());
-    triples = r.triples_evaluated;
+    triples = r.combinations_evaluated;
     benchmark::DoNotOptimize(r.best.score);
   }
   state.counters["ns"] = static_cast<double>(s.positions.size());
