@@ -8,18 +8,6 @@
 namespace fvg {
 namespace {
 
-// Monotone in the angle of (x, y), in [0, 4); no trigonometry.
-inline double PseudoAngle(double x, double y) {
-  const double a = std::abs(x) + std::abs(y);
-  if (!(a > 0.0)) return 0.0;
-  const double p = x / a;
-  return y < 0.0 ? 3.0 + p : 1.0 - p;
-}
-inline int PolarBin(double x, double y) {
-  const int k = static_cast<int>(PseudoAngle(x, y) * (kPolarBins / 4.0));
-  return std::clamp(k, 0, kPolarBins - 1);
-}
-
 // Calls fill(bin) for every bin that directions to the disk (centre d from c's image, radius
 // pad) can fall in; returns false when the disk holds c's image (every direction).
 template <typename Fill>

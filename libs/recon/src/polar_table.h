@@ -1,14 +1,18 @@
 #pragma once
-// Internal: the fast mode's polar tables (fast_compression.cpp), one per view.
+// Internal: polar tables of the silhouettes around the image of a centre, one per view (the fast
+// compression's certified bounds along rays from the centre, and the multi-centre
+// classification's certificate that a segment to the centre stays inside a view's silhouette).
 #include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
 #include <vector>
 
 #include "hull_internal.h"
 
 namespace fvg {
 
-// Builds of the vectorised loops (here and in fast_compression.cpp) for newer CPUs, picked at
-// load time (glibc ifunc); none under the sanitizers, whose run-time starts after ifunc
+// Builds of the vectorised loops (polar_table.cpp, fast_compression.cpp) for newer CPUs, picked
+// at load time (glibc ifunc); none under the sanitizers, whose run-time starts after ifunc
 // resolution.
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(__SANITIZE_THREAD__) && \
     !defined(__SANITIZE_ADDRESS__)
@@ -18,6 +22,8 @@ namespace fvg {
 #define FVG_CLONES_V4_V3
 #define FVG_CLONES_V3
 #endif
+
+constexpr int kPolarBins = 1024;  // a power of two (cyclic indices by masking)
 
 // Polar tables of one silhouette around the image of the centre c, per pseudo-angle bin k:
 //  - rmax[k] bounds the distance from c's image of every image point that the hull test can
@@ -32,8 +38,6 @@ namespace fvg {
 // (HullView::boundary_px / background_boundary_px, radius 0.75), within about 2 px. Valid in
 // the image shrunk by 2 px (the frame outside the image may count as object); rmin needs c's
 // image inside the silhouette and away from every disk.
-constexpr int kPolarBins = 1024;  // a power of two (cyclic indices by masking)
-
 struct PolarTable {
   bool valid = false;     // c in front of the camera and its image inside the certified rectangle
   Eigen::Vector3d hc;     // M c + m
@@ -50,9 +54,21 @@ struct PolarTable {
   std::vector<InverseRadii> inv_r;
 };
 
-// Builds `table` for `view` around the centre (table->valid false: no certificate from this
-// view). Defined with FVG_CLONES_V3; the declaration carries no clones attribute, so that callers
-// in other files call the one load-time resolved symbol.
+// Monotone in the angle of (x, y), in [0, 4); no trigonometry.
+inline double PseudoAngle(double x, double y) {
+  const double a = std::abs(x) + std::abs(y);
+  if (!(a > 0.0)) return 0.0;
+  const double p = x / a;
+  return y < 0.0 ? 3.0 + p : 1.0 - p;
+}
+inline int PolarBin(double x, double y) {
+  const int k = static_cast<int>(PseudoAngle(x, y) * (kPolarBins / 4.0));
+  return std::clamp(k, 0, kPolarBins - 1);
+}
+
+// Builds `table` for `view` around `center` (table->valid false: no bound from this view).
+// (Its definition has FVG_CLONES_V3; on this declaration the attribute would make every caller
+// emit a resolver of its own for clones that only polar_table.cpp has.)
 void BuildPolarTable(const HullView& view, bool subpixel, const Eigen::Vector3d& center, PolarTable* table);
 
 }  // namespace fvg
