@@ -9,8 +9,10 @@
 #include <algorithm>
 #include <cmath>
 #include <iostream>
+#include <random>
 
 #include "analytic_scene.h"
+#include "coarse_carve.h"
 #include "fvg/recon/center.h"
 #include "fvg/recon/sphere_grid.h"
 #include "fvg/recon/surface_io.h"
@@ -352,6 +354,127 @@ TEST(MultiCenter, TheCentroidRayCentreInTheGapIsCoveredFromInside) {
   EXPECT_EQ(r.summary.centers[0].surface, 0u);  // nothing is seen from outside the hull
   EXPECT_GE(r.summary.centers.size(), 2u);
   EXPECT_GT(r.summary.points_fixed, 0u);
+}
+
+// Scenes that are not star-shaped around their centre: the U (on a table: its bottom face lies
+// on the support plane, and the bounding ball is the verified sphere), the two boxes joined by a
+// thin bar, the torus with the centre in its tube.
+struct NonStarScene {
+  std::string name;
+  AnalyticScene scene;
+  Eigen::Vector3d center;
+};
+
+std::vector<NonStarScene> MakeNonStarScenes() {
+  std::vector<NonStarScene> out;
+  const Box bar{{-0.06, -0.015, 0.0}, {0.06, 0.015, 0.03}};
+  const Box left{{-0.06, -0.015, 0.0}, {-0.03, 0.015, 0.1}}, right{{0.03, -0.015, 0.0}, {0.06, 0.015, 0.1}};
+  AnalyticScene u = MakeScene(BoxesHit({bar, left, right}), Eigen::Vector3d(0, 0, 0.05), 320, 240, 400, 0.5, true);
+  VisualHullTestOptions bounded;
+  bounded.mask_is_coverage = true;
+  bounded.support_plane = Eigen::Vector4d(0, 0, 1, 0);
+  bounded.bounding_ball = VisualHullTestOptions::Ball{u.sphere.center, u.sphere.radius};
+  u.hull = std::make_shared<VisualHullTest>(u.cameras, u.masks, bounded);
+  const Eigen::Vector3d u_center = DeepestCenter(u);
+  out.push_back({"U on a table", std::move(u), u_center});
+  AnalyticScene boxes = MakeScene(TwoBoxesJoinedByABar(), Eigen::Vector3d(0, 0, 0.05), 320, 240, 400, 0.5, true);
+  const Eigen::Vector3d boxes_center = DeepestCenter(boxes);
+  out.push_back({"two boxes and a bar", std::move(boxes), boxes_center});
+  const testing::Torus torus{Eigen::Vector3d(0, 0, 0.05), 0.04, 0.015};
+  out.push_back({"torus", MakeScene(torus.AsHit(), Eigen::Vector3d(0, 0, 0.05), 320, 240, 400, 0.5, true),
+                 Eigen::Vector3d(0.04, 0, 0.05)});
+  return out;
+}
+const std::vector<NonStarScene>& NonStarScenes() {
+  static const std::vector<NonStarScene> scenes = MakeNonStarScenes();
+  return scenes;
+}
+
+// The star certificate against the hull test itself: a certified segment has every one of 400
+// evenly spaced points inside (Contains); certified and uncertified segments both occur, and so
+// do segments that leave the hull (none of them certified). The march with the certificate
+// returns exactly what the full march returns, with fewer projections.
+TEST(MultiCenter, StarCertificatesCertifyOnlySegmentsInsideTheHull) {
+  for (const NonStarScene& t : NonStarScenes()) {
+    SCOPED_TRACE(t.name);
+    const VisualHullTest& hull = *t.scene.hull;
+    ASSERT_TRUE(hull.Contains(t.center));
+    const recon_detail::StarCertificate certificate = recon_detail::MakeStarCertificate(hull, t.center);
+    EXPECT_EQ(certificate.ValidViews(), t.scene.cameras.size());
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> unit(-1.0, 1.0);
+    int inside = 0, certified = 0, leaving = 0, ended_early = 0;
+    std::uint64_t reads_full = 0, reads_certified = 0;
+    for (int trial = 0; trial < 40000 && inside < 400; ++trial) {
+      const Eigen::Vector3d x = t.scene.sphere.center + t.scene.sphere.radius * Eigen::Vector3d(unit(rng), unit(rng), unit(rng));
+      const bool is_certified = recon_detail::SegmentCertified(hull, certificate, x);
+      const bool x_inside = hull.Contains(x);
+      if (!is_certified && !x_inside) continue;
+      bool all_inside = true;
+      for (int k = 0; k <= 400 && all_inside; ++k) all_inside = hull.Contains(x + (k / 400.0) * (t.center - x));
+      if (is_certified) {
+        ++certified;
+        EXPECT_TRUE(all_inside) << "certified segment from " << x.transpose() << " leaves the hull";
+      }
+      if (!x_inside) continue;
+      ++inside;
+      leaving += !all_inside;
+      std::uint64_t full = 0, fast = 0;
+      const double run_full = recon_detail::InsideRun(hull, x, t.center, 1.0, &full);
+      const double run_fast = recon_detail::InsideRun(hull, x, t.center, 1.0, &fast, &certificate);
+      EXPECT_EQ(run_full, run_fast) << "from " << x.transpose();
+      EXPECT_LE(fast, full);
+      ended_early += fast < full;
+      reads_full += full;
+      reads_certified += fast;
+    }
+    std::cout << t.name << ": " << inside << " inside points, " << certified << " certified, " << leaving
+              << " segments leave the hull, " << ended_early << " marches ended early, projections "
+              << reads_full << " -> " << reads_certified << "\n";
+    EXPECT_GE(inside, 300);
+    EXPECT_GE(certified, inside / 10);
+    EXPECT_GE(leaving, 20);
+    EXPECT_GE(ended_early, inside / 4);
+    EXPECT_LT(reads_certified, reads_full * 3 / 4);
+  }
+}
+
+// The multi-centre classification with the star certificates is the full march's: the same
+// centres, the same seen / hidden / lost / duplicate points, the same merged surface.
+TEST(MultiCenter, StarCertificatesLeaveTheClassificationUnchanged) {
+  for (const NonStarScene& t : NonStarScenes()) {
+    SCOPED_TRACE(t.name);
+    SphereCompressionOptions o;
+    o.grid_resolution = 12;
+    const double radius = t.scene.sphere.radius + (t.center - t.scene.sphere.center).norm();
+    CoverageOptions full, certified;
+    full.star_certificates = false;
+    MultiCenterSummary summary_full, summary_certified;
+    const auto surface_full = CompressSphereCovered(t.scene.hull, t.center, radius, o, full, &summary_full);
+    const auto surface_certified = CompressSphereCovered(t.scene.hull, t.center, radius, o, certified, &summary_certified);
+    ASSERT_EQ(summary_full.centers.size(), summary_certified.centers.size());
+    EXPECT_GE(summary_full.centers.size(), 2u);
+    for (std::size_t b = 0; b < summary_full.centers.size(); ++b) {
+      const CenterSummary &a = summary_full.centers[b], &c = summary_certified.centers[b];
+      EXPECT_EQ(a.center, c.center) << "centre " << b;
+      EXPECT_EQ(a.surface, c.surface) << "centre " << b;
+      EXPECT_EQ(a.hidden, c.hidden) << "centre " << b;
+      EXPECT_EQ(a.lost, c.lost) << "centre " << b;
+      EXPECT_EQ(a.duplicates, c.duplicates) << "centre " << b;
+      EXPECT_EQ(a.covered, c.covered) << "centre " << b;
+    }
+    EXPECT_EQ(summary_full.points_fixed, summary_certified.points_fixed);
+    EXPECT_EQ(summary_full.points_lost, summary_certified.points_lost);
+    EXPECT_LT(summary_certified.projections_tested, summary_full.projections_tested);
+    ASSERT_EQ(surface_full->positions.size(), surface_certified->positions.size());
+    for (std::size_t i = 0; i < surface_full->positions.size(); ++i) {
+      EXPECT_EQ(surface_full->states[i], surface_certified->states[i]) << i;
+      EXPECT_EQ(surface_full->positions[i], surface_certified->positions[i]) << i;
+      EXPECT_EQ(surface_full->topology->neighbors[i], surface_certified->topology->neighbors[i]) << i;
+    }
+    std::cout << t.name << ": " << summary_certified.message << "; classification " << summary_full.classify_ms
+              << " -> " << summary_certified.classify_ms << " ms\n";
+  }
 }
 
 }  // namespace

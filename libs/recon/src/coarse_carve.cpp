@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "hull_internal.h"
+#include "polar_table.h"
 
 namespace fvg::recon_detail {
 
@@ -160,8 +161,90 @@ Eigen::Vector3d ClimbInsideDepth(const VisualHullTest& hull, const Eigen::Vector
   return best;
 }
 
+namespace {
+
+// Inside the support plane and the bounding ball by more than the rounding of a march's points
+// (which lie on the segment only to within a few ulps of their coordinates).
+bool WithinBoundsWithMargin(const Impl& impl, const Eigen::Vector3d& x) {
+  constexpr double kMargin = 1e-9;  // m
+  if (impl.has_plane && !(impl.plane_normal.dot(x) + impl.plane_offset > kMargin)) return false;
+  if (impl.has_ball && !(impl.ball_radius - (x - impl.ball_center).norm() > kMargin)) return false;
+  return true;
+}
+
+// Whether the view certifies the segment from the point with homogeneous image h (h.z > 0) to
+// the certificate's target (StarCertificate).
+inline bool Certifies(const StarCertificate::View& view, const Eigen::Vector3d& h) {
+  if (!view.valid) return false;
+  const double inv = 1.0 / h.z();
+  const double dx = h.x() * inv - view.cx;
+  const double dy = h.y() * inv - view.cy;
+  const double d2 = dx * dx + dy * dy;
+  return d2 < view.disc2 || d2 < view.bin_r2[PolarBin(dx, dy)];
+}
+
+}  // namespace
+
+std::size_t StarCertificate::ValidViews() const {
+  std::size_t count = 0;
+  for (const View& v : views) count += v.valid;
+  return count;
+}
+
+StarCertificate MakeStarCertificate(const VisualHullTest& hull, const Eigen::Vector3d& target) {
+  const Impl& impl = HullAccess::Get(hull);
+  StarCertificate certificate;
+  certificate.target = target;
+  certificate.within_bounds = WithinBoundsWithMargin(impl, target);
+  certificate.views.resize(impl.views.size());
+  PolarTable table;
+  for (std::size_t k = 0; k < impl.views.size(); ++k) {
+    BuildPolarTable(impl.views[k], impl.subpixel, target, &table);
+    if (!table.valid) continue;
+    // rmin of every bin (rmin is 0 everywhere when the target's image is not certainly inside).
+    double smallest = std::numeric_limits<double>::infinity(), largest = 0.0;
+    for (int b = 0; b < kPolarBins; ++b) {
+      smallest = std::min(smallest, static_cast<double>(table.r[2 * b]));
+      largest = std::max(largest, static_cast<double>(table.r[2 * b]));
+    }
+    if (!(largest > 0.0)) continue;
+    StarCertificate::View& view = certificate.views[k];
+    view.valid = true;
+    view.cx = table.cx;
+    view.cy = table.cy;
+    // A direction computed from a march's point is off the exact one by about 1e-12 px / its
+    // distance from the target's image: beyond 1e-7 px that moves it by at most one bin, so
+    // each bin takes the smallest rmin of itself and its two neighbours. Within 1e-7 px every
+    // direction is certified: rmin > 0 needs the target's image 1e-3 disk radii (>= 0.17 px)
+    // away from every disk that covers the boundary, so the class there is the target's own.
+    const double disc = std::max(smallest, 1e-7);
+    view.disc2 = disc * disc * (1.0 - 1e-6);
+    view.bin_r2.resize(kPolarBins);
+    for (int b = 0; b < kPolarBins; ++b) {
+      const double r = std::min({table.r[2 * ((b + kPolarBins - 1) % kPolarBins)], table.r[2 * b],
+                                 table.r[2 * ((b + 1) % kPolarBins)]});
+      view.bin_r2[b] = static_cast<float>(r * r * (1.0 - 1e-6));
+    }
+  }
+  certificate.every_view_valid = certificate.ValidViews() == certificate.views.size();
+  return certificate;
+}
+
+bool SegmentCertified(const VisualHullTest& hull, const StarCertificate& certificate, const Eigen::Vector3d& from) {
+  const Impl& impl = HullAccess::Get(hull);
+  if (!certificate.within_bounds || certificate.views.size() != impl.views.size() ||
+      !WithinBoundsWithMargin(impl, from))
+    return false;
+  for (std::size_t k = 0; k < impl.views.size(); ++k) {
+    const Eigen::Vector3d h = impl.views[k].M * from + impl.views[k].m;
+    if (!(h.z() > 1e-12) || !Certifies(certificate.views[k], h)) return false;
+  }
+  return true;
+}
+
 double InsideRun(const VisualHullTest& hull, const Eigen::Vector3d& from, const Eigen::Vector3d& to,
-                 double probe_px, std::uint64_t* projections) {
+                 double probe_px, std::uint64_t* projections, const StarCertificate* certificate,
+                 bool from_is_inside) {
   constexpr double kAll = std::numeric_limits<double>::infinity();
   const Impl& impl = HullAccess::Get(hull);
   const Eigen::Vector3d delta = to - from;
@@ -171,20 +254,32 @@ double InsideRun(const VisualHullTest& hull, const Eigen::Vector3d& from, const 
   constexpr double kInvSqrt2 = 0.70710678118654752;
   std::uint64_t reads = 0;
   double s = 0.0;
-  bool inside = hull.Contains(from, &reads);
+  bool inside = from_is_inside || hull.Contains(from, &reads);
+  // Views that certify the rest of the segment (once certified, a view certifies every later
+  // point: the rest of the segment is part of what it certified).
+  const bool use_certificate = certificate && certificate->within_bounds && certificate->target == to &&
+                               certificate->views.size() == impl.views.size() && certificate->every_view_valid;
+  thread_local std::vector<std::uint8_t> certified;
+  std::size_t uncertified = impl.views.size();
+  if (use_certificate) certified.assign(impl.views.size(), 0);
   // A march that never ends (probe steps shrinking to nothing far from every camera) is cut off:
   // at most this many steps, then the rest is taken as inside (nothing disproved it).
   for (int steps = 0; inside && s < length && steps < 100000; ++steps) {
     const Eigen::Vector3d x = from + s * dir;
     double safe = std::numeric_limits<double>::infinity();
     double speed = 0.0;
-    for (const HullView& v : impl.views) {
+    for (std::size_t k = 0; k < impl.views.size(); ++k) {
+      const HullView& v = impl.views[k];
       const Eigen::Vector3d h0 = v.M * x + v.m;
       const Eigen::Vector3d h1 = v.M * dir;
       ++reads;
       if (!(h0.z() > 1e-12)) {
         safe = 0.0;
         continue;
+      }
+      if (use_certificate && !certified[k] && Certifies(certificate->views[k], h0)) {
+        certified[k] = 1;
+        --uncertified;
       }
       speed = std::max(speed, Impl::ImageSpeed(h0, h1));
       double phi = 0.0;
@@ -208,6 +303,8 @@ double InsideRun(const VisualHullTest& hull, const Eigen::Vector3d& from, const 
       if (fall > 0) safe = std::min(safe, height / fall * (1.0 - 1e-12));
     }
     if (impl.has_ball) safe = std::min(safe, impl.BallExit(x, dir) * (1.0 - 1e-12));
+    // Every probe still to come lies on the certified rest of the segment: all inside.
+    if (use_certificate && uncertified == 0 && WithinBoundsWithMargin(impl, x)) break;
     const double probe = speed > 0 ? probe_px / speed : length;
     if (safe >= probe) {
       s += safe;

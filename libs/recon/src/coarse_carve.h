@@ -62,16 +62,50 @@ double InsideDepth(const VisualHullTest& hull, const Eigen::Vector3d& point);
 Eigen::Vector3d ClimbInsideDepth(const VisualHullTest& hull, const Eigen::Vector3d& start, double initial_step,
                                  double min_step, double max_travel, double* depth);
 
+// Star certificates around a target point (the end of the segments InsideRun marches): per view,
+// from the polar table of its silhouette around the target's image (polar_table.h), the radius
+// per direction bin within which every image point is one the view classifies inside. A point x
+// whose image lies within that radius in the bins around its direction (or within the radius of
+// every bin) is *certified* by the view: the image of the segment from x to the target runs
+// straight from x's image to the target's, so every point of the segment passes the view's test.
+// When every view certifies x, and x and the target are inside the support plane and the
+// bounding ball (both convex), every point of the segment from x to the target is inside the
+// hull.
+struct StarCertificate {
+  Eigen::Vector3d target = Eigen::Vector3d::Zero();
+  bool within_bounds = false;  // the target inside the plane and the ball, with a margin
+  struct View {
+    bool valid = false;  // the target's image inside the silhouette and the table's rectangle
+    double cx = 0.0, cy = 0.0;  // the target's image
+    double disc2 = 0.0;         // squared radius certified in every direction (rounded down)
+    std::vector<float> bin_r2;  // per bin: squared radius certified there and in both neighbour
+                                // bins (rounded down), so that rounding of a direction is covered
+  };
+  std::vector<View> views;
+  bool every_view_valid = false;
+  std::size_t ValidViews() const;
+};
+StarCertificate MakeStarCertificate(const VisualHullTest& hull, const Eigen::Vector3d& target);
+// Whether every view certifies the segment from `from` to the certificate's target (then every
+// point of it is inside the hull).
+bool SegmentCertified(const VisualHullTest& hull, const StarCertificate& certificate, const Eigen::Vector3d& from);
+
 // How far the straight segment from `from` toward `to` stays inside the hull: an inside march
 // with steps certified by every view's distance field, and probe steps of `probe_px`
 // pixel-equivalents where nothing is certified. Returns the distance from `from` of the first
 // probe found outside (0 when `from` is outside), or +inf when the whole segment is inside.
 // Gaps thinner than a probe step can be stepped over.
+// `certificate` (around `to`; ignored for another target): the march ends, with +inf, at the
+// first of its points that every view certifies (StarCertificate), because every probe it would
+// still take lies on the certified rest of the segment. The result is the same as without it.
+// `from_is_inside`: the caller has just found hull.Contains(from) true (not tested again).
 double InsideRun(const VisualHullTest& hull, const Eigen::Vector3d& from, const Eigen::Vector3d& to,
-                 double probe_px = 1.0, std::uint64_t* projections = nullptr);
+                 double probe_px = 1.0, std::uint64_t* projections = nullptr,
+                 const StarCertificate* certificate = nullptr, bool from_is_inside = false);
 inline bool SegmentInsideHull(const VisualHullTest& hull, const Eigen::Vector3d& from, const Eigen::Vector3d& to,
-                              double probe_px = 1.0, std::uint64_t* projections = nullptr) {
-  return InsideRun(hull, from, to, probe_px, projections) == std::numeric_limits<double>::infinity();
+                              double probe_px = 1.0, std::uint64_t* projections = nullptr,
+                              const StarCertificate* certificate = nullptr) {
+  return InsideRun(hull, from, to, probe_px, projections, certificate) == std::numeric_limits<double>::infinity();
 }
 
 }  // namespace fvg::recon_detail

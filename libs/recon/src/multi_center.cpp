@@ -108,6 +108,9 @@ struct MultiCenterCompression::Impl {
     g.chord.assign(per_grid, 0.0);
     std::uint64_t reads = 0;
     const double tolerance = options.tolerance_px;
+    // The polar tables around the centre, once the first segment is to be marched.
+    recon_detail::StarCertificate certificate;
+    const recon_detail::StarCertificate* star = nullptr;
     for (std::size_t i = 0; i < per_grid; ++i) {
       if (states[i] == PointState::kLost) {
         g.cls[i] = kLostRay;
@@ -136,11 +139,16 @@ struct MultiCenterCompression::Impl {
       const double ppm = hull->PixelsPerMetre(p, u);
       const double probe = ppm > 0 ? 0.5 * tolerance / ppm : 1e-4 * length;
       Eigen::Vector3d start = p;
-      for (int k = 0; k <= 8; ++k) {
+      bool start_inside = false;
+      for (int k = 0; k <= 8 && !start_inside; ++k) {
         start = p + std::min(length, k * probe) * u;
-        if (hull->Contains(start, &reads)) break;
+        start_inside = hull->Contains(start, &reads);
       }
-      const double run = recon_detail::InsideRun(*hull, start, g.center, coverage.probe_px, &reads);
+      if (coverage.star_certificates && !star) {
+        certificate = recon_detail::MakeStarCertificate(*hull, g.center);
+        star = &certificate;
+      }
+      const double run = recon_detail::InsideRun(*hull, start, g.center, coverage.probe_px, &reads, star, start_inside);
       if (run == std::numeric_limits<double>::infinity()) {
         g.cls[i] = kSurface;
       } else {
@@ -225,9 +233,15 @@ struct MultiCenterCompression::Impl {
       bool taken = false;
       for (const Grid& g : grids) taken = taken || (g.center - c).norm() < std::max(depth, 0.0);
       if (taken) continue;
+      // Only a higher score than the best so far wins: a candidate that cannot reach it even if
+      // it sees every sample still to test is dropped there.
       int score = 0;
-      for (std::size_t s : samples)
+      int untested = static_cast<int>(samples.size());
+      for (std::size_t s : samples) {
+        if (score + untested <= best_score) break;
+        --untested;
         if (recon_detail::SegmentInsideHull(*hull, main.inner[s], c, coverage.probe_px, &reads)) ++score;
+      }
       if (score > best_score) {
         best_score = score;
         best = c;

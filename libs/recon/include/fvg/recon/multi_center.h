@@ -47,6 +47,10 @@ struct CoverageOptions {
   int candidate_count = 32;   // candidate centres examined for each further centre
   int sample_count = 128;     // uncovered points sampled to score them
   double cover_reach = 2.0;   // "represented": depth window along a ray, in grid spacings
+  // Visibility marches end where every view's polar table around the centre certifies the rest
+  // of the segment (docs/reconstruction.md, "Several centres"); the classification is the same
+  // either way (false: every march runs to its end, for comparison).
+  bool star_certificates = true;
   bool Check(std::string* why = nullptr) const;
 };
 
