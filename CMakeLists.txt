@@ -47,10 +47,22 @@ if(FVG_FUZZ)
   add_compile_definitions(FVG_FUZZING)
 endif()
 
+# A launcher given on the command line (e.g. a timing wrapper) wins over ccache.
 find_program(CCACHE_PROGRAM ccache)
-if(CCACHE_PROGRAM)
+if(CCACHE_PROGRAM AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
   set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
   set(CMAKE_C_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+# Unity builds: each target's light sources are compiled in batches, so the common headers
+# (Eigen, nlohmann-json, OpenCV, gtest, CLI11) are parsed once per batch instead of once per file.
+# The heavy template units (CGAL, PCL, Ceres) stay alone (SKIP_UNITY_BUILD_INCLUSION in their
+# library's CMakeLists.txt), as does every source with its own compile options; they dominate an
+# incremental rebuild and would otherwise drag their batch along.
+option(FVG_UNITY_BUILD "Compile each target's light sources in unity batches" ON)
+if(FVG_UNITY_BUILD)
+  set(CMAKE_UNITY_BUILD ON)
+  set(CMAKE_UNITY_BUILD_BATCH_SIZE 8)
 endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

@@ -11,18 +11,30 @@ function(_fvg_check_sources)
   endforeach()
 endfunction()
 
-# fvg_add_library(NAME fvg_<x> SOURCES ... DEPS ... [PRIVATE_DEPS ...])
+# HEAVY_SOURCES of a target are compiled as their own translation units, outside the unity
+# batches (FVG_UNITY_BUILD): the CGAL, PCL and Ceres units and others of ~25 s or more, whose
+# batch would otherwise be recompiled whole after any edit and lengthen the build's critical path.
+function(_fvg_heavy_sources)
+  _fvg_check_sources(${ARGN})
+  if(ARGN)
+    set_source_files_properties(${ARGN} PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+  endif()
+endfunction()
+
+# fvg_add_library(NAME fvg_<x> SOURCES ... [HEAVY_SOURCES ...] DEPS ... [PRIVATE_DEPS ...])
 # Library folders follow libs/<x>/{include/fvg/<x>,src}; public headers are included as <fvg/<x>/...>.
 # The library is also fvg::<x> (the name consumers of the installed package use) and is installed
 # with its headers as component <x> of the CMake package (see fvg_install_package).
-# Without SOURCES it is a header-only (INTERFACE) library.
+# Without sources it is a header-only (INTERFACE) library.
 function(fvg_add_library)
-  cmake_parse_arguments(ARG "" "NAME" "SOURCES;DEPS;PRIVATE_DEPS" ${ARGN})
+  cmake_parse_arguments(ARG "" "NAME" "SOURCES;HEAVY_SOURCES;DEPS;PRIVATE_DEPS" ${ARGN})
   if(NOT ARG_NAME MATCHES "^fvg_([a-z0-9_]+)$")
     message(FATAL_ERROR "fvg_add_library: NAME must be fvg_<component>, got '${ARG_NAME}'")
   endif()
   set(component ${CMAKE_MATCH_1})
   _fvg_check_sources(${ARG_SOURCES})
+  _fvg_heavy_sources(${ARG_HEAVY_SOURCES})
+  list(APPEND ARG_SOURCES ${ARG_HEAVY_SOURCES})
   set(include_dirs $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   if(NOT ARG_SOURCES)
@@ -55,11 +67,13 @@ function(fvg_add_app)
   install(TARGETS ${ARG_NAME} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endfunction()
 
-# fvg_add_test(NAME <test_exe> SOURCES ... DEPS ...) — GoogleTest, registered with CTest.
-# Tests get FVG_SHARED_DATASETS / FVG_SOURCE_DATASETS / FVG_BIN_DIR as compile definitions.
+# fvg_add_test(NAME <test_exe> SOURCES ... [HEAVY_SOURCES ...] DEPS ...) — GoogleTest, registered
+# with CTest. Tests get FVG_SHARED_DATASETS / FVG_SOURCE_DATASETS / FVG_BIN_DIR as compile definitions.
 function(fvg_add_test)
-  cmake_parse_arguments(ARG "" "NAME" "SOURCES;DEPS" ${ARGN})
+  cmake_parse_arguments(ARG "" "NAME" "SOURCES;HEAVY_SOURCES;DEPS" ${ARGN})
   _fvg_check_sources(${ARG_SOURCES})
+  _fvg_heavy_sources(${ARG_HEAVY_SOURCES})
+  list(APPEND ARG_SOURCES ${ARG_HEAVY_SOURCES})
   add_executable(${ARG_NAME} ${ARG_SOURCES})
   target_link_libraries(${ARG_NAME} PRIVATE ${ARG_DEPS} fvg_testing GTest::gtest_main)
   set_target_properties(${ARG_NAME} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)

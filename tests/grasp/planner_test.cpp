@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <numbers>
 #include <cmath>
 #include <random>
 #include <thread>
@@ -17,8 +18,6 @@
 
 namespace fvg {
 namespace {
-
-constexpr double kDeg = M_PI / 180.0;
 
 struct PlanRun {
   PlannerResult result;
@@ -153,7 +152,7 @@ TEST(PlannerTest, DefaultObjectiveBeatsThePaperFiguresOnTheSmoothPrism) {
 TEST(PlannerTest, PaperLayoutIsNotTheAreaOptimum) {
   const AnalyticShape prism = Prism();
   auto contact = [&](double phi_deg) {
-    const double phi = phi_deg * kDeg;
+    const double phi = phi_deg * (std::numbers::pi / 180.0);
     const double a = prism.half_width - prism.edge_radius;
     const Eigen::Vector3d n(std::cos(phi), std::sin(phi), 0.0);
     // The support point: the edge circle's centre plus r n (a face point when phi is a multiple of 90).
@@ -175,8 +174,8 @@ TEST(PlannerTest, PaperLayoutIsNotTheAreaOptimum) {
   };
   const double paper = area(0.0), edges = area(45.0);
   const double a = 0.02, r = 0.02;
-  const double s45 = a * (std::sqrt(2.0) + 2 * (std::cos(15 * kDeg) + std::sin(15 * kDeg))) + 3 * r;
-  const double s0 = a * (1.0 + 2 * (std::cos(60 * kDeg) + std::sin(60 * kDeg))) + 3 * r;
+  const double s45 = a * (std::sqrt(2.0) + 2 * (std::cos(15 * (std::numbers::pi / 180.0)) + std::sin(15 * (std::numbers::pi / 180.0)))) + 3 * r;
+  const double s0 = a * (1.0 + 2 * (std::cos(60 * (std::numbers::pi / 180.0)) + std::sin(60 * (std::numbers::pi / 180.0)))) + 3 * r;
   EXPECT_NEAR(paper, s0 * s0 / std::sqrt(3.0), 1e-12);
   EXPECT_NEAR(edges, s45 * s45 / std::sqrt(3.0), 1e-12);
   EXPECT_NEAR(edges / paper, 1.040, 0.001);
@@ -552,14 +551,14 @@ namespace {
 //   C: A's contacts with normals tilted out of the plane by 10/20/30 deg: CEI 20, EEGI 0, area 3 sqrt(3).
 // With Phi_CEI = Phi_EEGI = 30 deg: D_A = 0, D_B = D_C = 1/3; lambda = 1, so a_n = area / (3 sqrt(3)).
 TEST(ObjectiveTest, OrderingOfHandMadeGraspsIsTheWorkedOne) {
-  const auto polar = [](double degrees) { return Eigen::Vector3d(std::cos(degrees * kDeg), std::sin(degrees * kDeg), 0.0); };
+  const auto polar = [](double degrees) { return Eigen::Vector3d(std::cos(degrees * (std::numbers::pi / 180.0)), std::sin(degrees * (std::numbers::pi / 180.0)), 0.0); };
   std::vector<Eigen::Vector3d> pa, na, pc, nc;
   const double angles[3] = {90.0, 210.0, 330.0}, tilts[3] = {10.0, 20.0, 30.0};
   for (int i = 0; i < 3; ++i) {
     pa.push_back(polar(angles[i]));
     na.push_back(polar(angles[i]));
     pc.push_back(polar(angles[i]));
-    nc.push_back(std::cos(tilts[i] * kDeg) * polar(angles[i]) + std::sin(tilts[i] * kDeg) * Eigen::Vector3d::UnitZ());
+    nc.push_back(std::cos(tilts[i] * (std::numbers::pi / 180.0)) * polar(angles[i]) + std::sin(tilts[i] * (std::numbers::pi / 180.0)) * Eigen::Vector3d::UnitZ());
   }
   const std::vector<Eigen::Vector3d> pb = {{1, 0, 0}, {0, 1, 0}, {-1, -1, 0}};
   const std::vector<Eigen::Vector3d> nb = {{1, 0, 0}, {0, 1, 0}, Eigen::Vector3d(-1, -1, 0).normalized()};

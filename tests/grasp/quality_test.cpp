@@ -2,6 +2,7 @@
 
 #include <Eigen/LU>
 #include <cmath>
+#include <numbers>
 #include <limits>
 #include <random>
 
@@ -11,10 +12,8 @@
 namespace fvg {
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
-
 Eigen::Vector3d Polar(double degrees, double radius = 1.0) {
-  return radius * Eigen::Vector3d(std::cos(degrees * kDeg), std::sin(degrees * kDeg), 0.0);
+  return radius * Eigen::Vector3d(std::cos(degrees * (std::numbers::pi / 180.0)), std::sin(degrees * (std::numbers::pi / 180.0)), 0.0);
 }
 
 TEST(GraspGeometryTest, EquilateralGraspOnACircle) {
@@ -38,7 +37,7 @@ TEST(GraspGeometryTest, TiltedNormalsGiveTheMeanTilt) {
   const double angles[3] = {90.0, 210.0, 330.0}, tilts[3] = {10.0, 20.0, 30.0};
   for (int i = 0; i < 3; ++i) {
     p.push_back(Polar(angles[i]));
-    n.push_back(std::cos(tilts[i] * kDeg) * Polar(angles[i]) + std::sin(tilts[i] * kDeg) * Eigen::Vector3d::UnitZ());
+    n.push_back(std::cos(tilts[i] * (std::numbers::pi / 180.0)) * Polar(angles[i]) + std::sin(tilts[i] * (std::numbers::pi / 180.0)) * Eigen::Vector3d::UnitZ());
   }
   const GraspGeometry g = EvaluateGraspGeometry(p, n);
   EXPECT_NEAR(g.cei_deg, 20.0, 1e-9);

@@ -54,7 +54,8 @@ void WriteImage(const fs::path& path, int width, int height, int channels = 3) {
   ASSERT_TRUE(cv::imwrite(path.string(), image));
 }
 
-std::string ImportError(const ImportOptions& options) {
+// The importer's error message, or "(no error)" when it succeeds.
+std::string ImportFailure(const ImportOptions& options) {
   try {
     ImportDataset(options);
   } catch (const Error& e) {
@@ -175,7 +176,7 @@ TEST(ImportColmapBinary, CorruptOrUnsupportedModelsAreErrorsNamingTheFile) {
     ASSERT_EQ(bytes.size(), 212u);  // 8 + 126 (image 11, two 2-D points) + 78 (image 4)
     std::ofstream(model / "images.bin", std::ios::binary | std::ios::trunc).write(bytes.data(), 180);
   }
-  std::string message = ImportError(options);
+  std::string message = ImportFailure(options);
   EXPECT_NE(message.find((model / "images.bin").string() + ": truncated at byte"), std::string::npos) << message;
   EXPECT_FALSE(fs::exists(options.out_dir / "dataset.json"));
   // A fisheye camera (model id 5) is not supported: an error, not a pinhole guess.
@@ -184,17 +185,17 @@ TEST(ImportColmapBinary, CorruptOrUnsupportedModelsAreErrorsNamingTheFile) {
   cameras.Put<std::uint64_t>(1).Put<std::int32_t>(7).Put<std::int32_t>(5).Put<std::uint64_t>(640).Put<std::uint64_t>(480);
   for (double p : {500.0, 500.0, 320.0, 240.0, 0.1, 0.0, 0.0, 0.0}) cameras.Put(p);
   cameras.Write(model / "cameras.bin");
-  message = ImportError(options);
+  message = ImportFailure(options);
   EXPECT_NE(message.find("camera model 'OPENCV_FISHEYE' is not supported"), std::string::npos) << message;
   EXPECT_NE(message.find((model / "cameras.bin").string()), std::string::npos) << message;
   // Trailing bytes (not a model file).
   WriteBinaryModel(model);
   std::ofstream(model / "cameras.bin", std::ios::binary | std::ios::app) << "xyz";
-  message = ImportError(options);
+  message = ImportFailure(options);
   EXPECT_NE(message.find("3 bytes after the last camera"), std::string::npos) << message;
   // Only one half of a model.
   fs::remove(model / "images.bin");
-  message = ImportError(options);
+  message = ImportFailure(options);
   EXPECT_NE(message.find("needs both cameras and images of one format"), std::string::npos) << message;
 }
 
@@ -288,7 +289,7 @@ TEST(ImportNerfstudio, UnsupportedItemsAreErrorsNotDropped) {
     options.input = dir;
     options.out_dir = tmp.path() / "out";
     options.progress = false;
-    const std::string message = ImportError(options);
+    const std::string message = ImportFailure(options);
     EXPECT_NE(message.find(c.expected), std::string::npos) << message;
     EXPECT_NE(message.find((dir / "transforms.json").string()), std::string::npos) << message;
     EXPECT_FALSE(fs::exists(options.out_dir / "dataset.json"));

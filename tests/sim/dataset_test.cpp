@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 #include <cstdlib>
 #include <opencv2/core.hpp>
 
@@ -17,8 +18,7 @@
 
 namespace fvg {
 namespace {
-constexpr double kPi = 3.14159265358979323846;
-double Deg(double rad) { return rad * 180.0 / kPi; }
+double Deg(double rad) { return rad * 180.0 / std::numbers::pi; }
 
 Eigen::Vector3d CenterOf(const Rigid3d& cam_from_world) { return cam_from_world.Inverse().translation; }
 
@@ -198,7 +198,7 @@ TEST(RenderDataset, RenderObjectDatasetDescribesTheScene) {
   const Dataset read = ReadDataset(tmp.path());
   const Json& scene = read.extra.at("scene");
   EXPECT_EQ(scene.at("object"), "cylinder");
-  EXPECT_NEAR(scene.at("stations").at("r1").get<double>(), 0.4 * std::sin(kPi / 4), 1e-12);
+  EXPECT_NEAR(scene.at("stations").at("r1").get<double>(), 0.4 * std::sin(std::numbers::pi / 4), 1e-12);
   // Default centre: middle of the cylinder's bounding box (height 0.12).
   EXPECT_NEAR(scene.at("center")[2].get<double>(), 0.06, 1e-12);
   EXPECT_EQ(scene.at("texture"), "checker");

@@ -2,23 +2,23 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 
 #include "fvg/sim/objects.h"
 #include "fvg_test.h"
 
 namespace fvg {
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 
 TEST(Objects, SphereIsClosedWithAnalyticVolume) {
   const double r = 0.05;
   const TriangleMesh mesh = MakeSphereMesh(r, 128);
   EXPECT_TRUE(mesh.IsClosed());
-  const double truth = 4.0 / 3.0 * kPi * r * r * r;
+  const double truth = 4.0 / 3.0 * std::numbers::pi * r * r * r;
   // Inscribed polyhedron: slightly smaller, by O(1/n^2) (about 0.1% at 128 segments).
   EXPECT_LT(mesh.SignedVolume(), truth);
   EXPECT_NEAR(mesh.SignedVolume(), truth, 0.003 * truth);
-  EXPECT_NEAR(mesh.SurfaceArea(), 4 * kPi * r * r, 0.003 * 4 * kPi * r * r);
+  EXPECT_NEAR(mesh.SurfaceArea(), 4 * std::numbers::pi * r * r, 0.003 * 4 * std::numbers::pi * r * r);
   for (const auto& v : mesh.vertices) EXPECT_NEAR(v.norm(), r, 1e-12);
 }
 
@@ -33,7 +33,7 @@ TEST(Objects, CylinderVolume) {
   const double r = 0.04, h = 0.12;
   const TriangleMesh mesh = MakeCylinderMesh(r, h, 128);
   EXPECT_TRUE(mesh.IsClosed());
-  const double truth = kPi * r * r * h;
+  const double truth = std::numbers::pi * r * r * h;
   EXPECT_NEAR(mesh.SignedVolume(), truth, 0.001 * truth);
   EXPECT_NEAR(mesh.BoundingMin().z(), 0.0, 1e-15);
   EXPECT_NEAR(mesh.BoundingMax().z(), h, 1e-15);
@@ -43,14 +43,14 @@ TEST(Objects, TorusVolume) {
   const double major = 0.05, minor = 0.02;
   const TriangleMesh mesh = MakeTorusMesh(major, minor, 128, 64);
   EXPECT_TRUE(mesh.IsClosed());
-  const double truth = 2 * kPi * kPi * major * minor * minor;
+  const double truth = 2 * std::numbers::pi * std::numbers::pi * major * minor * minor;
   EXPECT_NEAR(mesh.SignedVolume(), truth, 0.003 * truth);
 }
 
 TEST(Objects, EllipsoidVolume) {
   const TriangleMesh mesh = MakeEllipsoidMesh({0.06, 0.04, 0.05}, 128);
   EXPECT_TRUE(mesh.IsClosed());
-  const double truth = 4.0 / 3.0 * kPi * 0.06 * 0.04 * 0.05;
+  const double truth = 4.0 / 3.0 * std::numbers::pi * 0.06 * 0.04 * 0.05;
   EXPECT_NEAR(mesh.SignedVolume(), truth, 0.003 * truth);
 }
 
@@ -59,7 +59,7 @@ TEST(Objects, SmoothPrismVolume) {
   const TriangleMesh mesh = MakeSmoothPrismMesh(half, rc, h, 32);
   EXPECT_TRUE(mesh.IsClosed());
   // Square minus the four corner squares plus four quarter discs.
-  const double truth = ((2 * half) * (2 * half) - (4 - kPi) * rc * rc) * h;
+  const double truth = ((2 * half) * (2 * half) - (4 - std::numbers::pi) * rc * rc) * h;
   EXPECT_NEAR(mesh.SignedVolume(), truth, 0.001 * truth);
   // Sharp corners: exactly the box.
   const TriangleMesh box = MakeSmoothPrismMesh(half, 0.0, h, 1);
@@ -77,7 +77,7 @@ TEST(Objects, RevolutionOfAConeMatchesFormula) {
   const double r = 0.03, h = 0.1;
   const TriangleMesh mesh = MakeRevolutionMesh({{0, 0}, {r, 0}, {0, h}}, 256);
   EXPECT_TRUE(mesh.IsClosed());
-  const double truth = kPi * r * r * h / 3.0;
+  const double truth = std::numbers::pi * r * r * h / 3.0;
   EXPECT_NEAR(mesh.SignedVolume(), truth, 0.001 * truth);
 }
 

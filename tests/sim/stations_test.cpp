@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 
 #include "fvg/core/camera.h"
 #include "fvg/sim/render_dataset.h"
@@ -9,8 +10,7 @@
 
 namespace fvg {
 namespace {
-constexpr double kPi = 3.14159265358979323846;
-double Deg(double rad) { return rad * 180.0 / kPi; }
+double Deg(double rad) { return rad * 180.0 / std::numbers::pi; }
 
 // Distance from `point` to the camera's optical axis line.
 double DistanceToAxis(const Rigid3d& cam_from_world, const Eigen::Vector3d& point) {
@@ -50,7 +50,7 @@ TEST(Stations, PaperDefaults) {
     if (s.ring > 0) {
       // Default radius: 0.4 m from the centre, so r = 0.4 sin(alpha).
       EXPECT_NEAR((c - center).norm(), 0.4, 1e-12);
-      EXPECT_NEAR((c - center).head<2>().norm(), 0.4 * std::sin(alphas[s.ring] * kPi / 180), 1e-12);
+      EXPECT_NEAR((c - center).head<2>().norm(), 0.4 * std::sin(alphas[s.ring] * std::numbers::pi / 180), 1e-12);
     }
     // Image "up" is world up: a point above the centre projects above it (smaller v).
     const Eigen::Vector3d above = s.cam_from_world * (center + Eigen::Vector3d(0, 0, 0.01));
@@ -78,7 +78,7 @@ TEST(Stations, RadiiAndSpacingAsRequested) {
     const Eigen::Vector3d d = CenterOf(s.cam_from_world) - center;
     const double r = s.ring == 1 ? 0.25 : 0.35, alpha = s.ring == 1 ? 30 : 70;
     EXPECT_NEAR(d.head<2>().norm(), r, 1e-12);
-    EXPECT_NEAR(d.z(), r / std::tan(alpha * kPi / 180), 1e-12);
+    EXPECT_NEAR(d.z(), r / std::tan(alpha * std::numbers::pi / 180), 1e-12);
     EXPECT_NEAR(Deg(std::acos(-AxisOf(s.cam_from_world).z())), alpha, 1e-9);
     azimuths[s.ring].push_back(std::atan2(d.y(), d.x()));
   }
@@ -86,8 +86,8 @@ TEST(Stations, RadiiAndSpacingAsRequested) {
     const int n = static_cast<int>(azimuths[ring].size());
     for (int i = 0; i < n; ++i) {
       double step = azimuths[ring][(i + 1) % n] - azimuths[ring][i];
-      step = std::remainder(step, 2 * kPi);
-      if (step < 0) step += 2 * kPi;
+      step = std::remainder(step, 2 * std::numbers::pi);
+      if (step < 0) step += 2 * std::numbers::pi;
       EXPECT_NEAR(Deg(step), 360.0 / n, 1e-9);
     }
   }

@@ -7,6 +7,7 @@
 #include <Eigen/Dense>
 #include <Eigen/Geometry>
 #include <array>
+#include <numbers>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -20,8 +21,6 @@
 
 namespace fvg {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 // Each solver iteration to an fvg::Progress: "12/100 iterations, ...: cost 1.53e+03 (-2.1%)".
 class IterationProgress : public ceres::IterationCallback {
@@ -450,7 +449,7 @@ BundleSummary BundleAdjust(const BundleOptions& options, BundleProblem* problem)
     point_used[obs.point] = true;
   }
 
-  const double rotation_sigma_rad = options.prior_rotation_sigma_deg * kPi / 180.0;
+  const double rotation_sigma_rad = options.prior_rotation_sigma_deg * std::numbers::pi / 180.0;
   for (std::size_t i = 0; i < num_cameras; ++i) {
     if (!camera_used[i]) continue;  // unobserved: nothing to refine, left as it is
     double* rotation = rotations[i].data();
@@ -476,7 +475,7 @@ BundleSummary BundleAdjust(const BundleOptions& options, BundleProblem* problem)
     ceres_problem.SetManifold(he_rotation.data(), new ceres::EigenQuaternionManifold());
     if (options.hand_eye_prior_rotation_deg > 0 && options.hand_eye_prior_translation_m > 0) {
       auto* prior = new ceres::AutoDiffCostFunction<HandEyePriorResidual, 6, 4, 3>(new HandEyePriorResidual(
-          options.hand_eye_prior_rotation_deg * kPi / 180.0, options.hand_eye_prior_translation_m));
+          options.hand_eye_prior_rotation_deg * std::numbers::pi / 180.0, options.hand_eye_prior_translation_m));
       prior_blocks.push_back(ceres_problem.AddResidualBlock(prior, nullptr, he_rotation.data(), he_translation.data()));
     }
   }
@@ -600,9 +599,9 @@ BundleSummary BundleAdjust(const BundleOptions& options, BundleProblem* problem)
             auto largest_std = [](const Eigen::Matrix3d& c) {
               return std::sqrt(std::max(0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(c).eigenvalues().maxCoeff()));
             };
-            u.rotation_std_deg = largest_std(u.covariance.topLeftCorner<3, 3>()) * 180.0 / kPi;
+            u.rotation_std_deg = largest_std(u.covariance.topLeftCorner<3, 3>()) * 180.0 / std::numbers::pi;
             u.center_std_m = largest_std(u.covariance.bottomRightCorner<3, 3>());
-            u.conditional_rotation_std_deg = largest_std(u.conditional_covariance.topLeftCorner<3, 3>()) * 180.0 / kPi;
+            u.conditional_rotation_std_deg = largest_std(u.conditional_covariance.topLeftCorner<3, 3>()) * 180.0 / std::numbers::pi;
             u.conditional_center_std_m = largest_std(u.conditional_covariance.bottomRightCorner<3, 3>());
             const Eigen::Matrix<double, 6, 6> whitened = prior_sigma.cwiseInverse().asDiagonal() *
                                                          u.conditional_covariance *

@@ -1,6 +1,7 @@
 // The calibration results as JSON (summary.json of fvg-refine-poses, the pose_refinement block of
 // fvg-run): one place for the field names of every result type of libs/calib.
 #include <Eigen/Geometry>
+#include <numbers>
 
 #include "fvg/calib/bundle_adjustment.h"
 #include "fvg/calib/pose_errors.h"
@@ -8,9 +9,6 @@
 #include "fvg/core/json.h"
 
 namespace fvg {
-namespace {
-constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
-}  // namespace
 
 Json PoseUncertainty::ToJson() const {
   Json fractions = Json::array();
@@ -126,7 +124,7 @@ Json PoseRefinementSummary::ToJson() const {
               {"table_constraint_used", table_constraint_used},
               {"hand_eye_estimated", hand_eye_estimated},
               {"hand_eye", Json{{"cam_from_cam_robot", fvg::ToJson(hand_eye)},
-                                {"rotation_deg", RotationAngle(Eigen::Quaterniond::Identity(), hand_eye.rotation) * kRadToDeg},
+                                {"rotation_deg", RotationAngle(Eigen::Quaterniond::Identity(), hand_eye.rotation) * (180.0 / std::numbers::pi)},
                                 {"translation_m", hand_eye.translation.norm()}}},
               {"table_tilt_before_deg", table_tilt_before_deg},
               {"table_height_before_m", table_height_before_m},

@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <numbers>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -23,8 +24,6 @@ namespace fvg {
 namespace {
 
 using calib_internal::ParallelFor;
-
-constexpr double kPi = 3.14159265358979323846;
 
 Eigen::Matrix3d Skew(const Eigen::Vector3d& v) {
   Eigen::Matrix3d m;
@@ -406,7 +405,7 @@ bool MatchOptions::Check(std::string* why) const {
 }
 
 double EpipolarThresholdPx(const MatchOptions& options, double focal_px) {
-  const double rotation = options.expected_rotation_error_deg * kPi / 180.0;
+  const double rotation = options.expected_rotation_error_deg * std::numbers::pi / 180.0;
   const double shift = options.expected_translation_error_m / options.min_scene_depth_m;
   return 2.0 * focal_px * (2.0 * rotation + 2.0 * shift) + 3.0;
 }
@@ -534,7 +533,7 @@ std::vector<ViewPair> SelectViewPairs(const std::vector<Camera>& given_cameras, 
       direction[i] = (target - given_cameras[i].Center()).normalized();
     }
   }
-  const double max_angle = options.max_pair_angle_deg * kPi / 180.0;
+  const double max_angle = options.max_pair_angle_deg * std::numbers::pi / 180.0;
   std::vector<ViewPair> candidates;
   for (int a = 0; a < n; ++a) {
     for (int b = a + 1; b < n; ++b) {
@@ -542,7 +541,7 @@ std::vector<ViewPair> SelectViewPairs(const std::vector<Camera>& given_cameras, 
       pair.view_a = a;
       pair.view_b = b;
       const double angle = std::acos(std::clamp(direction[a].dot(direction[b]), -1.0, 1.0));
-      pair.angle_deg = angle * 180.0 / kPi;
+      pair.angle_deg = angle * 180.0 / std::numbers::pi;
       if (angle > max_angle) continue;
       if (options.min_pair_overlap > 0 && (depth[a] > 0 || depth[b] > 0)) {
         // From each view that faces the convergence point (one that does not has no scene depth).

@@ -2,6 +2,7 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <numbers>
 #include <cmath>
 #include <cstdlib>
 #include <numeric>
@@ -16,8 +17,7 @@
 namespace fvg {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kRadToDeg = 180.0 / kPi;
+constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 
 std::string Fixed(double value, int digits) {
   std::ostringstream s;
@@ -74,7 +74,7 @@ std::vector<int> FindTablePlane(const std::vector<Eigen::Vector3d>& points, doub
   if (points.size() < 3) return best;
   std::mt19937 rng(12345);  // deterministic: the same input gives the same table
   std::uniform_int_distribution<std::size_t> pick(0, points.size() - 1);
-  const double cos_max_tilt = std::cos(max_tilt_deg * kPi / 180.0);
+  const double cos_max_tilt = std::cos(max_tilt_deg * std::numbers::pi / 180.0);
   Plane best_plane;
   for (int iteration = 0; iteration < 500; ++iteration) {
     const auto& a = points[pick(rng)];

@@ -2,6 +2,7 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <numbers>
 #include <cstdint>
 #include <cmath>
 #include <map>
@@ -16,8 +17,6 @@
 
 namespace fvg {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 class UnionFind {
  public:
@@ -213,7 +212,7 @@ KeypointRefinementStats RefineTrackKeypoints(const std::vector<cv::Mat>& images,
       double best_correlation = -1.0;
       cv::Mat best_warp;
       for (const double sign : {1.0, -1.0}) {
-        const double delta = sign * (angle_of(o) - angle_of(r)) * kPi / 180.0;
+        const double delta = sign * (angle_of(o) - angle_of(r)) * std::numbers::pi / 180.0;
         cv::Mat warp = cv::Mat::zeros(2, 3, CV_32F);
         const double c = scale * std::cos(delta), s = scale * std::sin(delta);
         warp.at<float>(0, 0) = static_cast<float>(c);
@@ -326,7 +325,7 @@ std::optional<TriangulatedPoint> TriangulateTrack(const Track& track, const std:
       max_angle = std::max(max_angle, std::acos(std::clamp(directions[a].dot(directions[b]), -1.0, 1.0)));
     }
   }
-  if (max_angle * 180.0 / kPi < options.min_triangulation_angle_deg) return std::nullopt;
+  if (max_angle * 180.0 / std::numbers::pi < options.min_triangulation_angle_deg) return std::nullopt;
 
   // DLT: each view gives x * P3 - P1 = 0 and y * P3 - P2 = 0 (normalised P = [R | t]).
   Eigen::MatrixXd A(2 * m, 4);
@@ -387,7 +386,7 @@ std::optional<TriangulatedPoint> TriangulateTrack(const Track& track, const std:
 
   TriangulatedPoint out;
   out.point = x;
-  out.max_angle_deg = max_angle * 180.0 / kPi;
+  out.max_angle_deg = max_angle * 180.0 / std::numbers::pi;
   out.rms_error_px = std::sqrt(r.squaredNorm() / static_cast<double>(m));
   return out;
 }

@@ -2,13 +2,13 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <numbers>
 #include <opencv2/imgproc.hpp>
 
 #include "fvg/core/error.h"
 
 namespace fvg {
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 
 // world_from_cam of a cam_from_world, as (rotation, centre).
 struct CameraPose {
@@ -51,7 +51,7 @@ Rigid3d DrawHandEyeOffset(const PoseErrorOptions& options, std::mt19937_64* rng)
   if (options.hand_eye_rotation_deg == 0 && options.hand_eye_translation_m == 0) return Rigid3d();
   const Eigen::Vector3d axis = RandomUnitVector(rng);
   const Eigen::Vector3d direction = RandomUnitVector(rng);
-  return Rigid3d(Eigen::Quaterniond(Eigen::AngleAxisd(options.hand_eye_rotation_deg * kPi / 180.0, axis)),
+  return Rigid3d(Eigen::Quaterniond(Eigen::AngleAxisd(options.hand_eye_rotation_deg * std::numbers::pi / 180.0, axis)),
                  options.hand_eye_translation_m * direction);
 }
 
@@ -65,7 +65,7 @@ Rigid3d PerturbPose(const Rigid3d& cam_from_world_true, const PoseErrorOptions& 
   const Eigen::Vector3d direction = RandomUnitVector(rng);
   CameraPose pose = ToCameraPose(cam_from_world);
   pose.world_from_cam =
-      pose.world_from_cam * Eigen::Quaterniond(Eigen::AngleAxisd(options.rotation_deg * kPi / 180.0, axis));
+      pose.world_from_cam * Eigen::Quaterniond(Eigen::AngleAxisd(options.rotation_deg * std::numbers::pi / 180.0, axis));
   pose.center += options.translation_m * direction;
   return FromCameraPose(pose);
 }

@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <numbers>
 #include <cmath>
 #include <filesystem>
 
@@ -10,8 +11,6 @@
 
 namespace fvg {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 // Adds a polygon prism (CCW polygon in xy, from z = 0 to z = height) with fan caps.
 TriangleMesh MakePrism(const std::vector<Eigen::Vector2d>& polygon, double height) {
@@ -85,7 +84,7 @@ TriangleMesh MakeRevolutionMesh(const std::vector<Eigen::Vector2d>& profile_in, 
       mesh.vertices.emplace_back(0.0, 0.0, z);
     } else {
       for (int j = 0; j < segments; ++j) {
-        const double phi = 2.0 * kPi * j / segments;
+        const double phi = 2.0 * std::numbers::pi * j / segments;
         ring[k].push_back(static_cast<int>(mesh.vertices.size()));
         mesh.vertices.emplace_back(r * std::cos(phi), r * std::sin(phi), z);
       }
@@ -107,7 +106,7 @@ TriangleMesh MakeSphereMesh(double radius, int segments) {
   const int rings = std::max(2, segments / 2);
   std::vector<Eigen::Vector2d> profile;
   for (int i = 0; i <= rings; ++i) {
-    const double theta = kPi * (1.0 - static_cast<double>(i) / rings);  // from the south pole
+    const double theta = std::numbers::pi * (1.0 - static_cast<double>(i) / rings);  // from the south pole
     const double r = (i == 0 || i == rings) ? 0.0 : radius * std::sin(theta);
     profile.emplace_back(r, radius * std::cos(theta));
   }
@@ -143,7 +142,7 @@ TriangleMesh MakeSmoothPrismMesh(double half_side, double corner_radius, double 
       continue;
     }
     for (int s = 0; s <= segments_per_corner; ++s) {
-      const double angle = kPi / 2.0 * (k + static_cast<double>(s) / segments_per_corner);
+      const double angle = std::numbers::pi / 2.0 * (k + static_cast<double>(s) / segments_per_corner);
       polygon.push_back(centers[k] + corner_radius * Eigen::Vector2d(std::cos(angle), std::sin(angle)));
     }
   }
@@ -186,9 +185,9 @@ TriangleMesh MakeTorusMesh(double major_radius, double minor_radius, int major_s
   Require(major_segments >= 3 && minor_segments >= 3, "MakeTorusMesh: at least 3 segments");
   TriangleMesh mesh;
   for (int i = 0; i < major_segments; ++i) {
-    const double u = 2.0 * kPi * i / major_segments;
+    const double u = 2.0 * std::numbers::pi * i / major_segments;
     for (int j = 0; j < minor_segments; ++j) {
-      const double v = 2.0 * kPi * j / minor_segments;
+      const double v = 2.0 * std::numbers::pi * j / minor_segments;
       const double r = major_radius + minor_radius * std::cos(v);
       mesh.vertices.emplace_back(r * std::cos(u), r * std::sin(u), minor_radius * std::sin(v));
     }
@@ -208,7 +207,7 @@ TriangleMesh MakeTorusMesh(double major_radius, double minor_radius, int major_s
 
 void PlaceOnTable(TriangleMesh* mesh, const ObjectOptions& options, bool center_xy) {
   Require(mesh != nullptr && !mesh->vertices.empty(), "PlaceOnTable: empty mesh");
-  const double yaw = options.yaw_deg * kPi / 180.0;
+  const double yaw = options.yaw_deg * std::numbers::pi / 180.0;
   const Eigen::Matrix3d rotation =
       Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   for (auto& v : mesh->vertices) v = rotation * (options.scale * v);

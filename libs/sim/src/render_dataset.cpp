@@ -1,6 +1,7 @@
 #include "fvg/sim/render_dataset.h"
 
 #include <cmath>
+#include <numbers>
 #include <cstdio>
 #include <opencv2/core.hpp>
 #include <random>
@@ -14,7 +15,6 @@
 
 namespace fvg {
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 
 std::string ViewName(std::size_t i) {
   char buffer[32];
@@ -112,7 +112,7 @@ RenderDatasetSummary RenderDataset(const Renderer& renderer, const std::vector<S
     const Rigid3d& truth = *view.cam_from_world_true;
     view.extra["station"] = Json{{"name", station.name}, {"ring", station.ring}, {"index", station.index}};
     view.extra["pose_error"] =
-        Json{{"rotation_deg", RotationAngle(given.rotation, truth.rotation) * 180.0 / kPi},
+        Json{{"rotation_deg", RotationAngle(given.rotation, truth.rotation) * 180.0 / std::numbers::pi},
              {"translation_m", (given.Inverse().translation - truth.Inverse().translation).norm()}};
     view.extra["object_pixels"] = rendered.object_pixels;
     dataset.views.push_back(std::move(view));
@@ -168,7 +168,7 @@ RenderDatasetSummary RenderObjectDataset(const std::string& object_name_or_mesh_
   d["yaw_deg"] = object_options.yaw_deg;
   d["offset_xy"] = {object_options.offset_xy.x(), object_options.offset_xy.y()};
   auto radius = [&](double r, double alpha_deg) {
-    return r > 0 ? r : station_options.distance * std::sin(alpha_deg * kPi / 180.0);
+    return r > 0 ? r : station_options.distance * std::sin(alpha_deg * std::numbers::pi / 180.0);
   };
   d["stations"] = Json{{"layout", "paper"},
                        {"top", station_options.include_top},

@@ -1,6 +1,7 @@
 #include "fvg/sim/stations.h"
 
 #include <cmath>
+#include <numbers>
 #include <cstdio>
 
 #include "fvg/core/camera.h"
@@ -9,8 +10,7 @@
 
 namespace fvg {
 namespace {
-constexpr double kPi = 3.14159265358979323846;
-double Rad(double deg) { return deg * kPi / 180.0; }
+double Rad(double deg) { return deg * std::numbers::pi / 180.0; }
 
 std::string StationName(int ring, int index) {
   char buffer[32];
@@ -60,7 +60,7 @@ std::vector<Station> RingStations(int n, double radius, double alpha_deg,
   // radius / tan(alpha) above the centre.
   const double height = radius / std::tan(Rad(alpha_deg));
   for (int i = 0; i < n; ++i) {
-    const double azimuth = Rad(azimuth0_deg) + 2.0 * kPi * i / n;
+    const double azimuth = Rad(azimuth0_deg) + 2.0 * std::numbers::pi * i / n;
     const Eigen::Vector3d eye =
         center + Eigen::Vector3d(radius * std::cos(azimuth), radius * std::sin(azimuth), height);
     stations.push_back({StationName(ring_id, i), ring_id, i, LookAtStation(eye, center)});
@@ -99,7 +99,7 @@ std::vector<Station> SphereStations(int n, double distance, const Eigen::Vector3
           "SphereStations: need -90 <= min elevation <= max elevation <= 90");
   // Fibonacci lattice restricted to the band: z = sin(elevation) uniform gives equal areas.
   const double z_lo = std::sin(Rad(min_elevation_deg)), z_hi = std::sin(Rad(max_elevation_deg));
-  const double golden_angle = kPi * (3.0 - std::sqrt(5.0));
+  const double golden_angle = std::numbers::pi * (3.0 - std::sqrt(5.0));
   std::vector<Station> stations;
   for (int i = 0; i < n; ++i) {
     const double z = n == 1 ? z_hi : z_hi - (z_hi - z_lo) * (i + 0.5) / n;
