@@ -23,6 +23,7 @@ namespace {
 using testing::MakeSyntheticScene;
 using testing::PosesOf;
 using testing::StationCameras;
+using testing::Median;
 
 constexpr double kDeg = testing::kTestPi / 180.0;
 
@@ -114,11 +115,6 @@ Eigen::Vector2d Transfer(const Camera& a, const Camera& b, const Eigen::Vector2d
   const Eigen::Matrix3d b_from_a = testing::ImageFromTexture(b) * testing::ImageFromTexture(a).inverse();
   const Eigen::Vector3d h = b_from_a * Eigen::Vector3d(pixel.x(), pixel.y(), 1.0);
   return h.head<2>() / h.z();
-}
-
-double Median(std::vector<double> v) {
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
 }
 
 TEST(RefineTrackKeypoints, ObservationsMoveOntoTheReferenceSurfacePoint) {

@@ -17,11 +17,7 @@ namespace fvg {
 namespace {
 
 using testing::kTestPi;
-
-double Median(std::vector<double> v) {
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
-}
+using testing::Median;
 
 TEST(DetectFeatures, BlobsAreLocatedAtTheirCentresWithEitherFirstOctave) {
   // Dark Gaussian blobs (sigma 3 px) at random sub-pixel centres on a bright image, rendered

@@ -5,6 +5,7 @@
 // (per-view random plus a shared camera-frame hand-eye offset).
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -18,6 +19,12 @@
 namespace fvg::testing {
 
 constexpr double kTestPi = 3.14159265358979323846;
+
+// The upper median (element n / 2 of the sorted values).
+inline double Median(std::vector<double> v) {
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
 
 // Top view plus rings (n1 at alpha1, n2 at alpha2), `distance` from `center`.
 inline std::vector<Camera> StationCameras(const CameraIntrinsics& intrinsics, int n1, int n2,

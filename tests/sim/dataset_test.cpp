@@ -15,12 +15,12 @@
 #include "fvg/sim/objects.h"
 #include "fvg/sim/render_dataset.h"
 #include "fvg_test.h"
+#include "pose_helpers.h"
 
 namespace fvg {
 namespace {
-double Deg(double rad) { return rad * 180.0 / std::numbers::pi; }
-
-Eigen::Vector3d CenterOf(const Rigid3d& cam_from_world) { return cam_from_world.Inverse().translation; }
+using sim_test::CenterOf;
+using sim_test::Deg;
 
 TEST(PoseError, PerViewMagnitudesAreExact) {
   std::mt19937_64 rng(5);

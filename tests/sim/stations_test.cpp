@@ -6,11 +6,13 @@
 
 #include "fvg/core/camera.h"
 #include "fvg/sim/render_dataset.h"
+#include "pose_helpers.h"
 #include "fvg/sim/stations.h"
 
 namespace fvg {
 namespace {
-double Deg(double rad) { return rad * 180.0 / std::numbers::pi; }
+using sim_test::CenterOf;
+using sim_test::Deg;
 
 // Distance from `point` to the camera's optical axis line.
 double DistanceToAxis(const Rigid3d& cam_from_world, const Eigen::Vector3d& point) {
@@ -18,9 +20,6 @@ double DistanceToAxis(const Rigid3d& cam_from_world, const Eigen::Vector3d& poin
   return p_cam.head<2>().norm();
 }
 
-Eigen::Vector3d CenterOf(const Rigid3d& cam_from_world) {
-  return cam_from_world.Inverse().translation;
-}
 Eigen::Vector3d AxisOf(const Rigid3d& cam_from_world) {
   return cam_from_world.rotation.conjugate() * Eigen::Vector3d::UnitZ();
 }
