@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <initializer_list>
 #include <string>
 #include <utility>
 #include <vector>
@@ -99,6 +100,18 @@ GroundTruthOptions Pad(double radius) {
   return o;
 }
 
+// A grasp of the given (position, planned normal) contacts.
+Grasp GraspOf(std::initializer_list<std::pair<Eigen::Vector3d, Eigen::Vector3d>> contacts) {
+  Grasp grasp;
+  for (const auto& [position, normal] : contacts) {
+    GraspContact gc;
+    gc.position = position;
+    gc.normal = normal;
+    grasp.contacts.push_back(gc);
+  }
+  return grasp;
+}
+
 // A pad of radius r = 8 mm closing along -x past the edge x = y = a of a box, its centre line
 // e = 3 mm beyond the face y = a and the planned contact g = 2 mm out of the face x = a. The pad
 // touches the edge when (x_c - a)^2 + e^2 = r^2: x_c = a + sqrt(55) mm, a travel of
@@ -119,15 +132,9 @@ TEST(GroundTruthPadTest, ClosesOnABoxEdgeAlongTheDirectionToThePadCentre) {
   EXPECT_FALSE(c.on_air);  // 2.58 mm < 3 mm
 
   // In a grasp the nearest-point model is kept beside it: the same point, the face's normal.
-  Grasp grasp;
-  for (const auto& [position, normal] :
-       {std::pair{contact, planned_normal}, std::pair{Eigen::Vector3d(-a - 0.001, 0.0, 0.0), Eigen::Vector3d(-1, 0, 0)},
-        std::pair{Eigen::Vector3d(0.0, -a - 0.001, 0.0), Eigen::Vector3d(0, -1, 0)}}) {
-    GraspContact gc;
-    gc.position = position;
-    gc.normal = normal;
-    grasp.contacts.push_back(gc);
-  }
+  const Grasp grasp = GraspOf({{contact, planned_normal},
+                               {Eigen::Vector3d(-a - 0.001, 0.0, 0.0), Eigen::Vector3d(-1, 0, 0)},
+                               {Eigen::Vector3d(0.0, -a - 0.001, 0.0), Eigen::Vector3d(0, -1, 0)}});
   WrenchQualityOptions wrench;
   wrench.torque_scale = 0.05;
   const GroundTruthScore score = ScoreGraspOnGroundTruth(grasp, Box(a), Eigen::Vector3d::Zero(), wrench, Pad(r));
@@ -161,16 +168,9 @@ TEST(GroundTruthPadTest, ClosesOnABoxEdgeAlongTheDirectionToThePadCentre) {
 // inside its cone, and the grasp is force closure.
 TEST(GroundTruthPadTest, AnEdgeContactHoldsWithThePadNotAtTheNearestPoint) {
   const double a = 0.03;
-  Grasp grasp;
-  for (const auto& [position, normal] :
-       {std::pair{Eigen::Vector3d(a + 0.002, a + 0.003, 0.0), Eigen::Vector3d(1, 0, 0)},
-        std::pair{Eigen::Vector3d(-a - 0.001, 0.02, 0.0), Eigen::Vector3d(-1, 0, 0)},
-        std::pair{Eigen::Vector3d(-a - 0.001, -0.02, 0.0), Eigen::Vector3d(-1, 0, 0)}}) {
-    GraspContact gc;
-    gc.position = position;
-    gc.normal = normal;
-    grasp.contacts.push_back(gc);
-  }
+  const Grasp grasp = GraspOf({{Eigen::Vector3d(a + 0.002, a + 0.003, 0.0), Eigen::Vector3d(1, 0, 0)},
+                               {Eigen::Vector3d(-a - 0.001, 0.02, 0.0), Eigen::Vector3d(-1, 0, 0)},
+                               {Eigen::Vector3d(-a - 0.001, -0.02, 0.0), Eigen::Vector3d(-1, 0, 0)}});
   WrenchQualityOptions wrench;
   wrench.friction = 0.5;
   wrench.torque_scale = 0.05;
