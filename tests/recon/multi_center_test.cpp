@@ -112,7 +112,7 @@ CoverageResult RunAndCheck(const AnalyticScene& scene, const RayHit& hit, const 
     // for a small outline error, so px-equivalents alone would not do).
     const double px = 1.0 / PixelsPerMetre(scene.cameras, s.positions[i], u);
     double found = 1e9;
-    Eigen::Vector3d before, after;
+    Eigen::Vector3d before = s.positions[i], after = s.positions[i];
     for (double k = 0; k <= 8 && found > 1e8; k += 0.05)
       for (double sign : {-1.0, 1.0}) {
         const Eigen::Vector3d a = s.positions[i] + sign * k * px * u, b = s.positions[i] + sign * (k + 0.05) * px * u;
