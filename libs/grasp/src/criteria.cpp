@@ -109,8 +109,6 @@ const std::array<GraspCriterion, kDiscardReasonCount> kCriteria = {{
      [](X& x) { return x.OuterPolygon().prism_bounded ? 0.0 : 1.0; }},
 }};
 
-Json Number(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
-
 }  // namespace
 
 const char* ToString(DiscardReason reason) {
@@ -148,28 +146,6 @@ std::optional<DiscardReason> FirstFailedCriterion(const Grasp& grasp, const Loca
     if (!c.Passes(c.recorded(grasp), c.threshold(options))) return c.reason;
   }
   return std::nullopt;
-}
-
-Json CriteriaToJson(const Grasp& grasp, const LocalPlannerOptions& options, const HandModel& hand) {
-  Json list = Json::array();
-  for (const GraspCriterion& c : kCriteria) {
-    const bool enabled = c.enabled(options, hand);
-    const double value = c.recorded(grasp);
-    const double limit = c.threshold(options);
-    const char* test = c.test == CriterionTest::kAtMost ? "<=" : c.test == CriterionTest::kBelow ? "<"
-                       : c.test == CriterionTest::kAtLeast ? ">=" : ">";
-    list.push_back({{"name", c.name},
-                    {"scope", c.scope == CriterionScope::kContact ? "contact" : "combination"},
-                    {"what", c.what},
-                    {"unit", c.unit},
-                    {"enabled", enabled},
-                    {"test", test},
-                    {"threshold", Number(limit)},
-                    {"value", Number(value)},
-                    // Not reached (an earlier criterion failed): no value, no verdict.
-                    {"passed", enabled && !std::isnan(value) ? Json(c.Passes(value, limit)) : Json(nullptr)}});
-  }
-  return list;
 }
 
 }  // namespace fvg

@@ -27,6 +27,28 @@ Json WrenchToJson(const WrenchQuality& w) {
 
 }  // namespace
 
+Json CriteriaToJson(const Grasp& grasp, const LocalPlannerOptions& options, const HandModel& hand) {
+  Json list = Json::array();
+  for (const GraspCriterion& c : GraspCriteria()) {
+    const bool enabled = c.enabled(options, hand);
+    const double value = c.recorded(grasp);
+    const double limit = c.threshold(options);
+    const char* test = c.test == CriterionTest::kAtMost ? "<=" : c.test == CriterionTest::kBelow ? "<"
+                       : c.test == CriterionTest::kAtLeast ? ">=" : ">";
+    list.push_back({{"name", c.name},
+                    {"scope", c.scope == CriterionScope::kContact ? "contact" : "combination"},
+                    {"what", c.what},
+                    {"unit", c.unit},
+                    {"enabled", enabled},
+                    {"test", test},
+                    {"threshold", Number(limit)},
+                    {"value", Number(value)},
+                    // Not reached (an earlier criterion failed): no value, no verdict.
+                    {"passed", enabled && !std::isnan(value) ? Json(c.Passes(value, limit)) : Json(nullptr)}});
+  }
+  return list;
+}
+
 Json DiscardCountsToJson(const DiscardCounts& counts) {
   Json json = Json::object();
   for (const GraspCriterion& c : GraspCriteria()) json[c.name] = counts[c.reason];

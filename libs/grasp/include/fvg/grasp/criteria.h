@@ -11,8 +11,6 @@
 #include <string>
 #include <vector>
 
-#include "fvg/core/json.h"
-
 namespace fvg {
 
 struct LocalPlannerOptions;
@@ -83,10 +81,9 @@ struct DiscardCounts {
   long long operator[](DiscardReason reason) const { return by_reason[static_cast<int>(reason)]; }
 };
 
-// The first criterion `grasp` fails among the enabled ones (nullopt: it passes them all), and
-// the list as JSON: [{name, scope, what, unit, enabled, threshold, value, passed}].
+// The first criterion `grasp` fails among the enabled ones (nullopt: it passes them all).
+// grasp.json lists every criterion with its value and verdict (CriteriaToJson, grasp_json.h).
 std::optional<DiscardReason> FirstFailedCriterion(const Grasp& grasp, const LocalPlannerOptions& options,
                                                   const HandModel& hand);
-Json CriteriaToJson(const Grasp& grasp, const LocalPlannerOptions& options, const HandModel& hand);
 
 }  // namespace fvg

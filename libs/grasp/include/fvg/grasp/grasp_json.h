@@ -11,6 +11,9 @@
 namespace fvg {
 
 Json DiscardCountsToJson(const DiscardCounts& counts);  // {reason: count, ..., passed, evaluated}
+// Every criterion of GraspCriteria() for `grasp`: [{name, scope, what, unit, enabled, test,
+// threshold, value, passed}] (passed null where the value was not reached).
+Json CriteriaToJson(const Grasp& grasp, const LocalPlannerOptions& options, const HandModel& hand);
 Json PlannerOptionsToJson(const LocalPlannerOptions& options);
 // A grasp: contacts (position, normal, joints, ...), indices, objective values, every criterion
 // with its threshold and recorded value, epsilon and force closure.
