@@ -99,7 +99,7 @@ FVG_CLONES_V3 void BuildPolarTable(const HullView& view, bool subpixel, const Ei
     for (int k = 0; k < kPolarBins; ++k) far_r[2 * k] = r[2 * k];
     // Consecutive items (sub-cells of neighbouring pixels) mostly fall in the same bin: keep the
     // current bin's extremes in registers and write them back when the bin changes (a chain of
-    // read-modify-writes through memory was most of the set-up's time).
+    // read-modify-writes through memory would be most of the set-up's time).
     int current = -1;
     float current_min = 0.0f, current_max = 0.0f;
     auto flush = [&] {
