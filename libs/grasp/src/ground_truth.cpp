@@ -9,10 +9,6 @@
 namespace fvg {
 
 namespace {
-double AngleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-  return std::atan2(a.cross(b).norm(), a.dot(b)) * 180.0 / M_PI;
-}
-
 TrueSurfacePoint Query(const TrueSurfaceQuery& truth, const Eigen::Vector3d& p) {
   const TrueSurfacePoint q = truth(p);
   Require(q.point.allFinite() && q.normal.allFinite() && q.normal.norm() > 0.5,
@@ -117,7 +113,7 @@ GroundTruthContact CastPadOnTruth(const Eigen::Vector3d& contact, const Eigen::V
       c.pad_center = p;
       c.signed_gap = travel;
       c.gap = std::abs(travel);
-      c.normal_error_deg = AngleDeg(n, c.normal);
+      c.normal_error_deg = AngleBetweenDeg(n, c.normal);
       c.on_air = c.signed_gap > options.on_air_gap;
       return c;
     }
@@ -152,7 +148,7 @@ GroundTruthScore ScoreGraspOnGroundTruth(const Grasp& grasp, const TrueSurfaceQu
     t.nearest_normal = nearest_normal;
     t.nearest_gap = (planned.position - q.point).norm();
     t.nearest_signed_gap = Outside(q, planned.position) ? t.nearest_gap : -t.nearest_gap;
-    t.nearest_normal_error_deg = AngleDeg(planned_normal, nearest_normal);
+    t.nearest_normal_error_deg = AngleBetweenDeg(planned_normal, nearest_normal);
     if (t.cast != PadCast::kTouches) {  // the quality had the finger reached: the nearest point's
       t.point = t.nearest_point;
       t.normal = t.nearest_normal;

@@ -13,11 +13,6 @@ namespace {
 
 constexpr double kRad2Deg = 180.0 / M_PI;
 
-double AngleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-  // atan2 form: accurate near 0 and 180 degrees.
-  return std::atan2(a.cross(b).norm(), a.dot(b)) * kRad2Deg;
-}
-
 // Keeps the part of `polygon` with m . (x - q) <= 0 (Sutherland-Hodgman, one half-plane).
 void ClipHalfPlane(const std::vector<Eigen::Vector2d>& polygon, const Eigen::Vector2d& m, const Eigen::Vector2d& q,
                    std::vector<Eigen::Vector2d>* out) {
@@ -44,6 +39,10 @@ double PolygonArea(const std::vector<Eigen::Vector2d>& polygon) {
 }
 
 }  // namespace
+
+double AngleBetweenDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return std::atan2(a.cross(b).norm(), a.dot(b)) * kRad2Deg;
+}
 
 void GraspGeometryEvaluator::Indices(const Eigen::Vector3d* positions, const Eigen::Vector3d* normals, int n,
                                      GraspGeometry* out, double collinear_tolerance) {
@@ -85,7 +84,7 @@ void GraspGeometryEvaluator::Indices(const Eigen::Vector3d* positions, const Eig
 
   // CEI
   double cei = 0.0;
-  for (int j = 0; j < n; ++j) cei += std::abs(AngleDeg(normals[j], u) - 90.0);
+  for (int j = 0; j < n; ++j) cei += std::abs(AngleBetweenDeg(normals[j], u) - 90.0);
   g.cei_deg = cei / n;
 
   // Projected normals in plane coordinates (e1, e2, u right-handed).

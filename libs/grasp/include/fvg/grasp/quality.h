@@ -29,6 +29,9 @@ struct GraspGeometry {
   std::vector<Eigen::Vector3d> prism_vertices;    // world, counter-clockwise about plane_normal
 };
 
+// The angle between two vectors in degrees, [0, 180] (atan2 form: accurate near 0 and 180).
+double AngleBetweenDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b);
+
 // Collinearity tolerance: the grip plane is undefined when the triangle's area is below
 // `collinear_tolerance` times the squared longest side.
 GraspGeometry EvaluateGraspGeometry(const std::vector<Eigen::Vector3d>& positions,
