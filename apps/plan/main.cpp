@@ -261,11 +261,7 @@ int main(int argc, char** argv) {
             ->check(fvg::WithinLimit(0, fvg::limits::kReplaySteps))->capture_default_str();
         app.add_option("--sphere-radius", a.plan.sphere_radius, "initial sphere radius (m; default: 1.15 x the largest surface radius)")
             ->check(CLI::PositiveNumber & CLI::Range(0.0, fvg::kMaxCoordinate));
-        app.add_option("--objective", a.objective,
-                       "lexicographic (forces first: the smallest CEI/EEGI deviation, then the largest prism), "
-                       "paper-area (the paper's rule: largest outer triangle under the thresholds) or penalized "
-                       "(area x (1 - w (CEI/Phi + EEGI/Phi)/2))")
-            ->check(CLI::IsMember(fvg::PlannerObjectiveNames()))->capture_default_str()
+        fvg::AddObjectiveOption(app, a.objective, fvg::PlannerObjectiveNames())
             ->each([&](const std::string&) { a.objective_given = true; });
         app.add_option("--lexicographic-margin", p.lexicographic_margin,
                        "lexicographic: the most of the deviation D = (CEI/Phi_CEI + EEGI/Phi_EEGI)/2 a prism can make up for")
@@ -274,8 +270,7 @@ int main(int argc, char** argv) {
                      "the paper's rule exactly: objective paper-area, no feasibility restoration, no approach-side or link tests");
         app.add_option("--table-clearance", a.table_clearance, "contacts must be this high above the table z = 0 (m); a large negative value disables it")
             ->capture_default_str();
-        app.add_option("--max-cei", p.max_cei_deg, "Phi_CEI in degrees")->capture_default_str();
-        app.add_option("--max-eegi", p.max_eegi_deg, "Phi_EEGI in degrees")->capture_default_str();
+        fvg::AddGraspThresholdOptions(app, p.max_cei_deg, p.max_eegi_deg);
         app.add_option("--safety-distance", p.safety_distance, "minimum fingertip distance (m)")->capture_default_str();
         app.add_option("--max-finger-condition", p.max_finger_condition, "local kinematic index: finger Jacobian condition bound")
             ->capture_default_str();
@@ -287,7 +282,7 @@ int main(int argc, char** argv) {
         app.add_option("--k-neighbors", p.normals.k_neighbors, "PCL normal estimation: k nearest neighbours")->capture_default_str();
         app.add_option("--normal-radius", p.normals.radius, "PCL normal estimation: radius (m), overrides k when > 0")
             ->capture_default_str();
-        app.add_option("--friction", p.wrench.friction, "friction coefficient mu for epsilon / force closure")->capture_default_str();
+        fvg::AddFrictionOption(app, p.wrench.friction);
         app.add_option("--cone-edges", p.wrench.cone_edges, "edges of the friction cones")->capture_default_str();
         fvg::AddNormalMarginOption(app, p.wrench.normal_margin_deg);
         app.add_option("--torque-scale", p.wrench.torque_scale,

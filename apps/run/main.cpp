@@ -45,12 +45,10 @@ int main(int argc, char** argv) {
     fvg::AddMethodOption(app, options.method, progressive);
     method_flags.Add(app, progressive);  // their options (--ns, --max-centers, --tolerance-px, ...)
     app.add_option("--hand", options.hand_file, "Hand description (JSON; default: three-finger hand)");
-    app.add_option("--max-cei", options.planner.max_cei_deg, "Phi_CEI (deg)")->capture_default_str();
-    app.add_option("--max-eegi", options.planner.max_eegi_deg, "Phi_EEGI (deg)")->capture_default_str();
+    fvg::AddGraspThresholdOptions(app, options.planner.max_cei_deg, options.planner.max_eegi_deg);
     fvg::AddNormalMarginOption(app, options.planner.wrench.normal_margin_deg);
-    app.add_option("--objective", objective,
-                   "Planner ranking: lexicographic (forces first, then the prism), paper-area (the paper's rule) or penalized")
-        ->check(CLI::IsMember(fvg::PlannerObjectiveNames()))->capture_default_str();
+    fvg::AddFrictionOption(app, options.planner.wrench.friction);
+    fvg::AddObjectiveOption(app, objective, fvg::PlannerObjectiveNames());
     app.add_option("--table-clearance", options.table_clearance,
                    "Lowest contact height above the table (m) when the table plane is on")->capture_default_str();
     app.add_option("--floating-distance", options.trajectories.floating_distance, "Finger floating distance (m)")

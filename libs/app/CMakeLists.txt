@@ -14,3 +14,5 @@ add_custom_target(fvg_git_version
   VERBATIM)
 add_dependencies(fvg_app fvg_git_version)
 target_include_directories(fvg_app PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+# Outside the unity file, so that a new commit recompiles version.cpp alone.
+set_source_files_properties(src/version.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)

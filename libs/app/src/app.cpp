@@ -215,6 +215,33 @@ CLI::Option* AddNormalMarginOption(CLI::App& app, double& margin_deg) {
       ->capture_default_str();
 }
 
+void AddGraspThresholdOptions(CLI::App& app, double& max_cei_deg, double& max_eegi_deg) {
+  app.add_option("--max-cei", max_cei_deg,
+                 "Phi_CEI: the largest mean tilt of the contact normals out of the grip plane (deg)")
+      ->check(CLI::Range(0.0, 90.0))
+      ->capture_default_str();
+  app.add_option("--max-eegi", max_eegi_deg,
+                 "Phi_EEGI: the largest mean deviation of the projected normals' pairwise angles from 120 deg (deg)")
+      ->check(CLI::Range(0.0, 180.0))
+      ->capture_default_str();
+}
+
+CLI::Option* AddObjectiveOption(CLI::App& app, std::string& objective, const std::vector<std::string>& names) {
+  return app
+      .add_option("--objective", objective,
+                  "How the planner ranks grasps: lexicographic (forces first: the smallest CEI/EEGI deviation, then "
+                  "the largest prism), paper-area (the paper's rule: the largest outer triangle under the "
+                  "thresholds) or penalized (area x (1 - w (CEI/Phi + EEGI/Phi)/2))")
+      ->check(CLI::IsMember(names))
+      ->capture_default_str();
+}
+
+CLI::Option* AddFrictionOption(CLI::App& app, double& friction) {
+  return app.add_option("--friction", friction, "Friction coefficient mu of epsilon and force closure")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+}
+
 CLI::Option* AddCenterMethodOption(CLI::App& app, std::string& method) {
   return app
       .add_option("--center-method", method,

@@ -82,6 +82,12 @@ CLI::Option* AddTablePlaneOption(CLI::App& app, std::string& choice);
 CLI::Option* AddSuspectViewsOption(CLI::App& app, std::string& action);
 // --normal-margin DEG: the normal error a grasp that holds tolerates (WrenchQualityOptions).
 CLI::Option* AddNormalMarginOption(CLI::App& app, double& margin_deg);
+// --max-cei DEG and --max-eegi DEG: the planner's thresholds Phi_CEI and Phi_EEGI.
+void AddGraspThresholdOptions(CLI::App& app, double& max_cei_deg, double& max_eegi_deg);
+// --objective NAME: how the planner ranks grasps, one of `names` (fvg::PlannerObjectiveNames()).
+CLI::Option* AddObjectiveOption(CLI::App& app, std::string& objective, const std::vector<std::string>& names);
+// --friction MU: the friction coefficient of epsilon and force closure.
+CLI::Option* AddFrictionOption(CLI::App& app, double& friction);
 // --threshold auto|fixed|otsu|colour-key and --threshold-value N (the grey level of fixed).
 std::pair<CLI::Option*, CLI::Option*> AddThresholdOptions(CLI::App& app, std::string& mode, double& value);
 // --method: fvg/methods/method_flags.h (the registry's names).
