@@ -47,6 +47,16 @@ if(FVG_FUZZ)
   add_compile_definitions(FVG_FUZZING)
 endif()
 
+# GNU gold links the executables 3-4x faster than ld.bfd (each pulls in PCL, VTK, CGAL and Ceres).
+option(FVG_USE_GOLD "Link with GNU gold when the compiler is GCC and gold works" ON)
+if(FVG_USE_GOLD AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  include(CheckLinkerFlag)
+  check_linker_flag(CXX "-fuse-ld=gold" FVG_HAVE_GOLD)
+  if(FVG_HAVE_GOLD)
+    add_link_options(-fuse-ld=gold)
+  endif()
+endif()
+
 # A launcher given on the command line (e.g. a timing wrapper) wins over ccache.
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM AND NOT CMAKE_CXX_COMPILER_LAUNCHER)

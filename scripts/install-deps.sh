@@ -3,7 +3,7 @@
 # --fuzz: also what scripts/fuzz.sh needs (clang-14 and its libFuzzer runtime).
 set -euo pipefail
 packages=(
-  build-essential cmake pkg-config ccache
+  build-essential cmake ninja-build pkg-config ccache
   libcgal-dev libpcl-dev libopencv-dev libceres-dev libeigen3-dev libboost-dev
   nlohmann-json3-dev libcli11-dev libtbb-dev libgtest-dev libgmock-dev libbenchmark-dev
   libqhull-dev libzip-dev libjs-three chromium
