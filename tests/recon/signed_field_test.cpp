@@ -47,6 +47,42 @@ TEST(SignedField, SquaredDistanceTransformMatchesBruteForce) {
   }
 }
 
+// With a cap: exact up to the cap, beyond it some value above cap^2 (brute force again, on
+// random masks and a disc, caps from 0 to beyond the grid).
+TEST(SignedField, CappedDistanceTransformIsExactUpToTheCap) {
+  std::mt19937 rng(23);
+  for (int trial = 0; trial < 8; ++trial) {
+    const int w = 40 + static_cast<int>(rng() % 60), h = 30 + static_cast<int>(rng() % 50);
+    cv::Mat feature(h, w, CV_8UC1, cv::Scalar(0));
+    if (trial == 0) {
+      cv::circle(feature, cv::Point(w / 2, h / 2), 9, cv::Scalar(1), -1);
+    } else if (trial > 1) {  // trial 1: no feature pixel
+      const int blobs = 1 + static_cast<int>(rng() % 6);
+      for (int k = 0; k < blobs; ++k)
+        cv::circle(feature, cv::Point(static_cast<int>(rng() % w), static_cast<int>(rng() % h)),
+                   static_cast<int>(rng() % 6), cv::Scalar(1), -1);
+    }
+    const int cap = std::vector<int>{0, 1, 3, 7, 12, 32, 200, 5}[trial];
+    cv::Mat d2;
+    recon_detail::SquaredDistanceTransform(feature, &d2, cap);
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        long best = -1;
+        for (int yy = 0; yy < h; ++yy)
+          for (int xx = 0; xx < w; ++xx)
+            if (feature.at<std::uint8_t>(yy, xx)) {
+              const long s = static_cast<long>(x - xx) * (x - xx) + static_cast<long>(y - yy) * (y - yy);
+              if (best < 0 || s < best) best = s;
+            }
+        if (best >= 0 && best <= static_cast<long>(cap) * cap) {
+          ASSERT_EQ(d2.at<int>(y, x), best) << "trial " << trial << " cap " << cap << " pixel " << x << " " << y;
+        } else {
+          ASSERT_GT(d2.at<int>(y, x), cap * cap) << "trial " << trial << " cap " << cap << " pixel " << x << " " << y;
+        }
+      }
+  }
+}
+
 // A view 160 x 120 looking down at the origin; the masks are drawn in its image.
 Camera TestCamera() {
   Camera c;

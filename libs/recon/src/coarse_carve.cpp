@@ -40,7 +40,11 @@ struct PointEvaluation {
 
 // stop_outside: return as soon as the depth is <= 0 (then it is some negative value, not the
 // largest violation; inside points get the same depth either way, the minimum being the same).
-PointEvaluation Evaluate(const Impl& impl, const Eigen::Vector3d& x, double footprint_m, bool stop_outside = false) {
+// With stop_outside, `carver` (when given) names a view tried first and is set to the view that
+// stopped the evaluation: neighbouring points are mostly carved by the same view, and whether a
+// point is inside and its depth (a minimum) do not depend on the order of the views.
+PointEvaluation Evaluate(const Impl& impl, const Eigen::Vector3d& x, double footprint_m, bool stop_outside = false,
+                         int* carver = nullptr) {
   PointEvaluation e;
   const bool ignore = impl.options.outside_image == OutsideImagePolicy::kIgnoreView;
   const bool outside_carves = impl.options.outside_image == OutsideImagePolicy::kOutside;
@@ -53,7 +57,11 @@ PointEvaluation Evaluate(const Impl& impl, const Eigen::Vector3d& x, double foot
       return e;
     }
   }
-  for (std::size_t k = 0; k < impl.views.size(); ++k) {
+  const std::size_t n_views = impl.views.size();
+  const std::size_t first = stop_outside && carver ? static_cast<std::size_t>(*carver) % n_views : 0;
+  for (std::size_t j = 0; j < n_views; ++j) {
+    // Views first, first + 1, ..., wrapping around (0, 1, ... without a carver).
+    const std::size_t k = first + j < n_views ? first + j : first + j - n_views;
     const HullView& v = impl.views[k];
     const Eigen::Vector3d h = v.M * x + v.m;
     double phi = 0.0;
@@ -82,6 +90,7 @@ PointEvaluation Evaluate(const Impl& impl, const Eigen::Vector3d& x, double foot
       ++e.excluded_by;
     }
     if (stop_outside && depth <= 0) {
+      if (carver) *carver = static_cast<int>(k);
       e.depth = depth;
       return e;
     }
@@ -111,12 +120,15 @@ CoarseCarve CarveCoarse(const VisualHullTest& hull, const VoxelBox& box, bool wi
     carve.seen_by.assign(n, 0);
   }
   const double footprint = with_exclusions ? 0.5 * std::sqrt(3.0) * box.step : 0.0;
+  const bool stop_outside = inside_only && !with_exclusions;
   tbb::parallel_for(tbb::blocked_range<int>(0, box.nz), [&](const tbb::blocked_range<int>& zs) {
+    int carver = 0;  // the view that carved the last outside voxel (Evaluate)
     for (int z = zs.begin(); z < zs.end(); ++z)
       for (int y = 0; y < box.ny; ++y)
         for (int x = 0; x < box.nx; ++x) {
           const std::size_t i = box.Index(x, y, z);
-          const PointEvaluation e = Evaluate(impl, box.Center(x, y, z), footprint, inside_only && !with_exclusions);
+          const PointEvaluation e =
+              Evaluate(impl, box.Center(x, y, z), footprint, stop_outside, stop_outside ? &carver : nullptr);
           const double d = std::clamp(e.depth, -1e30, 1e30);
           carve.depth_m[i] = static_cast<float>(d);
           if (with_exclusions) {

@@ -8,10 +8,12 @@
 
 namespace fvg::recon_detail {
 
-void SquaredDistanceTransform(const cv::Mat& feature, cv::Mat* out) {
+void SquaredDistanceTransform(const cv::Mat& feature, cv::Mat* out, int cap) {
   CV_Assert(feature.type() == CV_8UC1);
   const int w = feature.cols, h = feature.rows;
-  const int none = w + h;  // larger than any distance inside the grid
+  // Column distances beyond `cap` are all `none`: their parabolas exceed cap^2 everywhere, so
+  // they never give a distance the caller keeps and stay out of the envelope.
+  const int none = cap >= 0 ? cap + 1 : w + h;  // w + h: larger than any distance inside the grid
   out->create(h, w, CV_32S);
   if (w == 0 || h == 0) return;
   // Phase 1: per column, the distance to the nearest feature pixel of that column (row by row,
@@ -37,6 +39,7 @@ void SquaredDistanceTransform(const cv::Mat& feature, cv::Mat* out) {
   // Inside a run of feature pixels of the row (g = 0) the result is 0, and outside the run
   // the parabolas of its inner pixels lie above those of its two ends: only the ends enter
   // the envelope (a row through a silhouette is mostly such runs), the inner pixels get 0.
+  // Columns with g = none enter it neither (see above); a row without any gets none^2.
   std::vector<int> s(w), t(w), g2(w);
   for (int y = 0; y < h; ++y) {
     const int* gr = g.ptr<int>(y);
@@ -44,15 +47,15 @@ void SquaredDistanceTransform(const cv::Mat& feature, cv::Mat* out) {
     const int* gs = g2.data();
     int* d = out->ptr<int>(y);
     auto f = [gs](int x, int i) { return (x - i) * (x - i) + gs[i]; };
-    int q = 0;
-    s[0] = 0;
-    t[0] = 0;
-    for (int u = 1; u < w; ++u) {
-      if (gs[u] == 0 && gs[u - 1] == 0 && u + 1 < w && gs[u + 1] == 0) continue;  // inside a run
+    int q = -1;
+    for (int u = 0; u < w; ++u) {
+      if (gr[u] == none) continue;
+      if (gs[u] == 0 && u > 0 && gs[u - 1] == 0 && u + 1 < w && gs[u + 1] == 0) continue;  // inside a run
       while (q >= 0 && f(t[q], s[q]) > f(t[q], u)) --q;
       if (q < 0) {
         q = 0;
         s[0] = u;
+        t[0] = 0;
       } else {
         // First x where u is strictly better than s[q] (the numerator is >= 0 here).
         const int i = s[q];
@@ -64,6 +67,10 @@ void SquaredDistanceTransform(const cv::Mat& feature, cv::Mat* out) {
           t[q] = start;
         }
       }
+    }
+    if (q < 0) {
+      std::fill(d, d + w, none * none);
+      continue;
     }
     for (int u = w - 1; u >= 0; --u) {
       d[u] = gs[u] == 0 ? 0 : f(u, s[q]);
@@ -220,6 +227,44 @@ Band FindBand(const cv::Mat& coverage, std::uint8_t frame_value, int dilate_tile
 
 cv::Rect Clip(const cv::Rect& r, int w, int h) { return r & cv::Rect(0, 0, w, h); }
 
+// Calls keep(k) for the non-zero flags[k], k in [0, n), in order; flags holds n rounded up to
+// 8 bytes, the bytes beyond n zero. Mostly zero: 8 at a time.
+template <typename Keep>
+void ForEachFlag(const std::uint8_t* flags, int n, Keep&& keep) {
+  for (int k = 0; k < n; k += 8) {
+    std::uint64_t word;
+    std::memcpy(&word, flags + k, 8);
+    if (!word) continue;
+    for (int j = k; j < k + 8; ++j)
+      if (flags[j]) keep(j);
+  }
+}
+
+// The margins' maxima over n band pixels (phi_q, blurred): the largest phi_q of a pixel the
+// blurred mask calls inside (out_q) and the largest -phi_q of one it calls outside (in_q), at
+// least their values on entry. In 16 bits (|phi_q| <= kQuantisedMax) so that it vectorises.
+void RunMargins(const std::int16_t* __restrict ph, const float* __restrict bl, int n, int* out_q, int* in_q) {
+  std::int16_t out16 = 0, in16 = 0;
+  for (int k = 0; k < n; ++k) {
+    const std::int16_t inside = static_cast<std::int16_t>(-static_cast<std::int16_t>(bl[k] >= 0.5f));  // 0 or -1
+    out16 = std::max(out16, static_cast<std::int16_t>(ph[k] & inside));
+    in16 = std::max(in16, static_cast<std::int16_t>(static_cast<std::int16_t>(-ph[k]) & ~inside));
+  }
+  *out_q = std::max(*out_q, static_cast<int>(out16));
+  *in_q = std::max(*in_q, static_cast<int>(in16));
+}
+
+// S' and T' before their dilation on n band pixels: in = blurred >= 0.5 or phi_q < in_below,
+// out = blurred < 0.5 or phi_q > out_above (255 / 0).
+void RunSets(const std::int16_t* __restrict ph, const float* __restrict bl, int n, std::int16_t in_below,
+             std::int16_t out_above, std::uint8_t* __restrict in_row, std::uint8_t* __restrict out_row) {
+  for (int k = 0; k < n; ++k) {
+    const bool inside = bl[k] >= 0.5f;
+    in_row[k] = static_cast<std::uint8_t>(-static_cast<std::uint8_t>(inside | (ph[k] < in_below)));
+    out_row[k] = static_cast<std::uint8_t>(-static_cast<std::uint8_t>(!inside | (ph[k] > out_above)));
+  }
+}
+
 }  // namespace
 
 void BuildFieldsBanded(HullView& v, const cv::Mat& coverage, const cv::Mat& binary, std::uint8_t frame_value,
@@ -238,13 +283,6 @@ void BuildFieldsBanded(HullView& v, const cv::Mat& coverage, const cv::Mat& bina
   const bool has_mask = image_box.area() > 0;
   const cv::Rect box(image_box.x + 1, image_box.y + 1, image_box.width, image_box.height);  // padded
   const int far = wp + hp;  // no object: larger than any distance
-  // Chebyshev distance to the box (a lower bound of the distance to every mask pixel).
-  auto box_distance = [&](int x, int y) {
-    if (!has_mask) return far;
-    const int dx = std::max({box.x - x, x - (box.x + box.width - 1), 0});
-    const int dy = std::max({box.y - y, y - (box.y + box.height - 1), 0});
-    return std::max(dx, dy);
-  };
   auto frame_distance = [&](int x, int y) { return std::min(std::min(x, wp - 1 - x), std::min(y, hp - 1 - y)); };
   // Everywhere first the far formula: beyond the band box the distance to the mask exceeds
   // kFieldBandPx, and the Chebyshev distance to the box is the lower bound (integers:
@@ -284,8 +322,10 @@ void BuildFieldsBanded(HullView& v, const cv::Mat& coverage, const cv::Mat& bina
     cv::Mat feature(band_box.size(), CV_8UC1, cv::Scalar(0));
     const cv::Rect image_part = band_box & cv::Rect(1, 1, w, h);
     binary(image_part - cv::Point(1, 1)).copyTo(feature(image_part - band_box.tl()));
+    // Only distances up to kFieldBandPx are kept below (min with cap2), so the transform
+    // stops there.
     cv::Mat outside_d2;
-    SquaredDistanceTransform(feature, &outside_d2);
+    SquaredDistanceTransform(feature, &outside_d2, kFieldBandPx);
     const cv::Mat inside_feature = PaddedPatch(binary, frame_value, inside_box) == 0;
     SquaredDistanceTransform(inside_feature, &inside_d2);
     const int cap2 = kFieldBandPx * kFieldBandPx;
@@ -299,8 +339,10 @@ void BuildFieldsBanded(HullView& v, const cv::Mat& coverage, const cv::Mat& bina
       const bool frame_row = y == 0 || y == hp - 1;
       for (int x = band_box.x; x < band_box.x + band_box.width; ++x) {
         if (p[x] == 0) {
-          const int lc = box_distance(x, y);
-          int s2 = std::max(lc * lc, std::min(od[x - band_box.x], cap2));
+          // min(od, cap2) is already the far formula's max(Chebyshev distance to the box,
+          // kFieldBandPx)^2 where they differ: in the band box that distance is <= kFieldBandPx,
+          // and the exact distance to the mask (all in the box) is >= it.
+          int s2 = std::min(od[x - band_box.x], cap2);
           if (frame_is_object) {
             const int f = frame_distance(x, y);
             s2 = std::min(s2, f * f);
@@ -416,16 +458,8 @@ void BuildFieldsBanded(HullView& v, const cv::Mat& coverage, const cv::Mat& bina
     // In 1/16 px (the maxima of phi_q / 16.0 are those of phi_q, divided by 16 exactly).
     int worst_out_q = 0, worst_in_q = 0;
     for_band_rows(0, hp, [&](int y, int x0, int x1) {
-      const std::int16_t* ph = v.phi_q.data() + static_cast<std::size_t>(y) * v.phi_stride + x0;
-      const float* bl = &blurred_at(x0, y);
-      int out_q = worst_out_q, in_q = worst_in_q;  // locals: the loop vectorises
-      for (int k = 0; k < x1 - x0; ++k) {
-        const bool inside = bl[k] >= 0.5f;
-        out_q = std::max(out_q, inside ? static_cast<int>(ph[k]) : 0);
-        in_q = std::max(in_q, inside ? 0 : -static_cast<int>(ph[k]));
-      }
-      worst_out_q = out_q;
-      worst_in_q = in_q;
+      RunMargins(v.phi_q.data() + static_cast<std::size_t>(y) * v.phi_stride + x0, &blurred_at(x0, y), x1 - x0,
+                 &worst_out_q, &worst_in_q);
     });
     v.margin_out = worst_out_q / 16.0 + 1.41421357 + 1.0 / 16.0 + 1e-6;
     v.margin_in = worst_in_q / 16.0 + 1.41421357 + 1.0 / 16.0 + 1e-6;
@@ -450,19 +484,16 @@ void BuildFieldsBanded(HullView& v, const cv::Mat& coverage, const cv::Mat& bina
   if (subpixel) {
     // phi_q / 16.0 < -margin_in  <=>  phi_q < ceil(-16 margin_in), and
     // phi_q / 16.0 > margin_out  <=>  phi_q > floor(16 margin_out) (scaling by 16 is exact).
-    const int in_below = static_cast<int>(std::ceil(-16.0 * v.margin_in));
-    const int out_above = static_cast<int>(std::floor(16.0 * v.margin_out));
+    // Clamped to 16 bits, which changes no comparison: |phi_q| <= kQuantisedMax.
+    const auto in_below = static_cast<std::int16_t>(std::max(std::ceil(-16.0 * v.margin_in), -32768.0));
+    const auto out_above = static_cast<std::int16_t>(std::min(std::floor(16.0 * v.margin_out), 32767.0));
     for_band_rows(1, hp - 1, [&](int py, int x0, int x1) {
       const int px0 = std::max(x0, 1), px1 = std::min(x1, wp - 1);
       if (px1 <= px0) return;
       std::uint8_t* irow = in_set.ptr<std::uint8_t>(py - 1 - sets_box.y) + (px0 - 1 - sets_box.x);
       std::uint8_t* orow = out_set.ptr<std::uint8_t>(py - 1 - sets_box.y) + (px0 - 1 - sets_box.x);
-      const std::int16_t* ph = v.phi_q.data() + static_cast<std::size_t>(py) * v.phi_stride + px0;
-      const float* bl = &blurred_at(px0, py);
-      for (int k = 0; k < px1 - px0; ++k) {
-        irow[k] = (bl[k] >= 0.5f || ph[k] < in_below) ? 255 : 0;
-        orow[k] = (bl[k] < 0.5f || ph[k] > out_above) ? 255 : 0;
-      }
+      RunSets(v.phi_q.data() + static_cast<std::size_t>(py) * v.phi_stride + px0, &blurred_at(px0, py), px1 - px0,
+              in_below, out_above, irow, orow);
     });
     // Dilated over the whole box in one call: away from the band (16 px and more from a change
     // of the coverage) both sets equal the mask or its complement in a constant 3x3
@@ -509,14 +540,14 @@ void BuildFieldsBanded(HullView& v, const cv::Mat& coverage, const cv::Mat& bina
       }
       for (int x = xa; x < fa; ++x) test_generic(x);
       constexpr int kChunk = 64;
-      std::uint8_t flag[kChunk];
+      std::uint8_t flag[kChunk] = {};
       for (int c = fa; c < fb; c += kChunk) {
         const int n = std::min(kChunk, fb - c);
         const int l = c - sets_box.x;
         for (int k = 0; k < n; ++k)
           flag[k] = static_cast<std::uint8_t>(row[l + k] & ~(up[l + k] & down[l + k] & row[l + k - 1] & row[l + k + 1]));
-        for (int k = 0; k < n; ++k)
-          if (flag[k]) keep(c + k);
+        std::fill(flag + n, flag + kChunk, std::uint8_t{0});
+        ForEachFlag(flag, n, [&](int k) { keep(c + k); });
       }
       for (int x = fb; x < xb; ++x) test_generic(x);
     };
@@ -584,7 +615,7 @@ void AppendContourCells(const cv::Mat& blurred, cv::Point origin, int y, int x_b
   // sides: for float corners, "lo < 0.5 + 1e-9 and hi >= 0.5 - 1e-9" in double is exactly
   // "lo <= 0.5f and hi >= 0.5f" (the floats next to 0.5 are 3e-8 and 6e-8 away).
   constexpr int kChunk = 64;
-  std::uint8_t crossed[kChunk];
+  std::uint8_t crossed[kChunk] = {};
   for (int chunk = x_begin; chunk < x_end; chunk += kChunk) {
     const int n = std::min(kChunk, x_end - chunk);
     const float* a0 = r0 + (chunk - origin.x);
@@ -594,8 +625,8 @@ void AppendContourCells(const cv::Mat& blurred, cv::Point origin, int y, int x_b
       const float hi = std::max(std::max(a0[k], a0[k + 1]), std::max(a1[k], a1[k + 1]));
       crossed[k] = static_cast<std::uint8_t>((lo <= 0.5f) & (hi >= 0.5f));
     }
-    for (int k = 0; k < n; ++k) {
-      if (!crossed[k]) continue;
+    std::fill(crossed + n, crossed + kChunk, std::uint8_t{0});
+    ForEachFlag(crossed, n, [&](int k) {
       const int x = chunk + k;
       const int i = x - origin.x;
       const double b00 = r0[i], b10 = r0[i + 1], b01 = r1[i], b11 = r1[i + 1];
@@ -616,7 +647,7 @@ void AppendContourCells(const cv::Mat& blurred, cv::Point origin, int y, int x_b
           xs->push_back(static_cast<float>(x - 1 + (sx + 0.5) / kSub));
           ys->push_back(static_cast<float>(y - 1 + (sy + 0.5) / kSub));
         }
-    }
+    });
   }
 }
 

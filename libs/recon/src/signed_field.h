@@ -28,8 +28,10 @@ constexpr int kFieldBandPx = 32;
 
 // Exact squared Euclidean distance transform (Meijster, Roerdink, Hesselink 2000) in integers:
 // out (CV_32S, size of `feature`) = the smallest squared distance from each pixel to a pixel
-// with feature != 0; >= (rows + cols)^2 when there is none.
-void SquaredDistanceTransform(const cv::Mat& feature, cv::Mat* out);
+// with feature != 0; >= (rows + cols)^2 when there is none. With cap >= 0 only distances up to
+// `cap` are computed: out is exact where the squared distance is <= cap^2 and some value
+// > cap^2 elsewhere (the work then follows the pixels within cap of a feature column).
+void SquaredDistanceTransform(const cv::Mat& feature, cv::Mat* out, int cap = -1);
 
 // The exact signed distance field of a padded mask (CV_8UC1, non-zero = object): at a
 // background pixel (distance to the nearest object pixel) - 0.5, at an object pixel
