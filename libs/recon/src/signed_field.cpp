@@ -17,22 +17,22 @@ void SquaredDistanceTransform(const cv::Mat& feature, cv::Mat* out, int cap) {
   out->create(h, w, CV_32S);
   if (w == 0 || h == 0) return;
   // Phase 1: per column, the distance to the nearest feature pixel of that column (row by row,
-  // so the loops run over contiguous memory).
+  // so the loops run over contiguous memory; masks instead of selects, so that they vectorise).
   cv::Mat g(h, w, CV_32S);
   {
     const std::uint8_t* f = feature.ptr<std::uint8_t>(0);
     int* r = g.ptr<int>(0);
-    for (int x = 0; x < w; ++x) r[x] = f[x] ? 0 : none;
+    for (int x = 0; x < w; ++x) r[x] = none & -static_cast<int>(f[x] == 0);
   }
   for (int y = 1; y < h; ++y) {
-    const std::uint8_t* f = feature.ptr<std::uint8_t>(y);
-    const int* up = g.ptr<int>(y - 1);
-    int* r = g.ptr<int>(y);
-    for (int x = 0; x < w; ++x) r[x] = f[x] ? 0 : std::min(up[x] + 1, none);
+    const std::uint8_t* __restrict f = feature.ptr<std::uint8_t>(y);
+    const int* __restrict up = g.ptr<int>(y - 1);
+    int* __restrict r = g.ptr<int>(y);
+    for (int x = 0; x < w; ++x) r[x] = std::min(up[x] + 1, none) & -static_cast<int>(f[x] == 0);
   }
   for (int y = h - 2; y >= 0; --y) {
-    const int* down = g.ptr<int>(y + 1);
-    int* r = g.ptr<int>(y);
+    const int* __restrict down = g.ptr<int>(y + 1);
+    int* __restrict r = g.ptr<int>(y);
     for (int x = 0; x < w; ++x) r[x] = std::min(r[x], down[x] + 1);
   }
   // Phase 2: per row, the lower envelope of the parabolas (x - i)^2 + g(i)^2, in integers.
@@ -48,33 +48,49 @@ void SquaredDistanceTransform(const cv::Mat& feature, cv::Mat* out, int cap) {
     int* d = out->ptr<int>(y);
     auto f = [gs](int x, int i) { return (x - i) * (x - i) + gs[i]; };
     int q = -1;
-    for (int u = 0; u < w; ++u) {
-      if (gr[u] == none) continue;
-      if (gs[u] == 0 && u > 0 && gs[u - 1] == 0 && u + 1 < w && gs[u + 1] == 0) continue;  // inside a run
+    // Parabola u onto the envelope (columns in increasing order).
+    auto insert = [&](int u) {
       while (q >= 0 && f(t[q], s[q]) > f(t[q], u)) --q;
       if (q < 0) {
         q = 0;
         s[0] = u;
         t[0] = 0;
-      } else {
-        // First x where u is strictly better than s[q] (the numerator is >= 0 here).
-        const int i = s[q];
-        const int sep = (u * u - i * i + gs[u] - gs[i]) / (2 * (u - i));
-        const int start = 1 + sep;
-        if (start < w) {
-          ++q;
-          s[q] = u;
-          t[q] = start;
-        }
+        return;
       }
+      // First x where u is strictly better than s[q] (the numerator is >= 0 here).
+      const int i = s[q];
+      const int sep = (u * u - i * i + gs[u] - gs[i]) / (2 * (u - i));
+      const int start = 1 + sep;
+      if (start < w) {
+        ++q;
+        s[q] = u;
+        t[q] = start;
+      }
+    };
+    for (int u = 0; u < w;) {
+      if (gr[u] == 0) {  // a run of feature pixels [u, end): its two ends
+        int end = u + 1;
+        while (end < w && gr[end] == 0) ++end;
+        insert(u);
+        if (end - 1 > u) insert(end - 1);
+        u = end;
+        continue;
+      }
+      if (gr[u] != none) insert(u);
+      ++u;
     }
     if (q < 0) {
       std::fill(d, d + w, none * none);
       continue;
     }
-    for (int u = w - 1; u >= 0; --u) {
-      d[u] = gs[u] == 0 ? 0 : f(u, s[q]);
-      if (u == t[q]) --q;
+    // Envelope entry k holds the pixels [t[k], t[k + 1]) (t increases; the last one up to w).
+    for (int k = 0; k <= q; ++k) {
+      const int begin = t[k], end = k < q ? t[k + 1] : w;
+      const int sk = s[k], gk = gs[sk];
+      for (int u = begin; u < end; ++u) {
+        const int dx = u - sk;
+        d[u] = (dx * dx + gk) & -static_cast<int>(gr[u] != 0);
+      }
     }
   }
 }
@@ -112,6 +128,8 @@ class DistanceQuantiser {
   std::int16_t Outside(int s2) const {
     return s2 < kSize ? table_[s2] : Quantise(std::sqrt(static_cast<float>(s2)) - 0.5f);
   }
+  // Outside(s2) for s2 < 2^17 is Table()[s2].
+  const std::int16_t* Table() const { return table_.data(); }
   std::int16_t Inside(int s2) const {
     return s2 < kSize ? static_cast<std::int16_t>(-table_[s2]) : Quantise(-(std::sqrt(static_cast<float>(s2)) - 0.5f));
   }
@@ -283,7 +301,6 @@ void BuildFieldsBanded(HullView& v, const cv::Mat& coverage, const cv::Mat& bina
   const bool has_mask = image_box.area() > 0;
   const cv::Rect box(image_box.x + 1, image_box.y + 1, image_box.width, image_box.height);  // padded
   const int far = wp + hp;  // no object: larger than any distance
-  auto frame_distance = [&](int x, int y) { return std::min(std::min(x, wp - 1 - x), std::min(y, hp - 1 - y)); };
   // Everywhere first the far formula: beyond the band box the distance to the mask exceeds
   // kFieldBandPx, and the Chebyshev distance to the box is the lower bound (integers:
   // (d - 0.5) * 16 = 16 d - 8). The boxes below overwrite what they cover.
@@ -330,28 +347,40 @@ void BuildFieldsBanded(HullView& v, const cv::Mat& coverage, const cv::Mat& bina
     SquaredDistanceTransform(inside_feature, &inside_d2);
     const int cap2 = kFieldBandPx * kFieldBandPx;
     const DistanceQuantiser& quantiser = Quantiser();
+    const std::int16_t* outside_q = quantiser.Table();  // s2 <= cap2 below, within the table
     std::vector<std::uint8_t> padded_row(wp);
     const std::uint8_t* p = padded_row.data();
+    std::vector<int> frame_x(wp), s2_row(band_box.width);
+    for (int x = 0; x < wp; ++x) frame_x[x] = std::min(x, wp - 1 - x);
     for (int y = band_box.y; y < band_box.y + band_box.height; ++y) {
       PaddedRow(binary, frame_value, y, padded_row.data());
-      const int* od = outside_d2.ptr<int>(y - band_box.y);
-      std::int16_t* out = v.phi_q.data() + static_cast<std::size_t>(y) * wp;
-      const bool frame_row = y == 0 || y == hp - 1;
-      for (int x = band_box.x; x < band_box.x + band_box.width; ++x) {
-        if (p[x] == 0) {
-          // min(od, cap2) is already the far formula's max(Chebyshev distance to the box,
-          // kFieldBandPx)^2 where they differ: in the band box that distance is <= kFieldBandPx,
-          // and the exact distance to the mask (all in the box) is >= it.
-          int s2 = std::min(od[x - band_box.x], cap2);
-          if (frame_is_object) {
-            const int f = frame_distance(x, y);
-            s2 = std::min(s2, f * f);
-          }
-          out[x] = quantiser.Outside(s2);
-        } else if (!frame_row && x != 0 && x != wp - 1) {  // a mask pixel (inside_box holds them all)
-          const int s2 = inside_d2.at<int>(y - inside_box.y, x - inside_box.x);
-          out[x] = any_background ? quantiser.Inside(s2) : -kQuantisedMax;
+      const int* __restrict od = outside_d2.ptr<int>(y - band_box.y);
+      int* __restrict s2 = s2_row.data();
+      // The outside values, in a loop that vectorises: min(od, cap2) is already the far
+      // formula's max(Chebyshev distance to the box, kFieldBandPx)^2 where they differ (in the
+      // band box that distance is <= kFieldBandPx, and the exact distance to the mask, all in
+      // the box, is >= it); with an object frame, at most the distance to the frame.
+      if (frame_is_object) {
+        const int frame_y = std::min(y, hp - 1 - y);
+        const int* __restrict fx = frame_x.data() + band_box.x;
+        for (int k = 0; k < band_box.width; ++k) {
+          const int f = std::min(fx[k], frame_y);
+          s2[k] = std::min(std::min(od[k], cap2), f * f);
         }
+      } else {
+        for (int k = 0; k < band_box.width; ++k) s2[k] = std::min(od[k], cap2);
+      }
+      std::int16_t* out = v.phi_q.data() + static_cast<std::size_t>(y) * wp;
+      // Mask pixels off the frame lie in inside_box (the frame's are set below).
+      const bool frame_row = y == 0 || y == hp - 1;
+      const int* inside_row = !frame_row && y >= inside_box.y && y < inside_box.y + inside_box.height
+                                  ? inside_d2.ptr<int>(y - inside_box.y) - inside_box.x
+                                  : nullptr;
+      for (int x = band_box.x; x < band_box.x + band_box.width; ++x) {
+        if (p[x] == 0)
+          out[x] = outside_q[s2[x - band_box.x]];
+        else if (inside_row && x != 0 && x != wp - 1)
+          out[x] = any_background ? quantiser.Inside(inside_row[x]) : -kQuantisedMax;
       }
     }
   }
