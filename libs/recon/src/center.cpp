@@ -11,6 +11,7 @@
 #include "fvg/core/error.h"
 #include "coarse_carve.h"
 #include "fvg/recon/sphere_grid.h"
+#include "hull_internal.h"
 
 namespace fvg {
 
@@ -91,14 +92,36 @@ bool BoundingSphereOptions::Check(std::string* why) const {
 
 namespace {
 
-// The points in parallel (Contains is thread-safe).
+// VisualHullTest::Contains with the views tried from *first on (wrapping around); *first is set
+// to the view that rejects the point. Whether a point is inside does not depend on the order
+// of the views, and neighbouring points of a sphere are mostly rejected by the same view.
+bool ContainsTryingFirst(const HullAccess::Impl& impl, const Eigen::Vector3d& point, std::size_t* first) {
+  if (!impl.WithinBounds(point)) return false;
+  const std::size_t n = impl.views.size();
+  bool seen = false;
+  for (std::size_t j = 0; j < n; ++j) {
+    const std::size_t k = *first + j < n ? *first + j : *first + j - n;
+    const HullView& v = impl.views[k];
+    const ViewTest t = impl.Classify(v, v.M * point + v.m, nullptr);
+    if (!impl.CountsAsInside(t)) {
+      *first = k;
+      return false;
+    }
+    seen = seen || t == ViewTest::kInside;
+  }
+  return seen || impl.options.outside_image != OutsideImagePolicy::kIgnoreView;
+}
+
+// The points in parallel (the hull test is thread-safe).
 int CountInside(const VisualHullTest& hull, const Eigen::Vector3d& center, double radius,
                 const std::vector<Eigen::Vector3d>& directions) {
+  const HullAccess::Impl& impl = HullAccess::Get(hull);
   return tbb::parallel_reduce(
       tbb::blocked_range<std::size_t>(0, directions.size(), 256), 0,
       [&](const tbb::blocked_range<std::size_t>& r, int inside) {
+        std::size_t first = 0;
         for (std::size_t i = r.begin(); i < r.end(); ++i)
-          if (hull.Contains(center + radius * directions[i])) ++inside;
+          if (ContainsTryingFirst(impl, center + radius * directions[i], &first)) ++inside;
         return inside;
       },
       std::plus<int>());
@@ -108,7 +131,7 @@ int CountInside(const VisualHullTest& hull, const Eigen::Vector3d& center, doubl
 
 int CountSpherePointsInsideHull(const VisualHullTest& hull, const Eigen::Vector3d& center, double radius,
                                 int grid_resolution) {
-  return CountInside(hull, center, radius, MakeCubeSphereTopology(grid_resolution).directions);
+  return CountInside(hull, center, radius, MakeSharedCubeSphereTopology(grid_resolution)->directions);
 }
 
 BoundingSphere EstimateBoundingSphere(const VisualHullTest& hull, const Eigen::Vector3d& center,
@@ -174,7 +197,9 @@ BoundingSphere EstimateBoundingSphere(const VisualHullTest& hull, const Eigen::V
     }
   };
   check_cameras(radius);
-  const std::vector<Eigen::Vector3d> verify_directions = MakeCubeSphereTopology(options.verify_resolution).directions;
+  // Built once per resolution and shared (every set-up verifies two spheres on the same grid).
+  const std::shared_ptr<const SurfaceTopology> verify_grid = MakeSharedCubeSphereTopology(options.verify_resolution);
+  const std::vector<Eigen::Vector3d>& verify_directions = verify_grid->directions;
   for (;;) {
     const int inside = CountInside(hull, center, radius, verify_directions);
     if (inside == 0) break;

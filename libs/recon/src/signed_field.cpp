@@ -350,8 +350,10 @@ void BuildFieldsBanded(HullView& v, const cv::Mat& coverage, const cv::Mat& bina
     const std::int16_t* outside_q = quantiser.Table();  // s2 <= cap2 below, within the table
     std::vector<std::uint8_t> padded_row(wp);
     const std::uint8_t* p = padded_row.data();
-    std::vector<int> frame_x(wp), s2_row(band_box.width);
-    for (int x = 0; x < wp; ++x) frame_x[x] = std::min(x, wp - 1 - x);
+    // Per column min(squared distance to the frame along x, cap2) (no multiplication per
+    // pixel: SSE2 has no 32-bit one).
+    std::vector<int> frame_x2(wp), s2_row(band_box.width);
+    for (int x = 0; x < wp; ++x) frame_x2[x] = std::min(std::min(x, wp - 1 - x) * std::min(x, wp - 1 - x), cap2);
     for (int y = band_box.y; y < band_box.y + band_box.height; ++y) {
       PaddedRow(binary, frame_value, y, padded_row.data());
       const int* __restrict od = outside_d2.ptr<int>(y - band_box.y);
@@ -362,11 +364,9 @@ void BuildFieldsBanded(HullView& v, const cv::Mat& coverage, const cv::Mat& bina
       // the box, is >= it); with an object frame, at most the distance to the frame.
       if (frame_is_object) {
         const int frame_y = std::min(y, hp - 1 - y);
-        const int* __restrict fx = frame_x.data() + band_box.x;
-        for (int k = 0; k < band_box.width; ++k) {
-          const int f = std::min(fx[k], frame_y);
-          s2[k] = std::min(std::min(od[k], cap2), f * f);
-        }
+        const int frame_y2 = std::min(frame_y * frame_y, cap2);
+        const int* __restrict fx2 = frame_x2.data() + band_box.x;
+        for (int k = 0; k < band_box.width; ++k) s2[k] = std::min(od[k], std::min(fx2[k], frame_y2));
       } else {
         for (int k = 0; k < band_box.width; ++k) s2[k] = std::min(od[k], cap2);
       }
