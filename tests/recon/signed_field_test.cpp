@@ -16,6 +16,19 @@
 namespace fvg {
 namespace {
 
+// The smallest squared distance from pixel (x, y) to a non-zero pixel of `feature`; -1 when
+// there is none.
+long BruteForceSquaredDistance(const cv::Mat& feature, int x, int y) {
+  long best = -1;
+  for (int yy = 0; yy < feature.rows; ++yy)
+    for (int xx = 0; xx < feature.cols; ++xx)
+      if (feature.at<std::uint8_t>(yy, xx)) {
+        const long s = static_cast<long>(x - xx) * (x - xx) + static_cast<long>(y - yy) * (y - yy);
+        if (best < 0 || s < best) best = s;
+      }
+  return best;
+}
+
 TEST(SignedField, SquaredDistanceTransformMatchesBruteForce) {
   std::mt19937 rng(11);
   for (int trial = 0; trial < 6; ++trial) {
@@ -31,13 +44,7 @@ TEST(SignedField, SquaredDistanceTransformMatchesBruteForce) {
     const bool none = cv::countNonZero(feature) == 0;
     for (int y = 0; y < h; ++y)
       for (int x = 0; x < w; ++x) {
-        long best = -1;
-        for (int yy = 0; yy < h; ++yy)
-          for (int xx = 0; xx < w; ++xx)
-            if (feature.at<std::uint8_t>(yy, xx)) {
-              const long s = static_cast<long>(x - xx) * (x - xx) + static_cast<long>(y - yy) * (y - yy);
-              if (best < 0 || s < best) best = s;
-            }
+        const long best = BruteForceSquaredDistance(feature, x, y);
         if (none) {
           ASSERT_GE(d2.at<int>(y, x), (w + h) * (w + h));
         } else {
@@ -67,13 +74,7 @@ TEST(SignedField, CappedDistanceTransformIsExactUpToTheCap) {
     recon_detail::SquaredDistanceTransform(feature, &d2, cap);
     for (int y = 0; y < h; ++y)
       for (int x = 0; x < w; ++x) {
-        long best = -1;
-        for (int yy = 0; yy < h; ++yy)
-          for (int xx = 0; xx < w; ++xx)
-            if (feature.at<std::uint8_t>(yy, xx)) {
-              const long s = static_cast<long>(x - xx) * (x - xx) + static_cast<long>(y - yy) * (y - yy);
-              if (best < 0 || s < best) best = s;
-            }
+        const long best = BruteForceSquaredDistance(feature, x, y);
         if (best >= 0 && best <= static_cast<long>(cap) * cap) {
           ASSERT_EQ(d2.at<int>(y, x), best) << "trial " << trial << " cap " << cap << " pixel " << x << " " << y;
         } else {
