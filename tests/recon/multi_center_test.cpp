@@ -403,7 +403,7 @@ TEST(MultiCenter, StarCertificatesCertifyOnlySegmentsInsideTheHull) {
     EXPECT_EQ(certificate.ValidViews(), t.scene.cameras.size());
     std::mt19937 rng(7);
     std::uniform_real_distribution<double> unit(-1.0, 1.0);
-    int inside = 0, certified = 0, leaving = 0, ended_early = 0;
+    int inside = 0, certified = 0, leaving = 0, ended_early = 0, finite_runs = 0;
     std::uint64_t reads_full = 0, reads_certified = 0;
     for (int trial = 0; trial < 40000 && inside < 400; ++trial) {
       const Eigen::Vector3d x = t.scene.sphere.center + t.scene.sphere.radius * Eigen::Vector3d(unit(rng), unit(rng), unit(rng));
@@ -423,6 +423,21 @@ TEST(MultiCenter, StarCertificatesCertifyOnlySegmentsInsideTheHull) {
       const double run_full = recon_detail::InsideRun(hull, x, t.center, 1.0, &full);
       const double run_fast = recon_detail::InsideRun(hull, x, t.center, 1.0, &fast, &certificate);
       EXPECT_EQ(run_full, run_fast) << "from " << x.transpose();
+      // A finite run is the distance of a probe the march found outside the hull; a segment that
+      // the march takes as inside has every one of the dense points inside, where the dense
+      // march finds no outside stretch (of any of its 401 points) longer than one of its steps.
+      const Eigen::Vector3d toward = (t.center - x).normalized();
+      if (std::isfinite(run_full)) {
+        EXPECT_FALSE(hull.Contains(x + run_full * toward)) << "from " << x.transpose();
+        ++finite_runs;
+      } else {
+        int outside_in_a_row = 0, longest = 0;
+        for (int k = 0; k <= 400; ++k) {
+          outside_in_a_row = hull.Contains(x + (k / 400.0) * (t.center - x)) ? 0 : outside_in_a_row + 1;
+          longest = std::max(longest, outside_in_a_row);
+        }
+        EXPECT_LE(longest, 1) << "from " << x.transpose();
+      }
       EXPECT_LE(fast, full);
       ended_early += fast < full;
       reads_full += full;
@@ -434,6 +449,7 @@ TEST(MultiCenter, StarCertificatesCertifyOnlySegmentsInsideTheHull) {
     EXPECT_GE(inside, 300);
     EXPECT_GE(certified, inside / 10);
     EXPECT_GE(leaving, 20);
+    EXPECT_GE(finite_runs, leaving * 9 / 10);
     EXPECT_GE(ended_early, inside / 4);
     EXPECT_LT(reads_certified, reads_full * 3 / 4);
   }

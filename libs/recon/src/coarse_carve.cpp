@@ -264,38 +264,65 @@ double InsideRun(const VisualHullTest& hull, const Eigen::Vector3d& from, const 
   if (!(length > 0)) return hull.Contains(from, projections) ? kAll : 0.0;
   const Eigen::Vector3d dir = delta / length;
   constexpr double kInvSqrt2 = 0.70710678118654752;
+  const std::size_t nv = impl.views.size();
   std::uint64_t reads = 0;
   double s = 0.0;
   bool inside = from_is_inside || hull.Contains(from, &reads);
   // Views that certify the rest of the segment (once certified, a view certifies every later
   // point: the rest of the segment is part of what it certified).
   const bool use_certificate = certificate && certificate->within_bounds && certificate->target == to &&
-                               certificate->views.size() == impl.views.size() && certificate->every_view_valid;
-  thread_local std::vector<std::uint8_t> certified;
-  std::size_t uncertified = impl.views.size();
-  if (use_certificate) certified.assign(impl.views.size(), 0);
+                               certificate->views.size() == nv && certificate->every_view_valid;
+  // Per view: the image direction of the segment (M dir, the same at every step), and the
+  // march point's image and class, kept from the probe test that found it inside (the next
+  // step is taken from that same point).
+  struct ViewState {
+    Eigen::Vector3d h1, h0;
+    ViewTest test = ViewTest::kBehind;
+    double phi = 0.0;
+    bool certified = false;
+  };
+  thread_local std::vector<ViewState> state;
+  state.resize(nv);
+  for (std::size_t k = 0; k < nv; ++k) {
+    state[k].h1 = impl.views[k].M * dir;
+    state[k].certified = false;
+  }
+  bool classified = false;  // state[].h0 / test / phi hold the current point's (the probe's)
+  std::size_t uncertified = nv;
   // A march that never ends (probe steps shrinking to nothing far from every camera) is cut off:
   // at most this many steps, then the rest is taken as inside (nothing disproved it).
   for (int steps = 0; inside && s < length && steps < 100000; ++steps) {
     const Eigen::Vector3d x = from + s * dir;
+    reads += nv;
+    for (std::size_t k = 0; k < nv; ++k) {
+      ViewState& view = state[k];
+      if (!classified) view.h0 = impl.views[k].M * x + impl.views[k].m;
+      if (use_certificate && !view.certified && view.h0.z() > 1e-12 && Certifies(certificate->views[k], view.h0)) {
+        view.certified = true;
+        --uncertified;
+      }
+    }
+    // Every probe still to come lies on the certified rest of the segment: all inside.
+    if (use_certificate && uncertified == 0 && WithinBoundsWithMargin(impl, x)) break;
     double safe = std::numeric_limits<double>::infinity();
     double speed = 0.0;
-    for (std::size_t k = 0; k < impl.views.size(); ++k) {
+    for (std::size_t k = 0; k < nv; ++k) {
       const HullView& v = impl.views[k];
-      const Eigen::Vector3d h0 = v.M * x + v.m;
-      const Eigen::Vector3d h1 = v.M * dir;
-      ++reads;
+      ViewState& view = state[k];
+      const Eigen::Vector3d& h0 = view.h0;
+      const Eigen::Vector3d& h1 = view.h1;
       if (!(h0.z() > 1e-12)) {
         safe = 0.0;
         continue;
       }
-      if (use_certificate && !certified[k] && Certifies(certificate->views[k], h0)) {
-        certified[k] = 1;
-        --uncertified;
-      }
-      speed = std::max(speed, Impl::ImageSpeed(h0, h1));
-      double phi = 0.0;
-      const ViewTest t = impl.Classify(v, h0, &phi);
+      // The image speed and the safe step share |q| (Impl::ImageSpeed, SafeStepFromImageDistance).
+      const double qx = h1.x() * h0.z() - h0.x() * h1.z();
+      const double qy = h1.y() * h0.z() - h0.y() * h1.z();
+      const double qn = std::sqrt(qx * qx + qy * qy);
+      speed = std::max(speed, qn / (h0.z() * h0.z()));
+      if (!classified) view.test = impl.Classify(v, h0, &view.phi);
+      const ViewTest t = view.test;
+      const double phi = view.phi;
       double image_distance = 0.0;
       if (t == ViewTest::kInside) {
         image_distance = impl.subpixel ? (-phi - v.margin_in) * kInvSqrt2 * (16.0 / 17.0) * (1.0 - 1e-9)
@@ -307,23 +334,41 @@ double InsideRun(const VisualHullTest& hull, const Eigen::Vector3d& from, const 
         const double dy = std::max({-0.5 - w, w - (v.height - 0.5), 0.0});
         image_distance = std::max(dx, dy) - 1e-6;
       }
-      safe = std::min(safe, Impl::SafeStepFromImageDistance(h0, h1, image_distance));
+      double step = 0.0;
+      if (image_distance > 0.0) {
+        const double denom = qn / h0.z() - image_distance * h1.z();
+        step = denom > 0.0 ? image_distance * h0.z() / denom : std::numeric_limits<double>::infinity();
+      }
+      safe = std::min(safe, step);
     }
+    classified = false;
     if (impl.has_plane) {
       const double height = impl.plane_normal.dot(x) + impl.plane_offset;
       const double fall = -impl.plane_normal.dot(dir);
       if (fall > 0) safe = std::min(safe, height / fall * (1.0 - 1e-12));
     }
     if (impl.has_ball) safe = std::min(safe, impl.BallExit(x, dir) * (1.0 - 1e-12));
-    // Every probe still to come lies on the certified rest of the segment: all inside.
-    if (use_certificate && uncertified == 0 && WithinBoundsWithMargin(impl, x)) break;
     const double probe = speed > 0 ? probe_px / speed : length;
     if (safe >= probe) {
       s += safe;
       continue;
     }
     s = std::min(length, s + probe);
-    inside = hull.Contains(from + s * dir, &reads);
+    // The probe: hull.Contains (the same reads), with every view's image and class kept for the
+    // next step, which starts from this point.
+    const Eigen::Vector3d y = from + s * dir;
+    inside = impl.WithinBounds(y);
+    bool seen = false;
+    for (std::size_t k = 0; k < nv && inside; ++k) {
+      ViewState& view = state[k];
+      ++reads;
+      view.h0 = impl.views[k].M * y + impl.views[k].m;
+      view.test = impl.Classify(impl.views[k], view.h0, &view.phi);
+      inside = impl.CountsAsInside(view.test);
+      seen = seen || view.test == ViewTest::kInside;
+    }
+    if (inside && !seen && impl.options.outside_image == OutsideImagePolicy::kIgnoreView) inside = false;
+    classified = inside;
   }
   if (projections) *projections += reads;
   return inside ? kAll : s;
