@@ -18,6 +18,14 @@ option(FVG_TSAN "Build with ThreadSanitizer" OFF)
 option(FVG_BUILD_PYTHON "Build the Python module (python/, pybind11)" ON)
 option(FVG_ASAN "Build with AddressSanitizer and UndefinedBehaviorSanitizer (scripts/asan.sh)" OFF)
 option(FVG_FUZZ "Build the fuzz targets with libFuzzer (clang; scripts/fuzz.sh)" OFF)
+# The CPU builds of the fast compression's vectorised loops (libs/recon/src/polar_table.h):
+# v4 = AVX-512 and AVX2 clones beside the generic one, v3 = AVX2 only (how a CPU without AVX-512
+# runs them), none = the generic build only.
+set(FVG_SIMD_CLONES "v4" CACHE STRING "Vectorised clones of the fast compression's loops: v4, v3 or none")
+set_property(CACHE FVG_SIMD_CLONES PROPERTY STRINGS v4 v3 none)
+if(NOT FVG_SIMD_CLONES MATCHES "^(v4|v3|none)$")
+  message(FATAL_ERROR "FVG_SIMD_CLONES must be v4, v3 or none (got '${FVG_SIMD_CLONES}')")
+endif()
 
 # Never -march=native: Debian's PCL is built with 16-byte Eigen alignment (see docs/architecture.md).
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)

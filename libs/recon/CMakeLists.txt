@@ -8,3 +8,9 @@ fvg_add_library(NAME fvg_recon
 # vectorise only without math errno and floating-point trapping; these files read neither errno
 # nor FP exceptions, and both flags leave every result bit-identical.
 set_source_files_properties(src/fast_compression.cpp src/polar_table.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
+# FVG_SIMD_CLONES (top-level CMakeLists.txt): which CPU builds target_clones adds (polar_table.h).
+if(FVG_SIMD_CLONES STREQUAL "v3")
+  set_source_files_properties(src/fast_compression.cpp src/polar_table.cpp PROPERTIES COMPILE_DEFINITIONS FVG_SIMD_CLONES_NO_V4)
+elseif(FVG_SIMD_CLONES STREQUAL "none")
+  set_source_files_properties(src/fast_compression.cpp src/polar_table.cpp PROPERTIES COMPILE_DEFINITIONS FVG_SIMD_CLONES_NONE)
+endif()

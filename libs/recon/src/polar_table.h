@@ -13,10 +13,15 @@ namespace fvg {
 
 // Builds of the vectorised loops (polar_table.cpp, fast_compression.cpp) for newer CPUs, picked
 // at load time (glibc ifunc); none under the sanitizers, whose run-time starts after ifunc
-// resolution.
+// resolution. The CMake option FVG_SIMD_CLONES leaves out the AVX-512 build (v3: what a CPU
+// without AVX-512 runs, measurable on one with it) or every clone (none).
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(__SANITIZE_THREAD__) && \
-    !defined(__SANITIZE_ADDRESS__)
+    !defined(__SANITIZE_ADDRESS__) && !defined(FVG_SIMD_CLONES_NONE)
+#if defined(FVG_SIMD_CLONES_NO_V4)
+#define FVG_CLONES_V4_V3 __attribute__((target_clones("arch=x86-64-v3", "default")))
+#else
 #define FVG_CLONES_V4_V3 __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
+#endif
 #define FVG_CLONES_V3 __attribute__((target_clones("arch=x86-64-v3", "default")))
 #else
 #define FVG_CLONES_V4_V3
