@@ -354,9 +354,27 @@ double InsideRun(const VisualHullTest& hull, const Eigen::Vector3d& from, const 
       continue;
     }
     s = std::min(length, s + probe);
+    const Eigen::Vector3d y = from + s * dir;
+    // A probe point that every view certifies is inside (each view classifies it inside, and it
+    // is inside the bounds), and the march would end there on the certificate: it ends now.
+    // The views that certify it are marked as the next step would mark them. (Table lookups,
+    // not field reads: not counted in `projections`.)
+    if (use_certificate && WithinBoundsWithMargin(impl, y)) {
+      bool all = true;
+      for (std::size_t k = 0; k < nv && all; ++k) {
+        ViewState& view = state[k];
+        if (view.certified) continue;
+        const Eigen::Vector3d h = impl.views[k].M * y + impl.views[k].m;
+        all = h.z() > 1e-12 && Certifies(certificate->views[k], h);
+        if (all) {
+          view.certified = true;
+          --uncertified;
+        }
+      }
+      if (all) break;
+    }
     // The probe: hull.Contains (the same reads), with every view's image and class kept for the
     // next step, which starts from this point.
-    const Eigen::Vector3d y = from + s * dir;
     inside = impl.WithinBounds(y);
     bool seen = false;
     for (std::size_t k = 0; k < nv && inside; ++k) {
