@@ -143,8 +143,9 @@ CoverageResult RunAndCheck(const AnalyticScene& scene, const RayHit& hit, const 
     if (s.states[i] != PointState::kFixed) continue;
     const double reach = 4.0 * spacing * (s.positions[i] - s.centers[i / per_grid]).norm();
     for (int j : s.topology->neighbors[i])
-      if (j >= 0 && s.states[j] == PointState::kFixed && j / per_grid != i / per_grid)
+      if (j >= 0 && s.states[j] == PointState::kFixed && j / per_grid != i / per_grid) {
         EXPECT_LT((s.positions[j] - s.positions[i]).norm(), reach) << "stitched neighbour of " << i;
+      }
   }
   std::cout << r.summary.message << "\n";
   return r;
@@ -296,7 +297,7 @@ TEST(MultiCenter, MergedSurfaceRoundTripsThroughPly) {
   EXPECT_EQ(back->topology->grid_count, surface->topology->grid_count);
   for (std::size_t i = 0; i < back->positions.size(); ++i) {
     EXPECT_EQ(back->states[i] == PointState::kFixed, surface->states[i] == PointState::kFixed);
-    if (surface->states[i] == PointState::kFixed) EXPECT_LT((back->positions[i] - surface->positions[i]).norm(), 1e-6);
+    if (surface->states[i] == PointState::kFixed) { EXPECT_LT((back->positions[i] - surface->positions[i]).norm(), 1e-6); }
     EXPECT_EQ(back->topology->neighbors[i], surface->topology->neighbors[i]) << i;  // the same stitched rings
   }
   for (std::size_t b2 = 0; b2 < surface->centers.size(); ++b2)
@@ -335,7 +336,7 @@ TEST(MultiCenter, MergedSurfaceMeshesEachCentresPatchOnItsGrid) {
     }
   }
   for (std::size_t block = 0; block < fixed_in_block.size(); ++block)
-    if (fixed_in_block[block] >= 3) EXPECT_GT(faces_in_block[block], 0u) << "block " << block;
+    if (fixed_in_block[block] >= 3) { EXPECT_GT(faces_in_block[block], 0u) << "block " << block; }
   EXPECT_FALSE(summary.closed);
   EXPECT_GE(summary.holes, 1u);
   EXPECT_EQ(summary.points_not_fixed, surface->positions.size() - fixed);

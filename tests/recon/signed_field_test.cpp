@@ -152,7 +152,7 @@ TEST(SignedField, BandedFieldsMatchTheDenseReference) {
         // 1-Lipschitz between neighbours (what the margins and safe steps rely on), in 1/16 px.
         const int stride = b.phi_stride;
         for (std::size_t i = 0; i + stride + 1 < b.phi_q.size(); ++i) {
-          if ((i + 1) % stride != 0) ASSERT_LE(std::abs(b.phi_q[i] - b.phi_q[i + 1]), 17) << what;
+          if ((i + 1) % stride != 0) { ASSERT_LE(std::abs(b.phi_q[i] - b.phi_q[i + 1]), 17) << what; }
           ASSERT_LE(std::abs(b.phi_q[i] - b.phi_q[i + stride]), 17) << what;
         }
         EXPECT_EQ(b.margin_out, d.margin_out) << what;

@@ -31,7 +31,7 @@ TEST(SurfaceIo, RoundTripRebuildsTheGrid) {
   EXPECT_EQ(back->topology->neighbors, s.topology->neighbors);
   for (std::size_t i = 0; i < n; ++i) {
     EXPECT_EQ(back->states[i], s.states[i]);
-    if (s.states[i] == PointState::kFixed) EXPECT_LT((back->positions[i] - s.positions[i]).norm(), 1e-6);
+    if (s.states[i] == PointState::kFixed) { EXPECT_LT((back->positions[i] - s.positions[i]).norm(), 1e-6); }
   }
 }
 

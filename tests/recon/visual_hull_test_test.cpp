@@ -118,7 +118,7 @@ TEST(VisualHullTest, SubpixelBoundaryAndDistanceMatchTheCircleInTheTopView) {
       // a pixel either side correctly; the distance field is the staircase's (+-0.75).
       EXPECT_EQ(hull.TestView(0, p), delta_px < 0 ? ViewTest::kInside : ViewTest::kOutside)
           << "angle " << a << " delta " << delta_px;
-      if (std::abs(delta_px) > 1) EXPECT_NEAR(hull.SignedDistancePx(0, *top.ProjectWorld(p)), delta_px, 0.75);
+      if (std::abs(delta_px) > 1) { EXPECT_NEAR(hull.SignedDistancePx(0, *top.ProjectWorld(p)), delta_px, 0.75); }
     }
   }
 }

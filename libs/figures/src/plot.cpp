@@ -79,11 +79,8 @@ std::vector<double> UniformBinEdges(double lo, double hi, int bins) {
   return edges;
 }
 
-namespace {
-
-constexpr double kTickScale = 0.42;
-const cv::Scalar kGridColor(228, 228, 228), kFrameColor(60, 60, 60), kTextColor(30, 30, 30);
-
+// Named, not anonymous: Plot::Layout (external linkage) holds an Axes.
+namespace plot_detail {
 struct Axes {
   cv::Rect area;  // plot area in pixels
   double x0, x1, y0, y1;  // x in log10 units on a log axis
@@ -94,6 +91,13 @@ struct Axes {
   }
   double Y(double y) const { return area.y + area.height - (y - y0) / (y1 - y0) * area.height; }
 };
+}  // namespace plot_detail
+
+namespace {
+
+using plot_detail::Axes;
+constexpr double kTickScale = 0.42;
+const cv::Scalar kGridColor(228, 228, 228), kFrameColor(60, 60, 60), kTextColor(30, 30, 30);
 
 void ExpandRange(double* lo, double* hi) {
   if (!std::isfinite(*lo) || !std::isfinite(*hi)) {

@@ -25,25 +25,21 @@ bool CoverageOptions::Check(std::string* why) const {
   return true;
 }
 
-namespace {
-
-enum Class : std::uint8_t { kPending = 0, kSurface = 1, kHidden = 2, kLostRay = 3, kDuplicate = 4 };
-
-struct Grid {
-  std::unique_ptr<SphereCompression> compression;
-  Eigen::Vector3d center = Eigen::Vector3d::Zero();
-  double radius = 0.0;
-  double depth = 0.0;
-  bool classified = false;
-  std::vector<std::uint8_t> cls;
-  std::vector<Eigen::Vector3d> inner;  // hidden points: the first point inside, near the surface
-  std::vector<double> chord;           // hidden points: inside run from `inner` toward the centre
-  std::size_t covered = 0;
-};
-
-}  // namespace
-
 struct MultiCenterCompression::Impl {
+  enum Class : std::uint8_t { kPending = 0, kSurface = 1, kHidden = 2, kLostRay = 3, kDuplicate = 4 };
+
+  struct Grid {
+    std::unique_ptr<SphereCompression> compression;
+    Eigen::Vector3d center = Eigen::Vector3d::Zero();
+    double radius = 0.0;
+    double depth = 0.0;
+    bool classified = false;
+    std::vector<std::uint8_t> cls;
+    std::vector<Eigen::Vector3d> inner;  // hidden points: the first point inside, near the surface
+    std::vector<double> chord;           // hidden points: inside run from `inner` toward the centre
+    std::size_t covered = 0;
+  };
+
   std::shared_ptr<const VisualHullTest> hull;
   SphereCompressionOptions options;
   CoverageOptions coverage;
@@ -367,7 +363,7 @@ bool MultiCenterCompression::Step() {
 
 bool MultiCenterCompression::StepOnce() {
   Impl& m = *impl_;
-  Grid& g = m.grids.back();
+  auto& g = m.grids.back();
   ++m.iteration;
   if (!g.compression->Done()) {
     g.compression->Step();
@@ -404,7 +400,7 @@ std::shared_ptr<const SurfaceSnapshot> MultiCenterCompression::Snapshot() const 
   s->iteration = m.iteration;
   s->final = m.finished;
   s->center = m.grids[0].center;
-  for (const Grid& g : m.grids) s->centers.push_back(g.center);
+  for (const auto& g : m.grids) s->centers.push_back(g.center);
   m.Merged(&s->positions, &s->states);
   s->topology = m.topology;
   if (m.options.compute_normals) {
