@@ -356,9 +356,9 @@ double InsideRun(const VisualHullTest& hull, const Eigen::Vector3d& from, const 
     s = std::min(length, s + probe);
     const Eigen::Vector3d y = from + s * dir;
     // A probe point that every view certifies is inside (each view classifies it inside, and it
-    // is inside the bounds), and the march would end there on the certificate: it ends now.
-    // The views that certify it are marked as the next step would mark them. (Table lookups,
-    // not field reads: not counted in `projections`.)
+    // is inside the bounds), and the march would end there on the certificate: it ends here,
+    // without the hull test. The views that certify it are marked as the next step would mark
+    // them. (Table lookups, not field reads: not counted in `projections`.)
     if (use_certificate && WithinBoundsWithMargin(impl, y)) {
       bool all = true;
       for (std::size_t k = 0; k < nv && all; ++k) {
