@@ -92,26 +92,6 @@ bool BoundingSphereOptions::Check(std::string* why) const {
 
 namespace {
 
-// VisualHullTest::Contains with the views tried from *first on (wrapping around); *first is set
-// to the view that rejects the point. Whether a point is inside does not depend on the order
-// of the views, and neighbouring points of a sphere are mostly rejected by the same view.
-bool ContainsTryingFirst(const HullAccess::Impl& impl, const Eigen::Vector3d& point, std::size_t* first) {
-  if (!impl.WithinBounds(point)) return false;
-  const std::size_t n = impl.views.size();
-  bool seen = false;
-  for (std::size_t j = 0; j < n; ++j) {
-    const std::size_t k = *first + j < n ? *first + j : *first + j - n;
-    const HullView& v = impl.views[k];
-    const ViewTest t = impl.Classify(v, v.M * point + v.m, nullptr);
-    if (!impl.CountsAsInside(t)) {
-      *first = k;
-      return false;
-    }
-    seen = seen || t == ViewTest::kInside;
-  }
-  return seen || impl.options.outside_image != OutsideImagePolicy::kIgnoreView;
-}
-
 // The points in parallel (the hull test is thread-safe).
 int CountInside(const VisualHullTest& hull, const Eigen::Vector3d& center, double radius,
                 const std::vector<Eigen::Vector3d>& directions) {
@@ -121,7 +101,7 @@ int CountInside(const VisualHullTest& hull, const Eigen::Vector3d& center, doubl
       [&](const tbb::blocked_range<std::size_t>& r, int inside) {
         std::size_t first = 0;
         for (std::size_t i = r.begin(); i < r.end(); ++i)
-          if (ContainsTryingFirst(impl, center + radius * directions[i], &first)) ++inside;
+          if (impl.ContainsFrom(center + radius * directions[i], &first, nullptr)) ++inside;
         return inside;
       },
       std::plus<int>());

@@ -315,11 +315,8 @@ double InsideRun(const VisualHullTest& hull, const Eigen::Vector3d& from, const 
         safe = 0.0;
         continue;
       }
-      // The image speed and the safe step share |q| (Impl::ImageSpeed, SafeStepFromImageDistance).
-      const double qx = h1.x() * h0.z() - h0.x() * h1.z();
-      const double qy = h1.y() * h0.z() - h0.y() * h1.z();
-      const double qn = std::sqrt(qx * qx + qy * qy);
-      speed = std::max(speed, qn / (h0.z() * h0.z()));
+      const double q_norm = Impl::ImageOffsetNorm(h0, h1);  // shared by the speed and the safe step
+      speed = std::max(speed, Impl::ImageSpeedFromOffset(h0, q_norm));
       if (!classified) view.test = impl.Classify(v, h0, &view.phi);
       const ViewTest t = view.test;
       const double phi = view.phi;
@@ -334,12 +331,7 @@ double InsideRun(const VisualHullTest& hull, const Eigen::Vector3d& from, const 
         const double dy = std::max({-0.5 - w, w - (v.height - 0.5), 0.0});
         image_distance = std::max(dx, dy) - 1e-6;
       }
-      double step = 0.0;
-      if (image_distance > 0.0) {
-        const double denom = qn / h0.z() - image_distance * h1.z();
-        step = denom > 0.0 ? image_distance * h0.z() / denom : std::numeric_limits<double>::infinity();
-      }
-      safe = std::min(safe, step);
+      safe = std::min(safe, Impl::SafeStepFromImageDistance(h0, h1, image_distance, q_norm));
     }
     classified = false;
     if (impl.has_plane) {

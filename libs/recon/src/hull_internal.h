@@ -2,6 +2,7 @@
 // Internal: the data behind VisualHullTest and the inlined hot paths that sphere compression
 // uses directly (no per-query virtual or pimpl indirection).
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <memory>
 #include <mutex>
@@ -157,6 +158,33 @@ struct VisualHullTest::Impl {
     return value <= 0.0 ? ViewTest::kInside : ViewTest::kOutside;
   }
 
+  // VisualHullTest::Contains with the views tried from *first on (wrapping around; from view 0
+  // without `first`); *first is set to the view that rejects the point. Whether a point is
+  // inside does not depend on the order of the views, and neighbouring points are mostly
+  // rejected by the same view. `projections` counts the views tested.
+  bool ContainsFrom(const Eigen::Vector3d& x, std::size_t* first, std::uint64_t* projections) const {
+    if (!WithinBounds(x)) return false;
+    const std::size_t n = views.size();
+    const std::size_t start = first ? *first : 0;
+    std::uint64_t tested = 0;
+    bool seen = false;
+    bool inside = true;
+    for (std::size_t j = 0; j < n; ++j) {
+      const std::size_t k = start + j < n ? start + j : start + j - n;
+      const HullView& v = views[k];
+      ++tested;
+      const ViewTest t = Classify(v, v.M * x + v.m, nullptr);
+      if (!CountsAsInside(t)) {
+        if (first) *first = k;
+        inside = false;
+        break;
+      }
+      seen = seen || t == ViewTest::kInside;
+    }
+    if (projections) *projections += tested;
+    return inside && (seen || options.outside_image != OutsideImagePolicy::kIgnoreView);
+  }
+
   bool CountsAsInside(ViewTest t) const {
     switch (t) {
       case ViewTest::kInside: return true;
@@ -180,22 +208,31 @@ struct VisualHullTest::Impl {
 
   // Safe distance along a homogeneous segment h0 + s h1 (s >= 0) for a projection allowed to
   // move by d pixels: the largest s whose projection moved at most d.
-  static double SafeStepFromImageDistance(const Eigen::Vector3d& h0, const Eigen::Vector3d& h1, double d) {
-    if (!(d > 0.0)) return 0.0;
-    // pi(s) - pi(0) = s * q / (h0z (h0z + s h1z)), q = h1xy h0z - h0xy h1z
+  // pi(s) - pi(0) = s * q / (h0z (h0z + s h1z)), q = h1xy h0z - h0xy h1z: |q|, which the safe
+  // step and the image speed share (a caller that needs both computes it once).
+  static double ImageOffsetNorm(const Eigen::Vector3d& h0, const Eigen::Vector3d& h1) {
     const double qx = h1.x() * h0.z() - h0.x() * h1.z();
     const double qy = h1.y() * h0.z() - h0.y() * h1.z();
-    const double omega = std::sqrt(qx * qx + qy * qy) / h0.z();
+    return std::sqrt(qx * qx + qy * qy);
+  }
+  // The same with |q| given (ImageOffsetNorm(h0, h1)).
+  static double SafeStepFromImageDistance(const Eigen::Vector3d& h0, const Eigen::Vector3d& h1, double d,
+                                          double q_norm) {
+    if (!(d > 0.0)) return 0.0;
+    const double omega = q_norm / h0.z();
     const double denom = omega - d * h1.z();
     if (!(denom > 0.0)) return std::numeric_limits<double>::infinity();
     return d * h0.z() / denom;
   }
+  static double SafeStepFromImageDistance(const Eigen::Vector3d& h0, const Eigen::Vector3d& h1, double d) {
+    if (!(d > 0.0)) return 0.0;
+    return SafeStepFromImageDistance(h0, h1, d, ImageOffsetNorm(h0, h1));
+  }
 
-  // |d pi / ds| at s = 0 (pixels per unit of s).
+  // |d pi / ds| at s = 0 (pixels per unit of s); ImageSpeedFromOffset with |q| given.
+  static double ImageSpeedFromOffset(const Eigen::Vector3d& h0, double q_norm) { return q_norm / (h0.z() * h0.z()); }
   static double ImageSpeed(const Eigen::Vector3d& h0, const Eigen::Vector3d& h1) {
-    const double qx = h1.x() * h0.z() - h0.x() * h1.z();
-    const double qy = h1.y() * h0.z() - h0.y() * h1.z();
-    return std::sqrt(qx * qx + qy * qy) / (h0.z() * h0.z());
+    return ImageSpeedFromOffset(h0, ImageOffsetNorm(h0, h1));
   }
 };
 

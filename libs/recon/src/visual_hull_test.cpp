@@ -275,22 +275,7 @@ void VisualHullTest::SetBoundingBall(const std::optional<VisualHullTestOptions::
 }
 
 bool VisualHullTest::Contains(const Eigen::Vector3d& point_world, std::uint64_t* projections) const {
-  if (!impl_->WithinBounds(point_world)) return false;
-  std::uint64_t n = 0;
-  bool seen = false;
-  bool inside = true;
-  for (const HullView& v : impl_->views) {
-    ++n;
-    const ViewTest t = impl_->Classify(v, v.M * point_world + v.m, nullptr);
-    if (!impl_->CountsAsInside(t)) {
-      inside = false;
-      break;
-    }
-    seen = seen || t == ViewTest::kInside;
-  }
-  if (projections) *projections += n;
-  if (inside && !seen && impl_->options.outside_image == OutsideImagePolicy::kIgnoreView) return false;
-  return inside;
+  return impl_->ContainsFrom(point_world, nullptr, projections);
 }
 
 void VisualHullTest::ContainsBatch(const std::vector<Eigen::Vector3d>& points, std::vector<std::uint8_t>* inside,
