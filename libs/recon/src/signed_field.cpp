@@ -336,9 +336,8 @@ void BuildFieldsBanded(HullView& v, const cv::Mat& coverage, const cv::Mat& bina
     const cv::Rect band_box = Clip(cv::Rect(box.x - kFieldBandPx, box.y - kFieldBandPx, box.width + 2 * kFieldBandPx,
                                             box.height + 2 * kFieldBandPx),
                                    wp, hp);
-    cv::Mat feature(band_box.size(), CV_8UC1, cv::Scalar(0));
-    const cv::Rect image_part = band_box & cv::Rect(1, 1, w, h);
-    binary(image_part - cv::Point(1, 1)).copyTo(feature(image_part - band_box.tl()));
+    // The mask's pixels as features; the frame is not (an object frame's distance is added below).
+    const cv::Mat feature = PaddedPatch(binary, 0, band_box);
     // Only distances up to kFieldBandPx are kept below (min with cap2), so the transform
     // stops there.
     cv::Mat outside_d2;
