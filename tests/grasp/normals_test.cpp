@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <random>
+#include <utility>
 
 #include "fvg/grasp/normals.h"
 #include "fvg/grasp/synthetic.h"
@@ -63,6 +65,89 @@ TEST(NormalsTest, SingleQueriesAgreeWithTheWholeCloud) {
   estimator.SetInput(s.positions, s.topology->directions);
   const auto all = estimator.ComputeAll();
   for (int i = 0; i < static_cast<int>(all.size()); i += 37) EXPECT_GT(estimator.Normal(i).dot(all[i]), 0.9999);
+}
+
+// The neighbourhood a single query fits to is the exact k nearest (or every point within the
+// radius) by brute force over the cloud, in float as PCL's kd-tree measures it, nearest first
+// (ties by index): random clouds, a sampled surface, a flat one, duplicates, k above the count.
+std::vector<std::pair<float, int>> BruteForce(const std::vector<Eigen::Vector3d>& points, int query) {
+  std::vector<std::pair<float, int>> all;
+  const Eigen::Vector3f q = points[query].cast<float>();
+  for (int j = 0; j < static_cast<int>(points.size()); ++j) {
+    const Eigen::Vector3f p = points[j].cast<float>();
+    float d2 = 0.0f, diff = q.x() - p.x();
+    d2 += diff * diff;
+    diff = q.y() - p.y();
+    d2 += diff * diff;
+    diff = q.z() - p.z();
+    d2 += diff * diff;
+    all.emplace_back(d2, j);
+  }
+  std::sort(all.begin(), all.end());
+  return all;
+}
+
+void ExpectExactNeighbourhoods(const std::vector<Eigen::Vector3d>& points, const NormalEstimationOptions& options,
+                               const std::string& what) {
+  SurfaceNormalEstimator estimator(options);
+  estimator.SetInput(points, points);
+  for (int i = 0; i < static_cast<int>(points.size()); i += 1 + static_cast<int>(points.size()) / 97) {
+    std::vector<int> neighbourhood;
+    double bound2 = -1.0;
+    estimator.Normal(i, &neighbourhood, &bound2);
+    const auto all = BruteForce(points, i);
+    std::vector<int> expected;
+    if (options.radius > 0.0) {
+      const float radius2 = static_cast<float>(options.radius * options.radius);
+      for (const auto& e : all)
+        if (e.first < radius2) expected.push_back(e.second);
+    } else {
+      const int k = std::min<int>(options.k_neighbors, static_cast<int>(all.size()));
+      for (int j = 0; j < k; ++j) expected.push_back(all[j].second);
+      EXPECT_EQ(bound2, static_cast<double>(all[k - 1].first)) << what << ", point " << i;
+    }
+    ASSERT_EQ(neighbourhood, expected) << what << ", point " << i;
+  }
+}
+
+TEST(NormalsTest, SingleQueriesFitTheExactNeighbourhood) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-0.05, 0.05);
+  std::vector<Eigen::Vector3d> cloud;
+  for (int i = 0; i < 3000; ++i) cloud.emplace_back(u(rng), u(rng), 0.2 * u(rng));
+  std::vector<Eigen::Vector3d> clustered = cloud;  // most points in one corner, a few far away
+  for (auto& p : clustered) p = 0.01 * p;
+  clustered.emplace_back(0.3, -0.2, 0.1);
+  clustered.emplace_back(-0.4, 0.0, 0.0);
+  std::vector<Eigen::Vector3d> flat;  // z = 0 exactly, on a lattice: many equal distances
+  for (int x = 0; x < 40; ++x)
+    for (int y = 0; y < 30; ++y) flat.emplace_back(0.002 * x, 0.002 * y, 0.0);
+  std::vector<Eigen::Vector3d> duplicates(40, Eigen::Vector3d(0.01, 0.02, 0.03));
+  for (int i = 0; i < 40; ++i) duplicates.emplace_back(u(rng), u(rng), u(rng));
+  const auto surface = SampleShapeSnapshot(AnalyticShape::Ellipsoid(Eigen::Vector3d(0.01, 0, 0.03),
+                                                                    Eigen::Vector3d(0.06, 0.04, 0.03)),
+                                           MakeSphereGridTopology(20)).positions;
+  const std::vector<Eigen::Vector3d> few = {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0.01, 0, 0),
+                                            Eigen::Vector3d(0, 0.02, 0), Eigen::Vector3d(0, 0, 0.03)};
+  for (int k : {3, 12, 30}) {
+    NormalEstimationOptions by_k;
+    by_k.k_neighbors = k;
+    const std::string tag = "k " + std::to_string(k);
+    ExpectExactNeighbourhoods(cloud, by_k, tag + ", random cloud");
+    ExpectExactNeighbourhoods(clustered, by_k, tag + ", clustered cloud");
+    ExpectExactNeighbourhoods(flat, by_k, tag + ", flat lattice");
+    ExpectExactNeighbourhoods(duplicates, by_k, tag + ", duplicates");
+    ExpectExactNeighbourhoods(surface, by_k, tag + ", ellipsoid surface");
+    ExpectExactNeighbourhoods(few, by_k, tag + ", four points");
+  }
+  for (double radius : {0.003, 0.0041, 0.012}) {
+    NormalEstimationOptions by_radius;
+    by_radius.radius = radius;
+    const std::string tag = "radius " + std::to_string(radius);
+    ExpectExactNeighbourhoods(cloud, by_radius, tag + ", random cloud");
+    ExpectExactNeighbourhoods(flat, by_radius, tag + ", flat lattice");
+    ExpectExactNeighbourhoods(surface, by_radius, tag + ", ellipsoid surface");
+  }
 }
 
 }  // namespace

@@ -10,6 +10,9 @@ namespace fvg::internal {
 namespace {
 
 // Link clearances beyond this are reported as this (the search around a capsule stops there).
+// The criterion itself needs only the sign: candidates are tested with a horizon of 0 (points
+// within a link's radius only, a sixth of the cells), and the value is measured up to this
+// horizon for the contacts of a grasp (MakeGrasp).
 constexpr double kLinkHorizon = 0.02;
 
 double ExcessOverJointLimits(const FingerModel& finger, const Eigen::VectorXd& q) {
@@ -242,7 +245,8 @@ double CriterionContext::ApproachClearance() {
 double CriterionContext::LinkSurfaceClearance() {
   // Every link chain starts at the palm: inside the surface, no link clears it.
   if (search_.PalmInsideSurface()) return -search_.palm_depth_;
-  return fvg::LinkSurfaceClearance(contact_->links, search_.points_, kLinkHorizon, 0.0);
+  // >= 0 (passes) exactly when the full measurement would be: 0 then stands for "clear".
+  return fvg::LinkSurfaceClearance(contact_->links, search_.points_, 0.0, 0.0);
 }
 
 double CriterionContext::MinFingertipDistance() {
@@ -387,6 +391,8 @@ Grasp NeighbourSearch::MakeGrasp(const std::vector<const CandidateEval*>& contac
     gc.finger_condition = c->condition;
     gc.approach_clearance = c->approach_clearance;
     gc.link_surface_clearance = c->link_surface_clearance;
+    if (links_checked_ && c->link_surface_clearance == 0.0)  // clear: how far, up to the horizon
+      gc.link_surface_clearance = fvg::LinkSurfaceClearance(c->links, points_, kLinkHorizon, 0.0);
     grasp.contacts.push_back(gc);
     positions.push_back(c->position);
     normals.push_back(c->normal);

@@ -7,6 +7,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <utility>
 
 #include "fvg/core/error.h"
 #include "fvg/grasp/normals.h"
@@ -25,10 +27,158 @@ bool NormalEstimationOptions::Check(std::string* why) const {
   return true;
 }
 
+namespace {
+
+// Exact k-nearest and radius neighbourhoods on a uniform grid (a counting sort, O(n) to build).
+// The planner asks for a few hundred normals per snapshot of a cloud of thousands of points that
+// changes with every snapshot; a kd-tree over all of it (pcl::KdTreeFLANN) took a quarter of the
+// planner's instructions to build. Distances are computed as FLANN's L2_Simple<float> computes
+// them (float, dx^2 + dy^2 + dz^2 in that order) and results sorted by (distance, index), so the
+// neighbourhoods are the kd-tree's but for the order of exactly equal distances.
+class NeighbourGrid {
+ public:
+  void Build(const pcl::PointCloud<pcl::PointXYZ>& cloud) {
+    cloud_ = &cloud;
+    const int n = static_cast<int>(cloud.size());
+    order_.clear();
+    start_.clear();
+    if (n == 0) return;
+    Eigen::Vector3d lo = Point(0), hi = lo;
+    for (int i = 1; i < n; ++i) lo = lo.cwiseMin(Point(i)), hi = hi.cwiseMax(Point(i));
+    origin_ = lo;
+    // About one cell per two points: a surface fills ~n^(2/3) of them with ~10 points each.
+    const Eigen::Vector3d extent = hi - lo;
+    const double target = std::max(1.0, 0.5 * n);
+    cell_ = extent.maxCoeff() > 0.0 ? extent.maxCoeff() : 1.0;
+    auto cells_for = [&](double cell) { return (extent.array() / cell + 1.0).floor().prod(); };
+    if (extent.maxCoeff() > 0.0)
+      while (cells_for(cell_ / 1.25) <= target) cell_ /= 1.25;
+    for (int d = 0; d < 3; ++d) size_[d] = static_cast<int>(extent[d] / cell_) + 1;
+    start_.assign(static_cast<std::size_t>(size_[0]) * size_[1] * size_[2] + 1, 0);
+    std::vector<int> cell_of(n);
+    for (int i = 0; i < n; ++i) ++start_[(cell_of[i] = CellIndex(CellOf(Point(i)))) + 1];
+    for (std::size_t c = 1; c < start_.size(); ++c) start_[c] += start_[c - 1];
+    std::vector<int> fill(start_.begin(), start_.end() - 1);
+    order_.resize(n);
+    for (int i = 0; i < n; ++i) order_[fill[cell_of[i]]++] = i;
+  }
+
+  // The min(k, n) nearest points of cloud[query], itself included, nearest first.
+  void Nearest(int query, int k, std::vector<int>* ids, std::vector<float>* d2) const {
+    std::vector<std::pair<float, int>> best;
+    k = std::min<int>(k, static_cast<int>(order_.size()));
+    if (k <= 0) return Output(best, ids, d2);
+    const Eigen::Vector3d q = Point(query);
+    const Eigen::Vector3i c = CellOf(q);
+    const int largest = std::max({size_[0], size_[1], size_[2]});
+    for (int r = 0; r <= largest; ++r) {
+      VisitShell(c, r, [&](int j) {
+        const std::pair<float, int> e(Distance2(query, j), j);
+        if (static_cast<int>(best.size()) < k) {
+          best.push_back(e);
+          std::push_heap(best.begin(), best.end());
+        } else if (e < best.front()) {
+          std::pop_heap(best.begin(), best.end());
+          best.back() = e;
+          std::push_heap(best.begin(), best.end());
+        }
+      });
+      // Points not visited yet lie outside the cells within r of c: at least `margin` away.
+      double margin = std::numeric_limits<double>::infinity();
+      for (int d = 0; d < 3; ++d) {
+        if (c[d] - r > 0) margin = std::min(margin, q[d] - (origin_[d] + (c[d] - r) * cell_));
+        if (c[d] + r < size_[d] - 1) margin = std::min(margin, origin_[d] + (c[d] + r + 1) * cell_ - q[d]);
+      }
+      if (!std::isfinite(margin)) break;  // every cell visited
+      // Strictly nearer than any unvisited point, with room for float rounding of the distances.
+      if (static_cast<int>(best.size()) == k && best.front().first < margin * margin * (1.0 - 1e-5)) break;
+    }
+    std::sort(best.begin(), best.end());
+    Output(best, ids, d2);
+  }
+
+  // Every point with a squared distance below radius2 (FLANN's test), nearest first.
+  void Within(int query, float radius2, std::vector<int>* ids, std::vector<float>* d2) const {
+    std::vector<std::pair<float, int>> best;
+    if (order_.empty() || !(radius2 > 0.0f)) return Output(best, ids, d2);
+    const Eigen::Vector3d q = Point(query);
+    const double reach = std::sqrt(static_cast<double>(radius2)) * (1.0 + 1e-5);
+    const Eigen::Vector3i lo = CellOf((q.array() - reach).matrix()), hi = CellOf((q.array() + reach).matrix());
+    for (int z = lo.z(); z <= hi.z(); ++z)
+      for (int y = lo.y(); y <= hi.y(); ++y)
+        for (int x = lo.x(); x <= hi.x(); ++x) {
+          const int cell = CellIndex(Eigen::Vector3i(x, y, z));
+          for (int k = start_[cell]; k < start_[cell + 1]; ++k) {
+            const int j = order_[k];
+            const float e = Distance2(query, j);
+            if (e < radius2) best.emplace_back(e, j);
+          }
+        }
+    std::sort(best.begin(), best.end());
+    Output(best, ids, d2);
+  }
+
+ private:
+  Eigen::Vector3d Point(int i) const {
+    const pcl::PointXYZ& p = (*cloud_)[i];
+    return Eigen::Vector3d(p.x, p.y, p.z);
+  }
+  float Distance2(int a, int b) const {
+    const pcl::PointXYZ &p = (*cloud_)[a], &q = (*cloud_)[b];
+    float result = 0.0f, diff = p.x - q.x;
+    result += diff * diff;
+    diff = p.y - q.y;
+    result += diff * diff;
+    diff = p.z - q.z;
+    result += diff * diff;
+    return result;
+  }
+  Eigen::Vector3i CellOf(const Eigen::Vector3d& p) const {
+    Eigen::Vector3i c;
+    for (int d = 0; d < 3; ++d)
+      c[d] = std::clamp(static_cast<int>(std::floor((p[d] - origin_[d]) / cell_)), 0, size_[d] - 1);
+    return c;
+  }
+  int CellIndex(const Eigen::Vector3i& c) const { return (c.z() * size_[1] + c.y()) * size_[0] + c.x(); }
+  // Calls visit(j) for the points of the cells at Chebyshev distance r from c.
+  template <typename Visit>
+  void VisitShell(const Eigen::Vector3i& c, int r, Visit&& visit) const {
+    const Eigen::Vector3i lo = (c.array() - r).cwiseMax(0).matrix();
+    const Eigen::Vector3i hi = (c.array() + r).cwiseMin(Eigen::Array3i(size_[0] - 1, size_[1] - 1, size_[2] - 1)).matrix();
+    auto cell = [&](int x, int y, int z) {
+      const int id = CellIndex(Eigen::Vector3i(x, y, z));
+      for (int k = start_[id]; k < start_[id + 1]; ++k) visit(order_[k]);
+    };
+    for (int z = lo.z(); z <= hi.z(); ++z)
+      for (int y = lo.y(); y <= hi.y(); ++y) {
+        if (std::abs(z - c.z()) == r || std::abs(y - c.y()) == r) {
+          for (int x = lo.x(); x <= hi.x(); ++x) cell(x, y, z);
+        } else {  // inside the shell's faces in y and z: only its two x ends
+          if (c.x() - r >= 0) cell(c.x() - r, y, z);
+          if (r > 0 && c.x() + r < size_[0]) cell(c.x() + r, y, z);
+        }
+      }
+  }
+  static void Output(const std::vector<std::pair<float, int>>& best, std::vector<int>* ids, std::vector<float>* d2) {
+    ids->resize(best.size());
+    d2->resize(best.size());
+    for (std::size_t i = 0; i < best.size(); ++i) (*ids)[i] = best[i].second, (*d2)[i] = best[i].first;
+  }
+
+  const pcl::PointCloud<pcl::PointXYZ>* cloud_ = nullptr;
+  Eigen::Vector3d origin_ = Eigen::Vector3d::Zero();
+  double cell_ = 1.0;
+  int size_[3] = {0, 0, 0};
+  std::vector<int> start_;  // per cell, into order_ (cells + 1)
+  std::vector<int> order_;  // point indices ordered by cell
+};
+
+}  // namespace
+
 struct SurfaceNormalEstimator::Impl {
   NormalEstimationOptions options;
   pcl::PointCloud<pcl::PointXYZ>::Ptr cloud{new pcl::PointCloud<pcl::PointXYZ>};
-  pcl::KdTreeFLANN<pcl::PointXYZ>::Ptr tree{new pcl::KdTreeFLANN<pcl::PointXYZ>};
+  NeighbourGrid grid;  // single queries (Normal); ComputeAll uses PCL's own search
   std::vector<Eigen::Vector3d> outward;
 
   Eigen::Vector3d Orient(const Eigen::Vector3d& normal, int index) const {
@@ -55,7 +205,7 @@ void SurfaceNormalEstimator::SetInput(const std::vector<Eigen::Vector3d>& points
   impl_->cloud->reserve(points.size());
   for (const auto& p : points) impl_->cloud->push_back(pcl::PointXYZ(float(p.x()), float(p.y()), float(p.z())));
   impl_->outward = outward;
-  if (!points.empty()) impl_->tree->setInputCloud(impl_->cloud);
+  impl_->grid.Build(*impl_->cloud);
 }
 
 std::size_t SurfaceNormalEstimator::size() const { return impl_->outward.size(); }
@@ -64,12 +214,11 @@ Eigen::Vector3d SurfaceNormalEstimator::Normal(int index, std::vector<int>* neig
   Require(index >= 0 && static_cast<std::size_t>(index) < size(), "SurfaceNormalEstimator: index out of range");
   std::vector<int> neighbours;
   std::vector<float> distances;
-  const pcl::PointXYZ& query = (*impl_->cloud)[index];
   if (impl_->options.radius > 0.0) {
-    impl_->tree->radiusSearch(query, impl_->options.radius, neighbours, distances);
+    impl_->grid.Within(index, static_cast<float>(impl_->options.radius * impl_->options.radius), &neighbours, &distances);
     if (bound2) *bound2 = impl_->options.radius * impl_->options.radius;
   } else {
-    impl_->tree->nearestKSearch(query, impl_->options.k_neighbors, neighbours, distances);
+    impl_->grid.Nearest(index, impl_->options.k_neighbors, &neighbours, &distances);
     if (bound2) *bound2 = distances.empty() ? 0.0 : static_cast<double>(*std::max_element(distances.begin(), distances.end()));
   }
   if (neighbourhood) *neighbourhood = neighbours;

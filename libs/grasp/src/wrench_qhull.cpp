@@ -69,7 +69,10 @@ WrenchQuality HullQuality(const Eigen::MatrixXd& wrenches) {
   qhT* qh = &qh_storage;
   FILE* sink = std::fopen("/dev/null", "w");  // qhull reports errors there, we report our own
   qh_zero(qh, sink);
-  char command[] = "qhull Qt";
+  // No "Qt": triangulating the merged facets only splits each into simplices on the same
+  // hyperplane, so epsilon and closure are the same, at 1.7x the time (24 wrenches: 2.3 against
+  // 1.3 ms); hull_facets counts the merged facets.
+  char command[] = "qhull";
   const int exit_code = qh_new_qhull(qh, 6, count, points.data(), False, command, nullptr, sink);
   if (exit_code != 0) {
     quality.message = "qhull could not build a 6-D hull (wrenches span fewer than 6 dimensions)";

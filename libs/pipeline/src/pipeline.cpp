@@ -2,8 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <random>
 #include <sstream>
+
+#include <tbb/parallel_for.h>
 
 #include "fvg/core/demand.h"
 #include "fvg/core/error.h"
@@ -386,26 +389,38 @@ PipelineResult RunPipeline(const PipelineOptions& options) {
       }
       result.dataset = std::move(kept);
     } else {
-      Progress progress("silhouettes", ds.views.size(), options.progress, "views");
-      for (std::size_t i = 0; i < ds.views.size(); ++i) {
-        const auto& view = ds.views[i];
-        Silhouette s;
+      // Read every view, then extract (or analyse) them in parallel: the latency counts the
+      // extraction, not the reading.
+      const std::size_t n = ds.views.size();
+      std::vector<cv::Mat> inputs(n);
+      for (std::size_t i = 0; i < n; ++i) {
         if (source == MaskSource::kGiven) {
-          Require(ds.HasMask(i), "view " + view.name + " has no mask (use --masks extract)");
-          const cv::Mat mask = ReadViewMask(ds, i);
-          const Stopwatch watch;
-          s = AnalyzeMask(mask, SilhouetteOptions::NoCleaning());
-          result.latency.silhouettes_ms += watch.ElapsedMs();
+          Require(ds.HasMask(i), "view " + ds.views[i].name + " has no mask (use --masks extract)");
+          inputs[i] = ReadViewMask(ds, i);
         } else {
-          const cv::Mat image = ReadViewImage(ds, i);
-          const Stopwatch watch;
-          s = ExtractSilhouette(image, options.silhouette);
-          result.latency.silhouettes_ms += watch.ElapsedMs();
+          inputs[i] = ReadViewImage(ds, i);
         }
+      }
+      std::vector<Silhouette> extracted(n);
+      std::vector<std::exception_ptr> errors(n);
+      const Stopwatch watch;
+      tbb::parallel_for(std::size_t{0}, n, [&](std::size_t i) {
+        try {
+          extracted[i] = source == MaskSource::kGiven ? AnalyzeMask(inputs[i], SilhouetteOptions::NoCleaning())
+                                                      : ExtractSilhouette(inputs[i], options.silhouette);
+        } catch (...) {
+          errors[i] = std::current_exception();
+        }
+      });
+      result.latency.silhouettes_ms += watch.ElapsedMs();
+      for (const std::exception_ptr& e : errors)
+        if (e) std::rethrow_exception(e);
+      Progress progress("silhouettes", n, options.progress, "views");
+      for (std::size_t i = 0; i < n; ++i) {
         const std::string file = source == MaskSource::kGiven ? ds.MaskPath(i).string() : ds.ImagePath(i).string();
-        Require(!s.empty(), file + ": empty silhouette (no object found in view " + view.name + ")");
-        result.silhouettes.push_back(std::move(s));
-        progress.Step(i + 1, view.name);
+        Require(!extracted[i].empty(), file + ": empty silhouette (no object found in view " + ds.views[i].name + ")");
+        result.silhouettes.push_back(std::move(extracted[i]));
+        progress.Step(i + 1, ds.views[i].name);
       }
     }
     const Dataset& used = result.dataset;

@@ -20,6 +20,7 @@
 // Only interfaces that the pipeline has long had are used here, so that the same source builds
 // against an older revision for the latency ratio.
 #include <benchmark/benchmark.h>
+#include <tbb/parallel_for.h>
 
 #include <cstdlib>
 #include <filesystem>
@@ -129,8 +130,9 @@ void ImagesToGrasp(benchmark::State& state, const std::string& object) {
     const Stopwatch total;
     // Silhouettes of the images in memory.
     Stopwatch watch;
-    std::vector<cv::Mat> masks;
-    for (const cv::Mat& image : views->images) masks.push_back(ExtractSilhouette(image, silhouette).mask);
+    std::vector<cv::Mat> masks(views->images.size());  // views in parallel, as fvg-run extracts them
+    tbb::parallel_for(std::size_t{0}, masks.size(),
+                      [&](std::size_t i) { masks[i] = ExtractSilhouette(views->images[i], silhouette).mask; });
     sum["silhouettes_ms"] += watch.ElapsedMs();
     // Hull test, centre (deepest point), verified bounding sphere.
     watch = Stopwatch();
