@@ -2,7 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <sstream>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
 
 #include "coarse_carve.h"
 #include "fvg/core/error.h"
@@ -102,57 +107,66 @@ struct MultiCenterCompression::Impl {
     const auto& states = g.compression->States();
     g.inner.assign(per_grid, Eigen::Vector3d::Zero());
     g.chord.assign(per_grid, 0.0);
-    std::uint64_t reads = 0;
     const double tolerance = options.tolerance_px;
-    // The polar tables around the centre, once the first segment is to be marched.
+    // Points in parallel (each class depends on that point alone; the hull test is read-only).
+    // First the classes that need no march, and which points need one.
+    std::vector<std::uint8_t> march(per_grid, 0);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, per_grid), [&](const tbb::blocked_range<std::size_t>& r) {
+      for (std::size_t i = r.begin(); i < r.end(); ++i) {
+        if (states[i] != PointState::kFixed) {
+          g.cls[i] = kLostRay;  // lost, or unfinished (max iterations): not on the surface
+          continue;
+        }
+        // A further centre's point that an earlier centre already samples is dropped whatever it
+        // sees (checked first: it is cheaper than the visibility march).
+        if (index > 0 && RepresentedByEarlier(positions[i], index)) {
+          g.cls[i] = kDuplicate;
+          continue;
+        }
+        if (!((g.center - positions[i]).norm() > 0)) {
+          g.cls[i] = kSurface;
+          continue;
+        }
+        march[i] = 1;
+      }
+    });
+    // The polar tables around the centre, when a segment is to be marched.
     recon_detail::StarCertificate certificate;
-    const recon_detail::StarCertificate* star = nullptr;
-    for (std::size_t i = 0; i < per_grid; ++i) {
-      if (states[i] == PointState::kLost) {
-        g.cls[i] = kLostRay;
-        continue;
-      }
-      if (states[i] != PointState::kFixed) {
-        g.cls[i] = kLostRay;  // unfinished (max iterations): not on the surface
-        continue;
-      }
-      const Eigen::Vector3d& p = positions[i];
-      // A further centre's point that an earlier centre already samples is dropped whatever it
-      // sees (checked first: it is cheaper than the visibility march).
-      if (index > 0 && RepresentedByEarlier(p, index)) {
-        g.cls[i] = kDuplicate;
-        continue;
-      }
-      const Eigen::Vector3d to_center = g.center - p;
-      const double length = to_center.norm();
-      if (!(length > 0)) {
-        g.cls[i] = kSurface;
-        continue;
-      }
-      const Eigen::Vector3d u = to_center / length;
-      // The fixed point is within the tolerance of the crossing; start from the first probe
-      // inside the hull within 4 x tolerance of it (inward).
-      const double ppm = hull->PixelsPerMetre(p, u);
-      const double probe = ppm > 0 ? 0.5 * tolerance / ppm : 1e-4 * length;
-      Eigen::Vector3d start = p;
-      bool start_inside = false;
-      for (int k = 0; k <= 8 && !start_inside; ++k) {
-        start = p + std::min(length, k * probe) * u;
-        start_inside = hull->Contains(start, &reads);
-      }
-      if (coverage.star_certificates && !star) {
-        certificate = recon_detail::MakeStarCertificate(*hull, g.center);
-        star = &certificate;
-      }
-      const double run = recon_detail::InsideRun(*hull, start, g.center, coverage.probe_px, &reads, star, start_inside);
-      if (run == std::numeric_limits<double>::infinity()) {
-        g.cls[i] = kSurface;
-      } else {
-        g.cls[i] = kHidden;
-        g.inner[i] = start;
-        g.chord[i] = run;
-      }
-    }
+    const bool any_march = std::find(march.begin(), march.end(), 1) != march.end();
+    if (coverage.star_certificates && any_march) certificate = recon_detail::MakeStarCertificate(*hull, g.center);
+    const recon_detail::StarCertificate* star = coverage.star_certificates && any_march ? &certificate : nullptr;
+    const std::uint64_t reads = tbb::parallel_reduce(
+        tbb::blocked_range<std::size_t>(0, per_grid), std::uint64_t{0},
+        [&](const tbb::blocked_range<std::size_t>& r, std::uint64_t reads) {
+          for (std::size_t i = r.begin(); i < r.end(); ++i) {
+            if (!march[i]) continue;
+            const Eigen::Vector3d& p = positions[i];
+            const Eigen::Vector3d to_center = g.center - p;
+            const double length = to_center.norm();
+            const Eigen::Vector3d u = to_center / length;
+            // The fixed point is within the tolerance of the crossing; start from the first probe
+            // inside the hull within 4 x tolerance of it (inward).
+            const double ppm = hull->PixelsPerMetre(p, u);
+            const double probe = ppm > 0 ? 0.5 * tolerance / ppm : 1e-4 * length;
+            Eigen::Vector3d start = p;
+            bool start_inside = false;
+            for (int k = 0; k <= 8 && !start_inside; ++k) {
+              start = p + std::min(length, k * probe) * u;
+              start_inside = hull->Contains(start, &reads);
+            }
+            const double run =
+                recon_detail::InsideRun(*hull, start, g.center, coverage.probe_px, &reads, star, start_inside);
+            if (run == std::numeric_limits<double>::infinity()) {
+              g.cls[i] = kSurface;
+            } else {
+              g.cls[i] = kHidden;
+              g.inner[i] = start;
+              g.chord[i] = run;
+            }
+          }
+          return reads;
+        },
+        std::plus<>());
     summary.projections_tested += reads;
     g.classified = true;
     if (index == 0) {
@@ -192,37 +206,50 @@ struct MultiCenterCompression::Impl {
     };
     const std::vector<std::size_t> candidates_from = spread(static_cast<std::size_t>(coverage.candidate_count));
     const std::vector<std::size_t> samples = spread(static_cast<std::size_t>(coverage.sample_count));
-    std::uint64_t reads = 0;
     // Candidates: the deepest of 9 points along the chord, then a climb that stays within a
-    // chord's length of it.
-    std::vector<std::pair<Eigen::Vector3d, double>> candidates;
-    double deepest = 0;
-    for (std::size_t i : candidates_from) {
+    // chord's length of it (each on its own, in parallel; kept in the order of candidates_from).
+    struct Candidate {
+      bool found = false;
+      Eigen::Vector3d center = Eigen::Vector3d::Zero();
+      double depth = 0.0;
+      std::uint64_t reads = 0;
+    };
+    std::vector<Candidate> found(candidates_from.size());
+    tbb::parallel_for(std::size_t{0}, candidates_from.size(), [&](std::size_t k) {
+      const std::size_t i = candidates_from[k];
       const Eigen::Vector3d& a = main.inner[i];
       const Eigen::Vector3d u = (main.center - a).normalized();
       const double chord = std::min(main.chord[i], (main.center - a).norm());
-      if (!(chord > 0)) continue;
+      if (!(chord > 0)) return;
       Eigen::Vector3d start = a;
       double start_depth = -std::numeric_limits<double>::infinity();
-      for (int k = 1; k <= 9; ++k) {
-        const Eigen::Vector3d x = a + (k / 10.0) * chord * u;
+      for (int step = 1; step <= 9; ++step) {
+        const Eigen::Vector3d x = a + (step / 10.0) * chord * u;
         const double d = recon_detail::InsideDepth(*hull, x);
         if (d > start_depth) {
           start_depth = d;
           start = x;
         }
       }
-      if (!(start_depth > 0)) continue;
-      double depth = 0;
-      const Eigen::Vector3d c = recon_detail::ClimbInsideDepth(*hull, start, 0.25 * chord, 0.002 * chord, chord, &depth);
-      if (!(depth > 0) || !hull->Contains(c, &reads)) continue;
-      candidates.emplace_back(c, depth);
-      deepest = std::max(deepest, depth);
+      if (!(start_depth > 0)) return;
+      Candidate& c = found[k];
+      c.center = recon_detail::ClimbInsideDepth(*hull, start, 0.25 * chord, 0.002 * chord, chord, &c.depth);
+      c.found = c.depth > 0 && hull->Contains(c.center, &c.reads);
+    });
+    std::uint64_t reads = 0;
+    std::vector<std::pair<Eigen::Vector3d, double>> candidates;
+    double deepest = 0;
+    for (const Candidate& c : found) {
+      reads += c.reads;
+      if (!c.found) continue;
+      candidates.emplace_back(c.center, c.depth);
+      deepest = std::max(deepest, c.depth);
     }
     // Shallow centres (near the surface) see little and slow the compression: only those at
     // least a quarter as deep as the deepest candidate compete.
     int best_score = 0;
     Eigen::Vector3d best = Eigen::Vector3d::Zero();
+    constexpr std::size_t kBlock = 16;  // samples marched in parallel between two bound checks
     for (const auto& [c, depth] : candidates) {
       if (depth < 0.25 * deepest) continue;
       // Not again where a centre is already (it would see the same).
@@ -230,13 +257,22 @@ struct MultiCenterCompression::Impl {
       for (const Grid& g : grids) taken = taken || (g.center - c).norm() < std::max(depth, 0.0);
       if (taken) continue;
       // Only a higher score than the best so far wins: a candidate that cannot reach it even if
-      // it sees every sample still to test is dropped there.
+      // it sees every sample still to test is dropped there (checked after each block, so the
+      // winner is the one a sample-by-sample test picks).
       int score = 0;
-      int untested = static_cast<int>(samples.size());
-      for (std::size_t s : samples) {
-        if (score + untested <= best_score) break;
-        --untested;
-        if (recon_detail::SegmentInsideHull(*hull, main.inner[s], c, coverage.probe_px, &reads)) ++score;
+      for (std::size_t begin = 0; begin < samples.size(); begin += kBlock) {
+        if (score + static_cast<int>(samples.size() - begin) <= best_score) break;
+        const std::size_t end = std::min(samples.size(), begin + kBlock);
+        std::vector<std::uint64_t> block_reads(end - begin, 0);
+        std::vector<std::uint8_t> seen(end - begin, 0);
+        tbb::parallel_for(begin, end, [&](std::size_t k) {
+          const Eigen::Vector3d& from = main.inner[samples[k]];
+          seen[k - begin] = recon_detail::SegmentInsideHull(*hull, from, c, coverage.probe_px, &block_reads[k - begin]);
+        });
+        for (std::size_t k = 0; k < seen.size(); ++k) {
+          score += seen[k];
+          reads += block_reads[k];
+        }
       }
       if (score > best_score) {
         best_score = score;
