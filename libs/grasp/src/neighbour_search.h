@@ -105,8 +105,10 @@ class NeighbourSearch {
   const HandModel& hand() const { return hand_; }
   const LocalPlannerOptions& options() const { return options_; }
   void SetPalm(const Rigid3d& world_from_palm) {
+    // Whether the palm is inside depends on its position only (palm poses are tried in turns
+    // about one position).
+    if (world_from_palm.translation != world_from_palm_.translation) palm_inside_known_ = false;
     world_from_palm_ = world_from_palm;
-    palm_inside_known_ = false;
   }
   const Rigid3d& palm() const { return world_from_palm_; }
 

@@ -46,9 +46,11 @@ class NeighbourGrid {
     Eigen::Vector3d lo = Point(0), hi = lo;
     for (int i = 1; i < n; ++i) lo = lo.cwiseMin(Point(i)), hi = hi.cwiseMax(Point(i));
     origin_ = lo;
-    // About one cell per two points: a surface fills ~n^(2/3) of them with ~10 points each.
+    // About two cells per point: a surface crosses few of them, so each holds some tens of
+    // points and a k-nearest query (k ~ 12) ends after the 27 cells around its own. (With one
+    // cell per two points a planner's query read ~400 points.)
     const Eigen::Vector3d extent = hi - lo;
-    const double target = std::max(1.0, 0.5 * n);
+    const double target = std::max(1.0, 2.0 * n);
     cell_ = extent.maxCoeff() > 0.0 ? extent.maxCoeff() : 1.0;
     auto cells_for = [&](double cell) { return (extent.array() / cell + 1.0).floor().prod(); };
     if (extent.maxCoeff() > 0.0)
