@@ -210,8 +210,13 @@ cv::Mat Disc(int radius) { return cv::getStructuringElement(cv::MORPH_ELLIPSE, c
 
 // Keeps the components of at least min_blob_area and blob_fraction x the largest.
 cv::Mat SelectBlobs(const cv::Mat& mask, const SilhouetteOptions& o, int* kept) {
+  // Labelled within the box of the foreground (a fraction of the image): outside it there is
+  // nothing to label, and inside it the raster order, so the labels, are those of the image.
+  const cv::Rect box = cv::boundingRect(mask);
+  *kept = 0;
+  if (box.area() == 0) return cv::Mat(mask.size(), CV_8UC1, cv::Scalar(0));
   cv::Mat labels, stats, centroids;
-  const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
+  const int n = cv::connectedComponentsWithStats(mask(box), labels, stats, centroids, 8, CV_32S);
   int largest = -1, largest_area = 0;
   for (int l = 1; l < n; ++l) {
     const int area = stats.at<int>(l, cv::CC_STAT_AREA);
@@ -221,7 +226,6 @@ cv::Mat SelectBlobs(const cv::Mat& mask, const SilhouetteOptions& o, int* kept) 
     }
   }
   std::vector<std::uint8_t> keep(n, 0);
-  *kept = 0;
   for (int l = 1; l < n; ++l) {
     const int area = stats.at<int>(l, cv::CC_STAT_AREA);
     const bool ok = o.blob_fraction >= 1.0 ? l == largest
@@ -232,10 +236,10 @@ cv::Mat SelectBlobs(const cv::Mat& mask, const SilhouetteOptions& o, int* kept) 
     }
   }
   cv::Mat out(mask.size(), CV_8UC1, cv::Scalar(0));
-  for (int y = 0; y < mask.rows; ++y) {
+  for (int y = 0; y < box.height; ++y) {
     const int* lab = labels.ptr<int>(y);
-    std::uint8_t* row = out.ptr<std::uint8_t>(y);
-    for (int x = 0; x < mask.cols; ++x) row[x] = keep[lab[x]] ? 255 : 0;
+    std::uint8_t* row = out.ptr<std::uint8_t>(box.y + y) + box.x;
+    for (int x = 0; x < box.width; ++x) row[x] = keep[lab[x]] ? 255 : 0;
   }
   return out;
 }
