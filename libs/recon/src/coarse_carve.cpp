@@ -38,13 +38,14 @@ struct PointEvaluation {
   int seen_by = 0;
 };
 
-// stop_outside: return as soon as the depth is <= 0 (then it is some negative value, not the
-// largest violation; inside points get the same depth either way, the minimum being the same).
-// With stop_outside, `carver` (when given) names a view tried first and is set to the view that
-// stopped the evaluation: neighbouring points are mostly carved by the same view, and whether a
-// point is inside and its depth (a minimum) do not depend on the order of the views.
+// stop_outside: return as soon as the depth is <= stop_at (0 unless given; then it is some
+// value <= stop_at, not the largest violation; points deeper than stop_at get the same depth
+// either way, the minimum being the same). With stop_outside, `carver` (when given) names a view
+// tried first and is set to the view that stopped the evaluation: neighbouring points are mostly
+// carved by the same view, and whether a point is deeper than stop_at and its depth (a minimum)
+// do not depend on the order of the views.
 PointEvaluation Evaluate(const Impl& impl, const Eigen::Vector3d& x, double footprint_m, bool stop_outside = false,
-                         int* carver = nullptr) {
+                         int* carver = nullptr, double stop_at = 0.0) {
   PointEvaluation e;
   const bool ignore = impl.options.outside_image == OutsideImagePolicy::kIgnoreView;
   const bool outside_carves = impl.options.outside_image == OutsideImagePolicy::kOutside;
@@ -52,7 +53,7 @@ PointEvaluation Evaluate(const Impl& impl, const Eigen::Vector3d& x, double foot
   if (stop_outside) {  // the bounds first: no projection for what they carve
     if (impl.has_plane) depth = std::min(depth, impl.plane_normal.dot(x) + impl.plane_offset);
     if (impl.has_ball) depth = std::min(depth, impl.ball_radius - (x - impl.ball_center).norm());
-    if (depth <= 0) {
+    if (depth <= stop_at) {
       e.depth = depth;
       return e;
     }
@@ -89,7 +90,7 @@ PointEvaluation Evaluate(const Impl& impl, const Eigen::Vector3d& x, double foot
       if (e.excluded_by == 0) e.first_excluder = static_cast<int>(k);
       ++e.excluded_by;
     }
-    if (stop_outside && depth <= 0) {
+    if (stop_outside && depth <= stop_at) {
       if (carver) *carver = static_cast<int>(k);
       e.depth = depth;
       return e;
@@ -106,6 +107,11 @@ PointEvaluation Evaluate(const Impl& impl, const Eigen::Vector3d& x, double foot
 
 double InsideDepth(const VisualHullTest& hull, const Eigen::Vector3d& point) {
   return Evaluate(HullAccess::Get(hull), point, 0.0).depth;
+}
+
+double InsideDepthAbove(const VisualHullTest& hull, const Eigen::Vector3d& point, double threshold, int* first_view) {
+  if (!(threshold > -std::numeric_limits<double>::infinity())) return InsideDepth(hull, point);
+  return Evaluate(HullAccess::Get(hull), point, 0.0, true, first_view, threshold).depth;
 }
 
 CoarseCarve CarveCoarse(const VisualHullTest& hull, const VoxelBox& box, bool with_exclusions, bool inside_only) {
@@ -145,6 +151,7 @@ Eigen::Vector3d ClimbInsideDepth(const VisualHullTest& hull, const Eigen::Vector
                                  double min_step, double max_travel, double* depth) {
   Eigen::Vector3d best = start;
   double best_depth = InsideDepth(hull, start);
+  int first_view = 0;  // the view that last showed a point no deeper than the best: tried first
   std::vector<Eigen::Vector3d> directions;
   for (int dx = -1; dx <= 1; ++dx)
     for (int dy = -1; dy <= 1; ++dy)
@@ -156,7 +163,8 @@ Eigen::Vector3d ClimbInsideDepth(const VisualHullTest& hull, const Eigen::Vector
     for (const Eigen::Vector3d& d : directions) {
       const Eigen::Vector3d x = best + step * d;
       if ((x - start).norm() > max_travel) continue;
-      const double v = InsideDepth(hull, x);
+      // Only a deeper point moves the climb: its depth is exact, the others' only below.
+      const double v = InsideDepthAbove(hull, x, candidate_depth, &first_view);
       if (v > candidate_depth) {
         candidate_depth = v;
         candidate = x;

@@ -56,6 +56,10 @@ CoarseCarve CarveCoarse(const VisualHullTest& hull, const VoxelBox& box, bool wi
 // support plane. Negative outside (the largest violation), -inf where the hull test says no
 // view sees it.
 double InsideDepth(const VisualHullTest& hull, const Eigen::Vector3d& point);
+// InsideDepth where it exceeds `threshold`; otherwise some value <= threshold (the views stop at
+// the first that brings the minimum down to it, `first_view` first, then set to that view).
+double InsideDepthAbove(const VisualHullTest& hull, const Eigen::Vector3d& point, double threshold,
+                        int* first_view = nullptr);
 
 // Pattern search (axes and diagonals, halving steps) for a local maximum of InsideDepth from
 // `start`, never moving farther than `max_travel` from it. Returns the point and its depth.

@@ -223,9 +223,10 @@ struct MultiCenterCompression::Impl {
       if (!(chord > 0)) return;
       Eigen::Vector3d start = a;
       double start_depth = -std::numeric_limits<double>::infinity();
+      int first_view = 0;
       for (int step = 1; step <= 9; ++step) {
         const Eigen::Vector3d x = a + (step / 10.0) * chord * u;
-        const double d = recon_detail::InsideDepth(*hull, x);
+        const double d = recon_detail::InsideDepthAbove(*hull, x, start_depth, &first_view);
         if (d > start_depth) {
           start_depth = d;
           start = x;
