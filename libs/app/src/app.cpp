@@ -11,6 +11,7 @@
 #include "fvg/core/error.h"
 #include "fvg/core/fs.h"
 #include "fvg/core/limits.h"
+#include "fvg/core/memory.h"
 #include "fvg/core/output_folder.h"
 #include "fvg/core/progress.h"
 #include "fvg/core/provenance.h"
@@ -79,6 +80,7 @@ const std::string& CommandLine() { return g_command_line; }
 
 int RunApp(const std::string& name, const std::string& description, int argc, char** argv,
            const std::function<void(CLI::App&)>& configure, const std::function<void()>& run) {
+  RetainFreedMemory();  // fvg/core/memory.h: freed buffers reused, not page-faulted in again
   g_app_name = name;
   g_command_line.clear();
   for (int i = 0; i < argc; ++i) g_command_line += (i ? " " : "") + ShellQuote(argv[i]);

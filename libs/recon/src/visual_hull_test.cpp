@@ -8,6 +8,7 @@
 #include <tbb/parallel_for.h>
 
 #include "fvg/core/error.h"
+#include "fvg/core/memory.h"
 #include "fvg/core/progress.h"
 #include "hull_internal.h"
 #include "signed_field.h"
@@ -194,6 +195,7 @@ void BuildFieldsDense(HullView& v, const cv::Mat& coverage, const cv::Mat& binar
 VisualHullTest::VisualHullTest(std::vector<Camera> cameras, const std::vector<cv::Mat>& masks,
                                const VisualHullTestOptions& options)
     : impl_(std::make_unique<Impl>()) {
+  RetainFreedMemory();  // the views' tables: some tens of MB per set-up (fvg/core/memory.h)
   std::string why;
   Require(options.Check(&why), "visual hull options: ", why);
   Require(!cameras.empty(), "visual hull: no views");
