@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <string>
 #include <utility>
+#include <vector>
 
 #include "fvg/grasp/normals.h"
 #include "fvg/grasp/synthetic.h"
@@ -129,25 +131,22 @@ TEST(NormalsTest, SingleQueriesFitTheExactNeighbourhood) {
                                            MakeSphereGridTopology(20)).positions;
   const std::vector<Eigen::Vector3d> few = {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0.01, 0, 0),
                                             Eigen::Vector3d(0, 0.02, 0), Eigen::Vector3d(0, 0, 0.03)};
+  std::vector<std::pair<NormalEstimationOptions, std::string>> modes;
   for (int k : {3, 12, 30}) {
     NormalEstimationOptions by_k;
     by_k.k_neighbors = k;
-    const std::string tag = "k " + std::to_string(k);
-    ExpectExactNeighbourhoods(cloud, by_k, tag + ", random cloud");
-    ExpectExactNeighbourhoods(clustered, by_k, tag + ", clustered cloud");
-    ExpectExactNeighbourhoods(flat, by_k, tag + ", flat lattice");
-    ExpectExactNeighbourhoods(duplicates, by_k, tag + ", duplicates");
-    ExpectExactNeighbourhoods(surface, by_k, tag + ", ellipsoid surface");
-    ExpectExactNeighbourhoods(few, by_k, tag + ", four points");
+    modes.emplace_back(by_k, "k " + std::to_string(k));
   }
   for (double radius : {0.003, 0.0041, 0.012}) {
     NormalEstimationOptions by_radius;
     by_radius.radius = radius;
-    const std::string tag = "radius " + std::to_string(radius);
-    ExpectExactNeighbourhoods(cloud, by_radius, tag + ", random cloud");
-    ExpectExactNeighbourhoods(flat, by_radius, tag + ", flat lattice");
-    ExpectExactNeighbourhoods(surface, by_radius, tag + ", ellipsoid surface");
+    modes.emplace_back(by_radius, "radius " + std::to_string(radius));
   }
+  const std::vector<std::pair<const std::vector<Eigen::Vector3d>*, std::string>> clouds = {
+      {&cloud, "random cloud"}, {&clustered, "clustered cloud"}, {&flat, "flat lattice"},
+      {&duplicates, "duplicates"}, {&surface, "ellipsoid surface"}, {&few, "four points"}};
+  for (const auto& [options, mode] : modes)
+    for (const auto& [points, name] : clouds) ExpectExactNeighbourhoods(*points, options, mode + ", " + name);
 }
 
 }  // namespace
