@@ -146,7 +146,8 @@ class NeighbourGrid {
   template <typename Visit>
   void VisitShell(const Eigen::Vector3i& c, int r, Visit&& visit) const {
     const Eigen::Vector3i lo = (c.array() - r).cwiseMax(0).matrix();
-    const Eigen::Vector3i hi = (c.array() + r).cwiseMin(Eigen::Array3i(size_[0] - 1, size_[1] - 1, size_[2] - 1)).matrix();
+    const Eigen::Array3i last(size_[0] - 1, size_[1] - 1, size_[2] - 1);
+    const Eigen::Vector3i hi = (c.array() + r).cwiseMin(last).matrix();
     auto cell = [&](int x, int y, int z) {
       const int id = CellIndex(Eigen::Vector3i(x, y, z));
       for (int k = start_[id]; k < start_[id + 1]; ++k) visit(order_[k]);
@@ -217,7 +218,8 @@ Eigen::Vector3d SurfaceNormalEstimator::Normal(int index, std::vector<int>* neig
   std::vector<int> neighbours;
   std::vector<float> distances;
   if (impl_->options.radius > 0.0) {
-    impl_->grid.Within(index, static_cast<float>(impl_->options.radius * impl_->options.radius), &neighbours, &distances);
+    const auto radius2 = static_cast<float>(impl_->options.radius * impl_->options.radius);
+    impl_->grid.Within(index, radius2, &neighbours, &distances);
     if (bound2) *bound2 = impl_->options.radius * impl_->options.radius;
   } else {
     impl_->grid.Nearest(index, impl_->options.k_neighbors, &neighbours, &distances);
