@@ -31,9 +31,7 @@ TEST(Memory, FreedBuffersStayInTheProcess) {
   GTEST_SKIP() << "RetainFreedMemory tunes glibc's malloc; this C library is another";
 #else
   if (kSanitized) GTEST_SKIP() << "a sanitizer's allocator replaces malloc";
-  const char* keep = std::getenv("FVG_KEEP_MALLOC_DEFAULTS");
-  if (keep && *keep && std::strcmp(keep, "0") != 0) GTEST_SKIP() << "FVG_KEEP_MALLOC_DEFAULTS is set";
-  RetainFreedMemory();
+  if (!RetainFreedMemory()) GTEST_SKIP() << "FVG_KEEP_MALLOC_DEFAULTS is set";
   constexpr std::size_t kBytes = 8u << 20;  // glibc's default maps blocks this large on their own
   const struct mallinfo2 before = mallinfo2();
   void* block = std::malloc(kBytes);

@@ -2,15 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
-#include <exception>
 #include <random>
 #include <sstream>
-
-#include <tbb/parallel_for.h>
 
 #include "fvg/core/demand.h"
 #include "fvg/core/error.h"
 #include "fvg/core/fs.h"
+#include "fvg/core/parallel.h"
 #include "fvg/core/progress.h"
 #include "fvg/eval/grasp_truth.h"
 #include "fvg/grasp/grasp_json.h"
@@ -402,19 +400,12 @@ PipelineResult RunPipeline(const PipelineOptions& options) {
         }
       }
       std::vector<Silhouette> extracted(n);
-      std::vector<std::exception_ptr> errors(n);
       const Stopwatch watch;
-      tbb::parallel_for(std::size_t{0}, n, [&](std::size_t i) {
-        try {
-          extracted[i] = source == MaskSource::kGiven ? AnalyzeMask(inputs[i], SilhouetteOptions::NoCleaning())
-                                                      : ExtractSilhouette(inputs[i], options.silhouette);
-        } catch (...) {
-          errors[i] = std::current_exception();
-        }
+      ForEachInParallel(n, [&](std::size_t i) {
+        extracted[i] = source == MaskSource::kGiven ? AnalyzeMask(inputs[i], SilhouetteOptions::NoCleaning())
+                                                    : ExtractSilhouette(inputs[i], options.silhouette);
       });
       result.latency.silhouettes_ms += watch.ElapsedMs();
-      for (const std::exception_ptr& e : errors)
-        if (e) std::rethrow_exception(e);
       Progress progress("silhouettes", n, options.progress, "views");
       for (std::size_t i = 0; i < n; ++i) {
         const std::string file = source == MaskSource::kGiven ? ds.MaskPath(i).string() : ds.ImagePath(i).string();

@@ -1,12 +1,10 @@
 #include "fvg/recon/dataset_silhouettes.h"
 
-#include <tbb/parallel_for.h>
-
 #include <algorithm>
-#include <exception>
 #include <sstream>
 
 #include "fvg/core/error.h"
+#include "fvg/core/parallel.h"
 #include "fvg/core/progress.h"
 #include "fvg/io/image_io.h"
 
@@ -89,25 +87,6 @@ std::vector<std::string> SuspectLines(const SilhouetteConsistency& consistency) 
   return lines;
 }
 
-namespace {
-
-// f(i) for i < n, the views in parallel; the error of the first failing view is rethrown.
-template <typename F>
-void ForEachView(std::size_t n, F&& f) {
-  std::vector<std::exception_ptr> errors(n);
-  tbb::parallel_for(std::size_t{0}, n, [&](std::size_t i) {
-    try {
-      f(i);
-    } catch (...) {
-      errors[i] = std::current_exception();
-    }
-  });
-  for (const std::exception_ptr& e : errors)
-    if (e) std::rethrow_exception(e);
-}
-
-}  // namespace
-
 DatasetSilhouettes ComputeDatasetSilhouettes(const Dataset& dataset, const DatasetSilhouetteOptions& options) {
   std::string why;
   Require(options.Check(&why), "silhouette options: ", why);
@@ -149,7 +128,7 @@ DatasetSilhouettes ComputeDatasetSilhouettes(const Dataset& dataset, const Datas
     measure.closing_fraction = measure.margin_fraction = measure.small_hole_fraction = 0;
     measure.fill_holes = false;
     std::vector<double> view_scales(from_image.size(), 0.0);
-    ForEachView(from_image.size(), [&](std::size_t k) {
+    ForEachInParallel(from_image.size(), [&](std::size_t k) {
       view_scales[k] = ExtractSilhouette(read_image(from_image[k]), measure).object_scale_px;
     });
     done += from_image.size();
@@ -165,7 +144,7 @@ DatasetSilhouettes ComputeDatasetSilhouettes(const Dataset& dataset, const Datas
   } else if (image_options.object_scale_px > 0) {
     out.object_scale_px = image_options.object_scale_px;
   }
-  ForEachView(n, [&](std::size_t i) {
+  ForEachInParallel(n, [&](std::size_t i) {
     Silhouette s;
     if (out.sources[i] == "mask") {
       s = AnalyzeMask(ReadViewMask(dataset, i), options.clean_masks ? image_options : SilhouetteOptions::NoCleaning());

@@ -132,9 +132,10 @@ struct MultiCenterCompression::Impl {
     });
     // The polar tables around the centre, when a segment is to be marched.
     recon_detail::StarCertificate certificate;
-    const bool any_march = std::find(march.begin(), march.end(), 1) != march.end();
-    if (coverage.star_certificates && any_march) certificate = recon_detail::MakeStarCertificate(*hull, g.center);
-    const recon_detail::StarCertificate* star = coverage.star_certificates && any_march ? &certificate : nullptr;
+    const bool use_star =
+        coverage.star_certificates && std::find(march.begin(), march.end(), 1) != march.end();
+    if (use_star) certificate = recon_detail::MakeStarCertificate(*hull, g.center);
+    const recon_detail::StarCertificate* star = use_star ? &certificate : nullptr;
     const std::uint64_t reads = tbb::parallel_reduce(
         tbb::blocked_range<std::size_t>(0, per_grid), std::uint64_t{0},
         [&](const tbb::blocked_range<std::size_t>& r, std::uint64_t reads) {

@@ -3,11 +3,11 @@
 #include <tbb/parallel_for.h>
 
 #include <cmath>
-#include <exception>
 #include <limits>
 #include <sstream>
 
 #include "fvg/core/error.h"
+#include "fvg/core/parallel.h"
 #include "fvg/core/progress.h"
 #include "fvg/io/image_io.h"
 #include "fvg/silhouette/silhouette.h"
@@ -274,16 +274,7 @@ SphereSetup PrepareSphereSetup(const Dataset& dataset, const SphereSetupOptions&
   progress.SetFirstLineAfter(1.0);
   std::vector<cv::Mat> masks(dataset.views.size());
   // Decoding the files is independent per view; the error of the first failing view is rethrown.
-  std::vector<std::exception_ptr> errors(masks.size());
-  tbb::parallel_for(std::size_t{0}, masks.size(), [&](std::size_t i) {
-    try {
-      masks[i] = ReadViewMask(dataset, i);
-    } catch (...) {
-      errors[i] = std::current_exception();
-    }
-  });
-  for (const std::exception_ptr& e : errors)
-    if (e) std::rethrow_exception(e);
+  ForEachInParallel(masks.size(), [&](std::size_t i) { masks[i] = ReadViewMask(dataset, i); });
   progress.Done();
   SphereSetupOptions o = options;
   if (!o.known_sphere) o.known_sphere = DatasetSphere(dataset);

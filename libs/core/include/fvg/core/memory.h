@@ -10,7 +10,8 @@ namespace fvg {
 // each set-up page-faults them in again, which took 3-4x the work itself (fvg-run's set-up
 // 56-69 ms against 16-18 ms, pipeline_bench, 13 views 640x480). Called once per process by the
 // hull test and the apps; idempotent and thread-safe. FVG_KEEP_MALLOC_DEFAULTS=1 in the
-// environment leaves malloc as it is. Without glibc it does nothing.
-void RetainFreedMemory();
+// environment leaves malloc as it is. Without glibc it does nothing. Returns whether the
+// settings are in effect (glibc, and not left as they are).
+bool RetainFreedMemory();
 
 }  // namespace fvg
