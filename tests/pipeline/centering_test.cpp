@@ -59,8 +59,9 @@ TEST_P(CenteringFromStart, SphereConvergesOntoItsAxis) {
   EXPECT_NEAR(result.rough_center.z(), 0.05, 0.015);
   EXPECT_NEAR(result.rough_radius, 0.05, 0.02);
   // Far from the axis the error must shrink by the end (servo, not a random walk).
-  if (result.iterations.size() > 1)
+  if (result.iterations.size() > 1) {
     EXPECT_LT(result.iterations.back().error_norm_px, result.iterations.front().error_norm_px);
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(StartPoses, CenteringFromStart,

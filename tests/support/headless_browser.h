@@ -40,8 +40,9 @@ inline BrowserPage OpenInHeadlessChromium(const std::filesystem::path& chromium,
   namespace fs = std::filesystem;
   fs::create_directories(work / "profile");
   const fs::path dom = work / "dom.html", shot = work / "screenshot.png", log = work / "chromium.log";
+  const std::string executable = chromium.string();  // an lvalue: GCC 12's -Wrestrict misfires on "'" + rvalue
   const std::string command =
-      "'" + chromium.string() + "' --headless --no-sandbox --no-first-run --disable-extensions" +
+      "'" + executable + "' --headless --no-sandbox --no-first-run --disable-extensions" +
       " --use-angle=swiftshader --enable-unsafe-swiftshader --enable-logging=stderr --v=0" +
       " --user-data-dir='" + (work / "profile").string() + "' --window-size=" + std::to_string(window_width) + "," +
       std::to_string(window_height) + " --screenshot='" + shot.string() + "' --dump-dom 'file://" +

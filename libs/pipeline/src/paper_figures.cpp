@@ -176,7 +176,9 @@ void WriteGraspFigure(const fs::path& path, const SurfaceSnapshot& surface, cons
   for (std::size_t f = 0; f < grasp.contacts.size(); ++f) {
     const auto& c = grasp.contacts[f];
     figure.AddArrow(c.position, c.normal, 0.35 * extent.radius, colors::kRed, 2, f == 0 ? "contact normals" : "");
-    figure.AddMarker(c.position, colors::kRed, 6, "f" + std::to_string(f), f == 0 ? "final contacts" : "");
+    std::string label = "f";  // (not "f" + to_string: GCC 12's -Wrestrict misfires on that)
+    label += std::to_string(f);
+    figure.AddMarker(c.position, colors::kRed, 6, label, f == 0 ? "final contacts" : "");
   }
   figure.SetFootnote("CEI " + Num(grasp.geometry.cei_deg, "%.2f") + " deg, EEGI " +
                      Num(grasp.geometry.eegi_deg, "%.2f") + " deg, prism area " +
