@@ -139,21 +139,26 @@ TEST(SignedField, BandedFieldsMatchTheDenseReference) {
         const HullView& d = HullAccess::Get(dense).views[0];
         const std::string what =
             name + ", " + ToString(policy) + ", " + ToString(boundary) + ", sigma " + std::to_string(sigma);
-        ASSERT_EQ(b.phi_q.size(), d.phi_q.size()) << what;
+        // (The banded field lives in the hull test's arena, the dense one in phi_q.)
+        ASSERT_EQ(b.phi_stride, d.phi_stride) << what;
+        const std::size_t count = static_cast<std::size_t>(d.phi_stride) * (d.height + 2);
+        ASSERT_EQ(d.phi_q.size(), count) << what;
+        const std::int16_t* bq = b.phi_data;
+        const std::int16_t* dq = d.phi_data;
         // The fixed-point field: the same within the band, a smaller lower bound beyond.
-        for (std::size_t i = 0; i < d.phi_q.size(); ++i) {
-          if (d.phi_q[i] <= 16 * recon_detail::kFieldBandPx - 8) {
-            ASSERT_EQ(b.phi_q[i], d.phi_q[i]) << what << " element " << i;
+        for (std::size_t i = 0; i < count; ++i) {
+          if (dq[i] <= 16 * recon_detail::kFieldBandPx - 8) {
+            ASSERT_EQ(bq[i], dq[i]) << what << " element " << i;
           } else {
-            ASSERT_LE(b.phi_q[i], d.phi_q[i]) << what << " element " << i;
-            ASSERT_GE(b.phi_q[i], 16 * recon_detail::kFieldBandPx - 8) << what << " element " << i;
+            ASSERT_LE(bq[i], dq[i]) << what << " element " << i;
+            ASSERT_GE(bq[i], 16 * recon_detail::kFieldBandPx - 8) << what << " element " << i;
           }
         }
         // 1-Lipschitz between neighbours (what the margins and safe steps rely on), in 1/16 px.
         const int stride = b.phi_stride;
-        for (std::size_t i = 0; i + stride + 1 < b.phi_q.size(); ++i) {
-          if ((i + 1) % stride != 0) { ASSERT_LE(std::abs(b.phi_q[i] - b.phi_q[i + 1]), 17) << what; }
-          ASSERT_LE(std::abs(b.phi_q[i] - b.phi_q[i + stride]), 17) << what;
+        for (std::size_t i = 0; i + stride + 1 < count; ++i) {
+          if ((i + 1) % stride != 0) { ASSERT_LE(std::abs(bq[i] - bq[i + 1]), 17) << what; }
+          ASSERT_LE(std::abs(bq[i] - bq[i + stride]), 17) << what;
         }
         EXPECT_EQ(b.margin_out, d.margin_out) << what;
         EXPECT_EQ(b.margin_in, d.margin_in) << what;

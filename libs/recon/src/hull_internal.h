@@ -12,6 +12,7 @@
 #include <opencv2/core.hpp>
 #include <vector>
 
+#include "fvg/core/memory.h"
 #include "fvg/recon/visual_hull_test.h"
 
 namespace fvg {
@@ -43,25 +44,51 @@ struct HullView {
   int height = 0;
   Eigen::Matrix3d M;  // K R
   Eigen::Vector3d m;  // K t
-  cv::Mat mask;       // CV_8UC1 0/255, undistorted
+  cv::Mat mask;       // CV_8UC1 0/255, undistorted (in the arena when it fits)
   std::uint8_t frame_value = 255;  // the padded frame: 255 (object) unless kOutside
   cv::Mat phi;        // CV_32F (h+2) x (w+2), frame = policy; exact; empty until SignedDistanceField()
                       // asks for it (the banded construction, signed_field.h, keeps phi_q only)
   // Hot path copy of phi, fixed point (1/16 px, clamped to +-2047 px): half the memory of the
   // float field, so more of the 13 fields stays in cache. Exact inside the silhouette and up
   // to recon_detail::kFieldBandPx outside it; beyond, a 1-Lipschitz lower bound (signed_field.h).
+  // The banded construction puts it, the mask, the blurred patches and the outside set in the
+  // hull test's TableArena when they fit, else here and in their own matrices; the dense one
+  // always there.
   std::vector<std::int16_t, DefaultInitAllocator<std::int16_t>> phi_q;  // every element written when built
   const std::int16_t* phi_data = nullptr;
+  TableArena* arena = nullptr;  // the hull test's (Impl::arena), or none
+  // A CV_8UC1 matrix of `size` in the arena when it fits, else of its own.
+  cv::Mat ArenaBytes(cv::Size size) const {
+    auto* p = arena ? arena->AllocateArray<std::uint8_t>(size.area()) : nullptr;
+    return p ? cv::Mat(size, CV_8UC1, p) : cv::Mat(size, CV_8UC1);
+  }
   int phi_stride = 0;  // elements per row
-  // The mask (0/1) blurred, kSubpixel only, CV_32F on padded coordinates like phi, over the
-  // padded rectangle blurred_box (where Classify can read it: the whole padded image in the
-  // dense construction, the outline's band in the banded one). Padded (x, y) is element
-  // blurred_data[blurred_offset + y * blurred_stride + x].
-  cv::Mat blurred;
-  cv::Rect blurred_box;
-  const float* blurred_data = nullptr;
-  int blurred_stride = 0;
-  std::ptrdiff_t blurred_offset = 0;  // -(blurred_box.y * blurred_stride + blurred_box.x)
+  // The mask (0/1) blurred, kSubpixel only, CV_32F on padded coordinates like phi, kept on a
+  // few padded rectangles (patches) where Classify can read it: the whole padded image in the
+  // dense construction; in the banded one the outline's band, as the silhouette's box and strips
+  // along the image frame (their bounding box would be the whole image, four times the memory,
+  // which a new process pays in page faults). Overlapping patches hold the same values there.
+  struct BlurredPatch {
+    int x0 = 0, y0 = 0, x1 = 0, y1 = 0;  // padded pixels [x0, x1) x [y0, y1)
+    const float* data = nullptr;          // element (x0, y0)
+    int stride = 0;                       // elements per row
+    // Whether it holds padded pixels x..x+1, y..y+1 (a bilinear cell).
+    bool HoldsCell(int x, int y) const {
+      return static_cast<unsigned>(x - x0) < static_cast<unsigned>(x1 - 1 - x0) &&
+             static_cast<unsigned>(y - y0) < static_cast<unsigned>(y1 - 1 - y0);
+    }
+  };
+  std::vector<cv::Mat> blurred_storage;  // one CV_32F matrix per patch (the dense one: `blurred`)
+  std::vector<BlurredPatch> blurred_patches;  // the largest first
+  cv::Mat blurred;  // the dense construction's whole blurred image (empty in the banded one)
+  BlurredPatch blurred_main;  // a copy of the largest (the silhouette's), tried first
+  // The patch that holds padded pixels x..x+1, y..y+1 (a bilinear cell), or nullptr.
+  const BlurredPatch* BlurredCellPatch(int x, int y) const {
+    if (blurred_main.HoldsCell(x, y)) return &blurred_main;
+    for (const BlurredPatch& p : blurred_patches)
+      if (p.HoldsCell(x, y)) return &p;
+    return nullptr;
+  }
   double margin_out = 0.0;  // phi > margin_out: certainly outside (kSubpixel)
   double margin_in = 0.0;   // phi < -margin_in: certainly inside (kSubpixel)
   // Polar-table support (sphere compression; see visual_hull_test.cpp): every point the test
@@ -92,6 +119,7 @@ struct HullView {
 
 struct VisualHullTest::Impl {
   VisualHullTestOptions options;
+  std::shared_ptr<TableArena> arena;  // the views' large tables (banded construction)
   std::mutex float_field_mutex;  // SignedDistanceField() builds HullView::phi on first use
   std::vector<HullView> views;
   bool subpixel = true;
@@ -145,8 +173,11 @@ struct VisualHullTest::Impl {
       if (phi) *phi = value;
       if (value > view.margin_out) return ViewTest::kOutside;
       if (value < -view.margin_in) return ViewTest::kInside;
-      const float* b0 = view.blurred_data + (view.blurred_offset + static_cast<std::ptrdiff_t>(y0) * view.blurred_stride + x0);
-      const float* b1 = b0 + view.blurred_stride;
+      // The band holds every cell that the margins leave undecided.
+      const HullView::BlurredPatch* patch = view.BlurredCellPatch(x0, y0);
+      if (!patch) return value <= 0.0 ? ViewTest::kInside : ViewTest::kOutside;
+      const float* b0 = patch->data + (static_cast<std::ptrdiff_t>(y0 - patch->y0) * patch->stride + (x0 - patch->x0));
+      const float* b1 = b0 + patch->stride;
       const double ba = b0[0] + fx * (b0[1] - b0[0]);
       const double bb = b1[0] + fx * (b1[1] - b1[0]);
       return ba + fy * (bb - ba) >= 0.5 ? ViewTest::kInside : ViewTest::kOutside;

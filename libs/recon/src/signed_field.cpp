@@ -295,8 +295,13 @@ void BuildFieldsBanded(HullView& v, const cv::Mat& coverage, const cv::Mat& bina
 
   // ---- phi (fixed point) ----
   v.phi_stride = wp;
-  v.phi_q.clear();
-  v.phi_q.resize(static_cast<std::size_t>(wp) * hp);  // every element is written below
+  const std::size_t phi_count = static_cast<std::size_t>(wp) * hp;  // every element is written below
+  std::int16_t* const phi_q = [&] {
+    v.phi_q.clear();
+    if (std::int16_t* p = v.arena ? v.arena->AllocateArray<std::int16_t>(phi_count) : nullptr) return p;
+    v.phi_q.resize(phi_count);
+    return phi_q;
+  }();
   const cv::Rect image_box = cv::boundingRect(binary);
   const bool has_mask = image_box.area() > 0;
   const cv::Rect box(image_box.x + 1, image_box.y + 1, image_box.width, image_box.height);  // padded
@@ -319,7 +324,7 @@ void BuildFieldsBanded(HullView& v, const cv::Mat& coverage, const cv::Mat& bina
   const std::int16_t* bdx = box_dx.data();
   const std::int16_t* fdx = frame_dx.data();
   for (int y = 0; y < hp; ++y) {
-    std::int16_t* out = v.phi_q.data() + static_cast<std::size_t>(y) * wp;
+    std::int16_t* out = phi_q + static_cast<std::size_t>(y) * wp;
     const std::int16_t dy = clamp16(has_mask ? std::max(std::max(by0 - y, y - by1), 0) : far);
     const std::int16_t fy = clamp16(frame_is_object ? std::min(y, hp - 1 - y) : far);
     for (int x = 0; x < wp; ++x) {
@@ -369,7 +374,7 @@ void BuildFieldsBanded(HullView& v, const cv::Mat& coverage, const cv::Mat& bina
       } else {
         for (int k = 0; k < band_box.width; ++k) s2[k] = std::min(od[k], cap2);
       }
-      std::int16_t* out = v.phi_q.data() + static_cast<std::size_t>(y) * wp;
+      std::int16_t* out = phi_q + static_cast<std::size_t>(y) * wp;
       // Mask pixels off the frame lie in inside_box (the frame's are set below).
       const bool frame_row = y == 0 || y == hp - 1;
       const int* inside_row = !frame_row && y >= inside_box.y && y < inside_box.y + inside_box.height
@@ -388,7 +393,7 @@ void BuildFieldsBanded(HullView& v, const cv::Mat& coverage, const cv::Mat& bina
     // inside the image is background (it is not a mask pixel), so the distance is 1 (sqrt 2 at
     // the corners, whose 4-neighbours are frame).
     auto frame_pixel = [&](int x, int y) {
-      std::int16_t& out = v.phi_q[static_cast<std::size_t>(y) * wp + x];
+      std::int16_t& out = phi_q[static_cast<std::size_t>(y) * wp + x];
       if (!any_background) {
         out = -kQuantisedMax;
         return;
@@ -409,48 +414,41 @@ void BuildFieldsBanded(HullView& v, const cv::Mat& coverage, const cv::Mat& bina
       frame_pixel(wp - 1, y);
     }
   }
-  v.phi_data = v.phi_q.data();
+  v.phi_data = phi_q;
 
   // ---- band tiles ----
   // OpenCV's float Gaussian kernel: size round(8 sigma + 1) | 1. The band holds every pixel
   // within its radius + 3 px of a change (the margins reach at most about that far).
   const int kernel_radius = (static_cast<int>(std::lround(8.0 * sigma + 1.0)) | 1) / 2;
   const Band band = FindBand(coverage, frame_value, subpixel ? 1 + (kernel_radius + 3) / kTile : 1);
-  // Calls f(y, x0, x1) for the band pixels of padded row y (x in [x0, x1)), row-major.
-  auto for_band_rows = [&](int y_begin, int y_end, auto&& f) {
-    for (int y = y_begin; y < y_end; ++y)
-      for (const auto& [x0, x1] : band.runs[y / kTile]) f(y, x0, x1);
-  };
   // The padded rectangles of the band runs.
   std::vector<cv::Rect> run_rects;
   for (int ty = 0; ty < band.tiles_y; ++ty)
     for (const auto& [x0, x1] : band.runs[ty])
       run_rects.push_back(Clip(cv::Rect(x0, ty * kTile, x1 - x0, kTile), wp, hp));
 
-  cv::Rect blur_box;  // where the blurred mask is kept
+  // Per band run (in the order of run_rects): the blurred patch that holds it and its right
+  // and lower neighbours.
+  std::vector<const HullView::BlurredPatch*> run_patch(run_rects.size(), nullptr);
   if (subpixel) {
     // The blurred mask on the band only: elsewhere phi is beyond the margins (the mask is
     // constant within 16 px), so Classify, the margins and the sets below never read it there.
     // The unit mask is converted where the blur of the runs reads it (a kernel radius around).
     // Blurred on the runs grown by one pixel: the cells of band pixels read their right and
-    // lower neighbours. Stored over the rectangle that holds them (HullView::blurred_box).
+    // lower neighbours.
     std::vector<cv::Rect> blur_rects;
-    for (const cv::Rect& r : run_rects) {
-      blur_rects.push_back(Clip(cv::Rect(r.x - 1, r.y - 1, r.width + 2, r.height + 2), wp, hp));
-      blur_box = blur_box.area() > 0 ? (blur_box | blur_rects.back()) : blur_rects.back();
-    }
+    for (const cv::Rect& r : run_rects) blur_rects.push_back(Clip(cv::Rect(r.x - 1, r.y - 1, r.width + 2, r.height + 2), wp, hp));
+    const std::vector<cv::Rect> run_blur_rects = blur_rects;
     // Each rectangle is blurred from a copy of it and the kernel's reach around it (clipped
     // where the image ends, which BORDER_REPLICATE then continues as the whole image's blur does).
     const int reach = kernel_radius + 1;
     auto grown = [&](const cv::Rect& r) {
       return Clip(cv::Rect(r.x - reach, r.y - reach, r.width + 2 * reach, r.height + 2 * reach), wp, hp);
     };
-    v.blurred.create(std::max(blur_box.height, 1), std::max(blur_box.width, 1), CV_32F);
-    v.blurred_box = blur_box;
     // Rectangles merged while blurring their bounding box costs no more than blurring both, a
     // call costing about as much as blurring kBlurCallPx pixels (OpenCV builds its filter per
     // call; callgrind: ~20 k instructions a call, ~6 a pixel): a silhouette's band becomes its
-    // box, the frame's band a few strips. Overlaps are blurred twice to the same values.
+    // box, the frame's band a few strips. Each merged rectangle is one patch (HullView).
     constexpr double kBlurCallPx = 3000.0;
     auto cost = [&](const cv::Rect& r) { return grown(r).area() + kBlurCallPx; };
     for (bool merged = true; merged;) {
@@ -466,27 +464,49 @@ void BuildFieldsBanded(HullView& v, const cv::Mat& coverage, const cv::Mat& bina
           }
         }
     }
+    std::stable_sort(blur_rects.begin(), blur_rects.end(),
+                     [](const cv::Rect& a, const cv::Rect& b) { return a.area() > b.area(); });
+    v.blurred_storage.assign(blur_rects.size(), cv::Mat());
+    v.blurred_patches.assign(blur_rects.size(), HullView::BlurredPatch{});
     cv::Mat unit, blurred_around;
-    for (const cv::Rect& r : blur_rects) {
+    for (std::size_t i = 0; i < blur_rects.size(); ++i) {
+      const cv::Rect& r = blur_rects[i];
       const cv::Rect around = grown(r);
       PaddedPatch(coverage, frame_value, around).convertTo(unit, CV_32F, 1.0 / 255.0);
       cv::GaussianBlur(unit, blurred_around, cv::Size(0, 0), sigma, sigma, cv::BORDER_REPLICATE);
-      blurred_around(r - around.tl()).copyTo(v.blurred(r - blur_box.tl()));
+      float* table = v.arena ? v.arena->AllocateArray<float>(static_cast<std::size_t>(r.area())) : nullptr;
+      v.blurred_storage[i] = table ? cv::Mat(r.height, r.width, CV_32F, table) : cv::Mat(r.height, r.width, CV_32F);
+      blurred_around(r - around.tl()).copyTo(v.blurred_storage[i]);  // in place: same size and type
+      v.blurred_patches[i] = HullView::BlurredPatch{r.x, r.y, r.x + r.width, r.y + r.height,
+                                                    v.blurred_storage[i].ptr<float>(0),
+                                                    static_cast<int>(v.blurred_storage[i].step1())};
     }
-    v.blurred_data = v.blurred.ptr<float>(0);
-    v.blurred_stride = static_cast<int>(v.blurred.step1());
-    v.blurred_offset = -(static_cast<std::ptrdiff_t>(blur_box.y) * v.blurred_stride + blur_box.x);
+    if (!v.blurred_patches.empty()) v.blurred_main = v.blurred_patches.front();
+    for (std::size_t k = 0; k < run_rects.size(); ++k)
+      for (std::size_t i = 0; i < blur_rects.size() && !run_patch[k]; ++i)
+        if ((blur_rects[i] & run_blur_rects[k]) == run_blur_rects[k]) run_patch[k] = &v.blurred_patches[i];
   }
-  // Padded pixel (x, y) of the blurred mask (band pixels and their right and lower neighbours).
-  auto blurred_at = [&](int x, int y) -> const float& {
-    return v.blurred_data[v.blurred_offset + static_cast<std::ptrdiff_t>(y) * v.blurred_stride + x];
+  // Calls f(y, x0, x1, patch) for the band pixels of padded row y (x in [x0, x1)), row-major,
+  // with the blurred patch that holds them (subpixel).
+  std::vector<std::size_t> first_run_of_tile_row(band.tiles_y + 1, 0);
+  for (int ty = 0; ty < band.tiles_y; ++ty) first_run_of_tile_row[ty + 1] = first_run_of_tile_row[ty] + band.runs[ty].size();
+  auto for_band_patch_rows = [&](int y_begin, int y_end, auto&& f) {
+    for (int y = y_begin; y < y_end; ++y) {
+      const int ty = y / kTile;
+      std::size_t k = first_run_of_tile_row[ty];
+      for (const auto& [x0, x1] : band.runs[ty]) f(y, x0, x1, run_patch[k++]);
+    }
+  };
+  // Padded pixel (x, y) of the blurred mask in `patch`.
+  auto blurred_at = [](const HullView::BlurredPatch* patch, int x, int y) -> const float& {
+    return patch->data[static_cast<std::ptrdiff_t>(y - patch->y0) * patch->stride + (x - patch->x0)];
   };
   if (subpixel) {
     // Margins (see BuildFieldsDense): only band pixels can raise them above 0.
     // In 1/16 px (the maxima of phi_q / 16.0 are those of phi_q, divided by 16 exactly).
     int worst_out_q = 0, worst_in_q = 0;
-    for_band_rows(0, hp, [&](int y, int x0, int x1) {
-      RunMargins(v.phi_q.data() + static_cast<std::size_t>(y) * v.phi_stride + x0, &blurred_at(x0, y), x1 - x0,
+    for_band_patch_rows(0, hp, [&](int y, int x0, int x1, const HullView::BlurredPatch* patch) {
+      RunMargins(phi_q + static_cast<std::size_t>(y) * v.phi_stride + x0, &blurred_at(patch, x0, y), x1 - x0,
                  &worst_out_q, &worst_in_q);
     });
     v.margin_out = worst_out_q / 16.0 + 1.41421357 + 1.0 / 16.0 + 1e-6;
@@ -507,20 +527,20 @@ void BuildFieldsBanded(HullView& v, const cv::Mat& coverage, const cv::Mat& bina
       band_image_box.area() > 0
           ? Clip(cv::Rect(band_image_box.x - 2, band_image_box.y - 2, band_image_box.width + 4, band_image_box.height + 4), w, h)
           : cv::Rect();
-  cv::Mat in_set = binary(sets_box).clone(), out_set;
-  cv::bitwise_not(in_set, out_set);
+  cv::Mat in_set = binary(sets_box).clone(), out_set = v.ArenaBytes(sets_box.size());
+  cv::bitwise_not(in_set, out_set);  // in place: same size and type
   if (subpixel) {
     // phi_q / 16.0 < -margin_in  <=>  phi_q < ceil(-16 margin_in), and
     // phi_q / 16.0 > margin_out  <=>  phi_q > floor(16 margin_out) (scaling by 16 is exact).
     // Clamped to 16 bits, which changes no comparison: |phi_q| <= kQuantisedMax.
     const auto in_below = static_cast<std::int16_t>(std::max(std::ceil(-16.0 * v.margin_in), -32768.0));
     const auto out_above = static_cast<std::int16_t>(std::min(std::floor(16.0 * v.margin_out), 32767.0));
-    for_band_rows(1, hp - 1, [&](int py, int x0, int x1) {
+    for_band_patch_rows(1, hp - 1, [&](int py, int x0, int x1, const HullView::BlurredPatch* patch) {
       const int px0 = std::max(x0, 1), px1 = std::min(x1, wp - 1);
       if (px1 <= px0) return;
       std::uint8_t* irow = in_set.ptr<std::uint8_t>(py - 1 - sets_box.y) + (px0 - 1 - sets_box.x);
       std::uint8_t* orow = out_set.ptr<std::uint8_t>(py - 1 - sets_box.y) + (px0 - 1 - sets_box.x);
-      RunSets(v.phi_q.data() + static_cast<std::size_t>(py) * v.phi_stride + px0, &blurred_at(px0, py), px1 - px0,
+      RunSets(phi_q + static_cast<std::size_t>(py) * v.phi_stride + px0, &blurred_at(patch, px0, py), px1 - px0,
               in_below, out_above, irow, orow);
     });
     // Dilated over the whole box in one call: away from the band (16 px and more from a change
@@ -628,8 +648,10 @@ void BuildFieldsBanded(HullView& v, const cv::Mat& coverage, const cv::Mat& bina
       }
   }
   // Sub-cells the outline may cross: only cells with corners of both classes, all in the band.
-  for_band_rows(1, hp - 2, [&](int y, int x0, int x1) {
-    AppendContourCells(v.blurred, blur_box.tl(), y, std::max(x0, 1), std::min(x1, wp - 2), &v.contour_x, &v.contour_y);
+  for_band_patch_rows(1, hp - 2, [&](int y, int x0, int x1, const HullView::BlurredPatch* patch) {
+    AppendContourCells(v.blurred_storage[static_cast<std::size_t>(patch - v.blurred_patches.data())],
+                       cv::Point(patch->x0, patch->y0), y, std::max(x0, 1), std::min(x1, wp - 2), &v.contour_x,
+                       &v.contour_y);
   });
 }
 

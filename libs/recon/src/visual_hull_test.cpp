@@ -98,10 +98,10 @@ void BuildFieldsDense(HullView& v, const cv::Mat& coverage, const cv::Mat& binar
     padded_coverage.convertTo(unit, CV_32F, 1.0 / 255.0);
     cv::GaussianBlur(unit, v.blurred, cv::Size(0, 0), sigma, sigma,
                      cv::BORDER_REPLICATE);
-    v.blurred_box = cv::Rect(0, 0, v.blurred.cols, v.blurred.rows);
-    v.blurred_data = v.blurred.ptr<float>(0);
-    v.blurred_stride = static_cast<int>(v.blurred.step1());
-    v.blurred_offset = 0;
+    v.blurred_storage = {v.blurred};
+    v.blurred_patches = {HullView::BlurredPatch{0, 0, v.blurred.cols, v.blurred.rows, v.blurred.ptr<float>(0),
+                                                 static_cast<int>(v.blurred.step1())}};
+    v.blurred_main = v.blurred_patches.front();
     // Margins: bilinear phi at q > m implies every corner's phi > m - sqrt(2) (phi is
     // 1-Lipschitz on centres at most sqrt(2) apart), so m = sqrt(2) + the largest phi of a
     // centre whose blurred class is "inside" while phi says outside (and vice versa).
@@ -212,6 +212,19 @@ VisualHullTest::VisualHullTest(std::vector<Camera> cameras, const std::vector<cv
   const bool frame_is_object = options.outside_image != OutsideImagePolicy::kOutside;
   const std::uint8_t frame_value = frame_is_object ? 255 : 0;
   impl_->views.resize(cameras.size());
+  if (!options.dense_fields) {
+    // Room for every view's fixed-point field, at most a blurred mask over the whole padded
+    // image (the patches are less), the mask and the outside set, each rounded up to the
+    // arena's alignment.
+    std::size_t capacity = 0;
+    for (const cv::Mat& m : masks) {
+      const std::size_t padded = static_cast<std::size_t>(m.cols + 2) * (m.rows + 2);
+      // + the mask and the outside set (bytes, at most the image)
+      capacity += padded * (sizeof(std::int16_t) + sizeof(float) + 2) + 64 * TableArena::kAlignment;
+    }
+    impl_->arena = TableArena::Acquire(capacity);
+    for (HullView& v : impl_->views) v.arena = impl_->arena.get();
+  }
   for (std::size_t i = 0; i < cameras.size(); ++i) {
     const Camera& cam = cameras[i];
     Require(cam.IsValid(&why), "visual hull: camera " + std::to_string(i) + ": ", why);
@@ -233,7 +246,11 @@ VisualHullTest::VisualHullTest(std::vector<Camera> cameras, const std::vector<cv
     v.camera = cam;
     v.width = in.cols;
     v.height = in.rows;
-    cv::Mat coverage = options.mask_is_coverage ? in : cv::Mat(in > 0);  // read only
+    cv::Mat coverage = in;  // read only
+    if (!options.mask_is_coverage) {
+      coverage = v.ArenaBytes(in.size());
+      cv::compare(in, 0, coverage, cv::CMP_GT);  // in place: same size and type
+    }
     if (cam.intrinsics.HasDistortion()) coverage = UndistortMask(coverage, cam.intrinsics, frame_value);
     // A binary mask's coverage is already 0/255 (its object: >= 128).
     const cv::Mat binary = options.mask_is_coverage ? cv::Mat(coverage >= 128) : coverage;

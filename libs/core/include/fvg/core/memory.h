@@ -1,5 +1,9 @@
 #pragma once
-// How the process's heap treats freed memory (glibc malloc).
+// How the process gets and keeps memory: glibc malloc's treatment of freed memory, and arenas
+// for large tables.
+#include <atomic>
+#include <cstddef>
+#include <memory>
 
 namespace fvg {
 
@@ -13,5 +17,51 @@ namespace fvg {
 // environment leaves malloc as it is. Without glibc it does nothing. Returns whether the
 // settings are in effect (glibc, and not left as they are).
 bool RetainFreedMemory();
+
+// Memory for large tables that are built once and then read many times (the hull test's
+// per-view fields): one reserved address range handed out by a thread-safe bump allocator.
+//  - On Linux the range asks for transparent huge pages (MADV_HUGEPAGE), so a new process
+//    faults its tables in 2 MB at a time instead of 4 kB: on the 2-core VM this project is
+//    measured on, first touching 32 MB took 30-44 ms that way against 86-112 ms, and the hull
+//    test's tables are 15-20 MB for 13 views of 640x480. Where the kernel offers none, the
+//    range is ordinary memory.
+//  - An arena whose owners are gone is kept (at most two, each up to kMaxPooledBytes) and handed
+//    to the next Acquire that fits, whose tables then land on pages already in memory (as
+//    RetainFreedMemory does for malloc): a loop of set-ups faults nothing in after the first.
+// Memory is handed out, never given back one piece at a time: the arena is reused whole.
+class TableArena {
+ public:
+  static constexpr std::size_t kAlignment = 64;
+  static constexpr std::size_t kMaxPooledBytes = std::size_t{256} << 20;
+
+  // An arena of at least `capacity` bytes (reserved, not touched), empty. Thread-safe.
+  static std::shared_ptr<TableArena> Acquire(std::size_t capacity);
+
+  // `bytes` aligned to kAlignment, or nullptr when the rest of the arena is too small (the
+  // caller then allocates elsewhere). Thread-safe.
+  void* Allocate(std::size_t bytes);
+  template <class T>
+  T* AllocateArray(std::size_t count) {
+    return static_cast<T*>(Allocate(count * sizeof(T)));
+  }
+
+  std::size_t Capacity() const { return capacity_; }
+  std::size_t Used() const { return used_.load(std::memory_order_relaxed); }
+  // Whether the range asked the kernel for huge pages (and it accepted the request).
+  bool HugePages() const { return huge_pages_; }
+
+  TableArena(const TableArena&) = delete;
+  TableArena& operator=(const TableArena&) = delete;
+  ~TableArena();
+
+ private:
+  explicit TableArena(std::size_t capacity);
+  friend struct TableArenaPool;
+  std::byte* base_ = nullptr;
+  std::size_t capacity_ = 0;
+  bool mapped_ = false;  // base_ from mmap (else from operator new)
+  bool huge_pages_ = false;
+  std::atomic<std::size_t> used_{0};
+};
 
 }  // namespace fvg
