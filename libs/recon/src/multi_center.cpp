@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <mutex>
 #include <sstream>
 
 #include <tbb/blocked_range.h>
@@ -43,6 +44,11 @@ struct MultiCenterCompression::Impl {
     std::vector<Eigen::Vector3d> inner;  // hidden points: the first point inside, near the surface
     std::vector<double> chord;           // hidden points: inside run from `inner` toward the centre
     std::size_t covered = 0;
+    // Bumped whenever what the merged surface shows of this grid changes (a compression step,
+    // its classification); its normals are kept for that revision (Snapshot).
+    std::uint64_t revision = 0;
+    mutable std::uint64_t normals_revision = ~std::uint64_t{0};
+    mutable std::vector<Eigen::Vector3d> normals;
   };
 
   std::shared_ptr<const VisualHullTest> hull;
@@ -56,6 +62,7 @@ struct MultiCenterCompression::Impl {
   MultiCenterSummary summary;
   std::vector<std::uint8_t> main_covered;  // main-grid hidden point represented by a further centre
   std::shared_ptr<const SurfaceTopology> topology;  // blocks (stitched once finished)
+  mutable std::mutex snapshot_mutex;  // Snapshot() fills the grids' normal caches
 
   void AddGrid(const Eigen::Vector3d& center, double radius) {
     Grid g;
@@ -170,6 +177,7 @@ struct MultiCenterCompression::Impl {
         std::plus<>());
     summary.projections_tested += reads;
     g.classified = true;
+    ++g.revision;
     if (index == 0) {
       main_covered.assign(per_grid, 0);
     } else {
@@ -405,6 +413,7 @@ bool MultiCenterCompression::StepOnce() {
   ++m.iteration;
   if (!g.compression->Done()) {
     g.compression->Step();
+    ++g.revision;
     if (!m.coverage.enabled && g.compression->Done()) m.Finish();
     return !m.finished;
   }
@@ -434,6 +443,7 @@ bool MultiCenterCompression::Done() const { return impl_->finished; }
 
 std::shared_ptr<const SurfaceSnapshot> MultiCenterCompression::Snapshot() const {
   const Impl& m = *impl_;
+  const std::lock_guard<std::mutex> lock(m.snapshot_mutex);
   auto s = std::make_shared<SurfaceSnapshot>();
   s->iteration = m.iteration;
   s->final = m.finished;
@@ -450,14 +460,22 @@ std::shared_ptr<const SurfaceSnapshot> MultiCenterCompression::Snapshot() const 
     std::vector<Eigen::Vector3d> local(m.per_grid);
     for (std::size_t b = 0; b < m.grids.size(); ++b) {
       const std::size_t base = b * m.per_grid;
-      for (std::size_t i = 0; i < m.per_grid; ++i) {
-        usable[i] = s->states[base + i] == PointState::kFixed;
-        local[i] = s->positions[base + i];
+      const Impl::Grid& g = m.grids[b];
+      // A grid whose merged points are as at the last snapshot has the same normals (they
+      // depend on its own points alone): computed once per revision.
+      if (g.normals_revision != g.revision) {
+        for (std::size_t i = 0; i < m.per_grid; ++i) {
+          usable[i] = s->states[base + i] == PointState::kFixed;
+          local[i] = s->positions[base + i];
+        }
+        g.normals.resize(m.per_grid);
+        for (std::size_t i = 0; i < m.per_grid; ++i) {
+          const Eigen::Vector3d& radial = blocks.directions[i];
+          g.normals[i] = usable[i] ? GridNormal(blocks, local, static_cast<int>(i), usable, radial) : radial;
+        }
+        g.normals_revision = g.revision;
       }
-      for (std::size_t i = 0; i < m.per_grid; ++i) {
-        const Eigen::Vector3d& radial = blocks.directions[i];
-        s->normals[base + i] = usable[i] ? GridNormal(blocks, local, static_cast<int>(i), usable, radial) : radial;
-      }
+      std::copy(g.normals.begin(), g.normals.end(), s->normals.begin() + static_cast<std::ptrdiff_t>(base));
     }
   }
   return s;
