@@ -173,6 +173,35 @@ TEST(SignedField, BandedFieldsMatchTheDenseReference) {
         EXPECT_EQ(outside_set_differs, 0) << what;
         // The float field is the exact one in both.
         EXPECT_EQ(cv::countNonZero(banded.SignedDistanceField(0) != dense.SignedDistanceField(0)), 0) << what;
+        // Built without an arena (what a view gets when the hull test's arena is full), the
+        // banded tables are the same.
+        if (name != "coverage") {
+          HullView own;
+          own.width = mask.cols;
+          own.height = mask.rows;
+          const cv::Mat binary = mask > 0;
+          recon_detail::BuildFieldsBanded(own, binary, binary, policy == OutsideImagePolicy::kOutside ? 0 : 255,
+                                          boundary == SilhouetteBoundary::kSubpixel, sigma);
+          ASSERT_EQ(own.arena, nullptr);
+          ASSERT_EQ(own.phi_q.size(), count) << what;
+          for (std::size_t i = 0; i < count; ++i) ASSERT_EQ(own.phi_data[i], bq[i]) << what << " element " << i;
+          EXPECT_EQ(own.margin_out, b.margin_out) << what;
+          EXPECT_EQ(own.contour_x, b.contour_x) << what;
+          EXPECT_EQ(own.boundary_px, b.boundary_px) << what;
+          ASSERT_EQ(own.blurred_patches.size(), b.blurred_patches.size()) << what;
+          for (std::size_t k = 0; k < own.blurred_patches.size(); ++k) {
+            const HullView::BlurredPatch& p = own.blurred_patches[k];
+            const HullView::BlurredPatch& q = b.blurred_patches[k];
+            ASSERT_TRUE(p.x0 == q.x0 && p.y0 == q.y0 && p.x1 == q.x1 && p.y1 == q.y1) << what;
+            for (int y = 0; y < p.y1 - p.y0; ++y)
+              for (int x = 0; x < p.x1 - p.x0; ++x)
+                ASSERT_EQ(p.data[y * p.stride + x], q.data[y * q.stride + x]) << what;
+          }
+          ASSERT_EQ(own.outside_set_box, b.outside_set_box) << what;
+          if (!b.outside_set.empty()) {
+            EXPECT_EQ(cv::countNonZero(own.outside_set != b.outside_set), 0) << what;
+          }
+        }
         // Every image point is classified alike (the blurred mask where it is read).
         std::mt19937 rng(5);
         std::uniform_real_distribution<double> u(-0.5, 159.5), v(-0.5, 119.5);

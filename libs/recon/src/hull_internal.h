@@ -84,11 +84,10 @@ struct HullView {
   BlurredPatch blurred_main;  // a copy of the largest (the silhouette's), tried first
   // The patch that holds padded pixels x..x+1, y..y+1 (a bilinear cell), or nullptr.
   const BlurredPatch* BlurredCellPatch(int x, int y) const {
-    if (blurred_main.HoldsCell(x, y)) return &blurred_main;
-    for (const BlurredPatch& p : blurred_patches)
-      if (p.HoldsCell(x, y)) return &p;
-    return nullptr;
+    return blurred_main.HoldsCell(x, y) ? &blurred_main : OtherBlurredCellPatch(x, y);
   }
+  // The same among the other patches (out of line: it keeps Classify small enough to inline).
+  const BlurredPatch* OtherBlurredCellPatch(int x, int y) const;
   double margin_out = 0.0;  // phi > margin_out: certainly outside (kSubpixel)
   double margin_in = 0.0;   // phi < -margin_in: certainly inside (kSubpixel)
   // Polar-table support (sphere compression; see visual_hull_test.cpp): every point the test
@@ -150,7 +149,8 @@ struct VisualHullTest::Impl {
 
   // Classifies a homogeneous image point h = M X + m (h.z = depth) in view v; *phi gets the
   // signed distance (pixels) when the result is kInside/kOutside.
-  ViewTest Classify(const HullView& view, const Eigen::Vector3d& h, double* phi) const {
+  // Always inlined: it is the innermost call of every march and carve.
+  [[gnu::always_inline]] ViewTest Classify(const HullView& view, const Eigen::Vector3d& h, double* phi) const {
     if (!(h.z() > 1e-12)) return ViewTest::kBehind;
     const double inv = 1.0 / h.z();
     const double u = h.x() * inv;

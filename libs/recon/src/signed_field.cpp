@@ -300,7 +300,7 @@ void BuildFieldsBanded(HullView& v, const cv::Mat& coverage, const cv::Mat& bina
     v.phi_q.clear();
     if (std::int16_t* p = v.arena ? v.arena->AllocateArray<std::int16_t>(phi_count) : nullptr) return p;
     v.phi_q.resize(phi_count);
-    return phi_q;
+    return v.phi_q.data();
   }();
   const cv::Rect image_box = cv::boundingRect(binary);
   const bool has_mask = image_box.area() > 0;

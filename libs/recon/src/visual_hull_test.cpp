@@ -61,6 +61,12 @@ bool VisualHullTestOptions::Check(std::string* why) const {
   return true;
 }
 
+const HullView::BlurredPatch* HullView::OtherBlurredCellPatch(int x, int y) const {
+  for (const BlurredPatch& p : blurred_patches)
+    if (p.HoldsCell(x, y)) return &p;
+  return nullptr;
+}
+
 namespace {
 
 // Resamples a mask of a distorted camera into the ideal pinhole image with the same K.
