@@ -226,6 +226,13 @@ TEST(WrenchQualityTest, NormalMarginNarrowsTheFrictionCones) {
       const WrenchQuality q = EvaluateWrenchQuality(p, n, c, options);
       EXPECT_EQ(q.force_closure, beta_deg < alpha_deg) << "beta " << beta_deg;
       EXPECT_EQ(q.robust_force_closure, beta_deg < alpha_deg - margin_deg) << "beta " << beta_deg << " margin " << margin_deg;
+      // Both hulls at once: the same result.
+      const WrenchQuality both = EvaluateWrenchQuality(p, n, c, options, /*concurrent_hulls=*/true);
+      EXPECT_EQ(both.force_closure, q.force_closure);
+      EXPECT_EQ(both.robust_force_closure, q.robust_force_closure) << "beta " << beta_deg << " margin " << margin_deg;
+      EXPECT_EQ(both.epsilon_l1, q.epsilon_l1);
+      EXPECT_EQ(both.hull_facets, q.hull_facets);
+      EXPECT_EQ(both.message, q.message);
       EXPECT_EQ(q.normal_margin_deg, margin_deg);
       // The margin changes only the robust test: epsilon is that of the given cones.
       WrenchQualityOptions plain = options;

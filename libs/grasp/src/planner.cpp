@@ -164,7 +164,8 @@ std::string Grasp::RejectionName() const { return rejection ? ToString(*rejectio
 
 namespace {
 
-void FillWrench(Grasp* grasp, const SurfaceSnapshot& surface, const WrenchQualityOptions& options) {
+void FillWrench(Grasp* grasp, const SurfaceSnapshot& surface, const WrenchQualityOptions& options,
+                bool concurrent_hulls = false) {
   grasp->wrench = WrenchQuality{};
   grasp->wrench.torque_scale = options.torque_scale;
   std::vector<Eigen::Vector3d> positions, normals;
@@ -176,7 +177,7 @@ void FillWrench(Grasp* grasp, const SurfaceSnapshot& surface, const WrenchQualit
     positions.push_back(c.position);
     normals.push_back(c.normal);
   }
-  grasp->wrench = EvaluateWrenchQuality(positions, normals, surface.center, options);
+  grasp->wrench = EvaluateWrenchQuality(positions, normals, surface.center, options, concurrent_hulls);
 }
 
 // Mean distance between grid neighbours that are both usable, over the first 4000 such pairs
@@ -224,7 +225,8 @@ struct LocalGraspPlanner::Impl {
   void Score(Grasp* grasp, const SurfaceSnapshot& s) {
     const WrenchQualityOptions wrench = ScaledWrenchOptions(options.wrench, s);
     result.torque_scale = wrench.torque_scale;
-    FillWrench(grasp, s, wrench);
+    // On the final surface nothing else runs: both hulls at once.
+    FillWrench(grasp, s, wrench, s.final);
   }
 };
 

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "fvg/core/error.h"
+#include "fvg/core/parallel.h"
 #include "fvg/grasp/quality.h"
 
 extern "C" {
@@ -67,7 +68,9 @@ WrenchQuality HullQuality(const Eigen::MatrixXd& wrenches) {
 
   qhT qh_storage;
   qhT* qh = &qh_storage;
-  FILE* sink = std::fopen("/dev/null", "w");  // qhull reports errors there, we report our own
+  // qhull reports errors there, we report our own; opened once (stdio locks its writes), not per
+  // hull (an open and a close each time).
+  static FILE* const sink = std::fopen("/dev/null", "w");
   qh_zero(qh, sink);
   // No "Qt": triangulating the merged facets only splits each into simplices on the same
   // hyperplane, so epsilon and closure are the same, at 1.7x the time (24 wrenches: 2.3 against
@@ -94,7 +97,6 @@ WrenchQuality HullQuality(const Eigen::MatrixXd& wrenches) {
   qh_freeqhull(qh, !qh_ALL);
   int curlong = 0, totlong = 0;
   qh_memfreeshort(qh, &curlong, &totlong);
-  if (sink) std::fclose(sink);
   return quality;
 }
 
@@ -102,20 +104,32 @@ WrenchQuality HullQuality(const Eigen::MatrixXd& wrenches) {
 
 WrenchQuality EvaluateWrenchQuality(const std::vector<Eigen::Vector3d>& positions,
                                     const std::vector<Eigen::Vector3d>& normals,
-                                    const Eigen::Vector3d& torque_origin, const WrenchQualityOptions& options) {
+                                    const Eigen::Vector3d& torque_origin, const WrenchQualityOptions& options,
+                                    bool concurrent_hulls) {
   std::string why;
   Require(options.Check(&why), "wrench quality: ", why);
-  WrenchQuality quality = HullQuality(PrimitiveWrenches(positions, normals, torque_origin, options));
+  WrenchQualityOptions narrowed = options;
+  const double half_angle = std::atan(options.friction) - options.normal_margin_deg * M_PI / 180.0;
+  narrowed.friction = half_angle > 0.0 ? std::tan(half_angle) : 0.0;
+  const bool robust_test = options.normal_margin_deg > 0.0 && narrowed.friction > 0.0;
+  WrenchQuality quality;
+  bool narrowed_closure = false;
+  if (concurrent_hulls && robust_test) {
+    ForEachInParallel(2, [&](std::size_t k) {
+      if (k == 0)
+        quality = HullQuality(PrimitiveWrenches(positions, normals, torque_origin, options));
+      else
+        narrowed_closure = HullQuality(PrimitiveWrenches(positions, normals, torque_origin, narrowed)).force_closure;
+    });
+  } else {
+    quality = HullQuality(PrimitiveWrenches(positions, normals, torque_origin, options));
+    if (quality.force_closure && robust_test)
+      narrowed_closure = HullQuality(PrimitiveWrenches(positions, normals, torque_origin, narrowed)).force_closure;
+  }
   quality.torque_scale = options.torque_scale;
   quality.normal_margin_deg = options.normal_margin_deg;
   quality.robust_force_closure = quality.force_closure;
-  if (quality.force_closure && options.normal_margin_deg > 0.0) {
-    WrenchQualityOptions narrowed = options;
-    const double half_angle = std::atan(options.friction) - options.normal_margin_deg * M_PI / 180.0;
-    narrowed.friction = half_angle > 0.0 ? std::tan(half_angle) : 0.0;
-    quality.robust_force_closure =
-        narrowed.friction > 0.0 && HullQuality(PrimitiveWrenches(positions, normals, torque_origin, narrowed)).force_closure;
-  }
+  if (quality.force_closure && options.normal_margin_deg > 0.0) quality.robust_force_closure = robust_test && narrowed_closure;
   return quality;
 }
 

@@ -94,10 +94,13 @@ struct WrenchQuality {
 // wrenches w = (f, (p - origin) x f / torque_scale), each edge with unit normal component
 // (so the hull is the set of wrenches reachable with normal forces summing to at most 1).
 // options.torque_scale must be positive (throws fvg::Error otherwise).
+// `concurrent_hulls`: with a normal margin, the narrowed cones' hull is built on another core
+// while the first is (and dropped when the grasp is not force closure): the same result in
+// about half the wall time, for a caller whose other core is idle (the planner's last score).
 WrenchQuality EvaluateWrenchQuality(const std::vector<Eigen::Vector3d>& positions,
                                     const std::vector<Eigen::Vector3d>& normals,
                                     const Eigen::Vector3d& torque_origin,
-                                    const WrenchQualityOptions& options = {});
+                                    const WrenchQualityOptions& options = {}, bool concurrent_hulls = false);
 
 // The primitive wrenches (6 x (n * cone_edges)), exposed for tests and figures.
 Eigen::MatrixXd PrimitiveWrenches(const std::vector<Eigen::Vector3d>& positions,
