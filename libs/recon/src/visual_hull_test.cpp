@@ -69,20 +69,6 @@ const HullView::BlurredPatch* HullView::OtherBlurredCellPatch(int x, int y) cons
 
 namespace {
 
-// Under AddressSanitizer the views' tables are allocations of their own, which it guards (pieces
-// of one arena would overrun into each other unseen).
-#if defined(__SANITIZE_ADDRESS__)
-constexpr bool kAddressSanitizer = true;
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-constexpr bool kAddressSanitizer = true;
-#else
-constexpr bool kAddressSanitizer = false;
-#endif
-#else
-constexpr bool kAddressSanitizer = false;
-#endif
-
 // Resamples a mask of a distorted camera into the ideal pinhole image with the same K.
 cv::Mat UndistortMask(const cv::Mat& mask, const CameraIntrinsics& c, std::uint8_t outside_value) {
   cv::Mat K = (cv::Mat_<double>(3, 3) << c.fx, 0, c.cx, 0, c.fy, c.cy, 0, 0, 1);
@@ -232,7 +218,9 @@ VisualHullTest::VisualHullTest(std::vector<Camera> cameras, const std::vector<cv
   const bool frame_is_object = options.outside_image != OutsideImagePolicy::kOutside;
   const std::uint8_t frame_value = frame_is_object ? 255 : 0;
   impl_->views.resize(cameras.size());
-  if (!options.dense_fields && !kAddressSanitizer) {
+  // Under a sanitizer's allocator the tables are allocations of their own, which it guards
+  // (pieces of one arena would overrun into each other unseen).
+  if (!options.dense_fields && !kSanitizerAllocator) {
     // Room for every view's fixed-point field, at most a blurred mask over the whole padded
     // image (the patches are less), the mask and the outside set, each rounded up to the
     // arena's alignment.

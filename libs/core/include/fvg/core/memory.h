@@ -7,6 +7,20 @@
 
 namespace fvg {
 
+// Whether a sanitizer's allocator (AddressSanitizer, MemorySanitizer) replaces malloc in this
+// build: it ignores malloc's parameters, and it guards each allocation of its own.
+#if defined(__SANITIZE_ADDRESS__)
+inline constexpr bool kSanitizerAllocator = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(memory_sanitizer)
+inline constexpr bool kSanitizerAllocator = true;
+#else
+inline constexpr bool kSanitizerAllocator = false;
+#endif
+#else
+inline constexpr bool kSanitizerAllocator = false;
+#endif
+
 // Keeps freed memory in the process for the next allocation instead of handing it back to the
 // kernel: allocations up to 32 MB come from the heap (not a mapping of their own, unmapped on
 // free), and a heap is trimmed only when more than 128 MB at its top are free. The hull test
