@@ -42,6 +42,7 @@ TEST(Memory, FreedBuffersStayInTheProcess) {
 // Pieces are aligned, disjoint and inside the arena, and the arena refuses what does not fit.
 TEST(TableArena, HandsOutAlignedDisjointPiecesUntilFull) {
   const auto arena = TableArena::Acquire(3u << 20);
+  if (arena->Capacity() == 0) GTEST_SKIP() << "no address range can be reserved here (the hull test then allocates per view)";
   ASSERT_GE(arena->Capacity(), 3u << 20);
   EXPECT_EQ(arena->Used(), 0u);
   auto* a = static_cast<std::uint8_t*>(arena->Allocate(100));
@@ -66,6 +67,7 @@ TEST(TableArena, HandsOutAlignedDisjointPiecesUntilFull) {
 // intact afterwards).
 TEST(TableArena, ConcurrentAllocationsDoNotOverlap) {
   const auto arena = TableArena::Acquire(8u << 20);
+  if (arena->Capacity() == 0) GTEST_SKIP() << "no address range can be reserved here";
   constexpr int kThreads = 4, kPieces = 200;
   std::vector<std::vector<std::pair<std::uint8_t*, std::size_t>>> pieces(kThreads);
   std::vector<std::thread> threads;
@@ -97,6 +99,7 @@ TEST(TableArena, ReleasedArenaIsHandedToTheNextRequest) {
   std::uintptr_t first = 0;
   {
     const auto arena = TableArena::Acquire(5u << 20);
+    if (arena->Capacity() == 0) GTEST_SKIP() << "no address range can be reserved here";
     auto* p = static_cast<std::uint8_t*>(arena->Allocate(1000));
     ASSERT_NE(p, nullptr);
     first = reinterpret_cast<std::uintptr_t>(p);

@@ -60,21 +60,20 @@ TableArena::TableArena(std::size_t capacity) {
     return;
   }
 #endif
-  base_ = static_cast<std::byte*>(::operator new(capacity_, std::align_val_t{kAlignment}));
+  // No reserved range (not Linux, or the mapping was refused, e.g. under strict overcommit):
+  // an empty arena, whose users allocate on their own.
+  capacity_ = 0;
 }
 
 TableArena::~TableArena() {
 #if defined(__linux__)
-  if (mapped_) {
-    munmap(base_, capacity_);
-    return;
-  }
+  if (mapped_) munmap(base_, capacity_);
 #endif
-  ::operator delete(base_, std::align_val_t{kAlignment});
 }
 
 void* TableArena::Allocate(std::size_t bytes) {
   const std::size_t size = (std::max(bytes, std::size_t{1}) + kAlignment - 1) / kAlignment * kAlignment;
+  if (capacity_ == 0) return nullptr;
   std::size_t offset = used_.load(std::memory_order_relaxed);
   do {
     if (size > capacity_ - offset) return nullptr;

@@ -38,7 +38,8 @@ bool RetainFreedMemory();
 //    faults its tables in 2 MB at a time instead of 4 kB: on the 2-core VM this project is
 //    measured on, first touching 32 MB took 30-44 ms that way against 86-112 ms, and the hull
 //    test's tables are 15-20 MB for 13 views of 640x480. Where the kernel offers none, the
-//    range is ordinary memory.
+//    range is ordinary memory; where no range can be reserved (not Linux, strict overcommit)
+//    the arena is empty (Capacity() 0) and its users allocate on their own.
 //  - An arena whose owners are gone is kept (at most two, each up to kMaxPooledBytes) and handed
 //    to the next Acquire that fits, whose tables then land on pages already in memory (as
 //    RetainFreedMemory does for malloc): a loop of set-ups faults nothing in after the first.
@@ -73,7 +74,7 @@ class TableArena {
   friend struct TableArenaPool;
   std::byte* base_ = nullptr;
   std::size_t capacity_ = 0;
-  bool mapped_ = false;  // base_ from mmap (else from operator new)
+  bool mapped_ = false;  // base_ from mmap (else the arena is empty)
   bool huge_pages_ = false;
   std::atomic<std::size_t> used_{0};
 };
