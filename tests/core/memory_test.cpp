@@ -42,7 +42,8 @@ TEST(Memory, FreedBuffersStayInTheProcess) {
 // Pieces are aligned, disjoint and inside the arena, and the arena refuses what does not fit.
 TEST(TableArena, HandsOutAlignedDisjointPiecesUntilFull) {
   const auto arena = TableArena::Acquire(3u << 20);
-  if (arena->Capacity() == 0) GTEST_SKIP() << "no address range can be reserved here (the hull test then allocates per view)";
+  if (arena->Capacity() == 0)
+    GTEST_SKIP() << "no address range can be reserved here (the hull test then allocates per view)";
   ASSERT_GE(arena->Capacity(), 3u << 20);
   EXPECT_EQ(arena->Used(), 0u);
   auto* a = static_cast<std::uint8_t*>(arena->Allocate(100));

@@ -129,7 +129,8 @@ WrenchQuality EvaluateWrenchQuality(const std::vector<Eigen::Vector3d>& position
   quality.torque_scale = options.torque_scale;
   quality.normal_margin_deg = options.normal_margin_deg;
   quality.robust_force_closure = quality.force_closure;
-  if (quality.force_closure && options.normal_margin_deg > 0.0) quality.robust_force_closure = robust_test && narrowed_closure;
+  if (quality.force_closure && options.normal_margin_deg > 0.0)
+    quality.robust_force_closure = robust_test && narrowed_closure;
   return quality;
 }
 

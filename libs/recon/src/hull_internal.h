@@ -56,13 +56,13 @@ struct HullView {
   // always there.
   std::vector<std::int16_t, DefaultInitAllocator<std::int16_t>> phi_q;  // every element written when built
   const std::int16_t* phi_data = nullptr;
+  int phi_stride = 0;  // elements per row
   TableArena* arena = nullptr;  // the hull test's (Impl::arena), or none
   // A CV_8UC1 matrix of `size` in the arena when it fits, else of its own.
   cv::Mat ArenaBytes(cv::Size size) const {
     auto* p = arena ? arena->AllocateArray<std::uint8_t>(size.area()) : nullptr;
     return p ? cv::Mat(size, CV_8UC1, p) : cv::Mat(size, CV_8UC1);
   }
-  int phi_stride = 0;  // elements per row
   // The mask (0/1) blurred, kSubpixel only, CV_32F on padded coordinates like phi, kept on a
   // few padded rectangles (patches) where Classify can read it: the whole padded image in the
   // dense construction; in the banded one the outline's band, as the silhouette's box and strips
@@ -173,7 +173,8 @@ struct VisualHullTest::Impl {
       if (phi) *phi = value;
       if (value > view.margin_out) return ViewTest::kOutside;
       if (value < -view.margin_in) return ViewTest::kInside;
-      // The band holds every cell that the margins leave undecided.
+      // The band's patches hold every cell that the margins leave undecided (the fallback to
+      // the sign of phi is for a cell outside them, which the construction does not leave).
       const HullView::BlurredPatch* patch = view.BlurredCellPatch(x0, y0);
       if (!patch) return value <= 0.0 ? ViewTest::kInside : ViewTest::kOutside;
       const float* b0 = patch->data + (static_cast<std::ptrdiff_t>(y0 - patch->y0) * patch->stride + (x0 - patch->x0));

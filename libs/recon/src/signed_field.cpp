@@ -6,6 +6,8 @@
 #include <opencv2/imgproc.hpp>
 #include <vector>
 
+#include "fvg/core/error.h"
+
 namespace fvg::recon_detail {
 
 void SquaredDistanceTransform(const cv::Mat& feature, cv::Mat* out, int cap) {
@@ -437,7 +439,8 @@ void BuildFieldsBanded(HullView& v, const cv::Mat& coverage, const cv::Mat& bina
     // Blurred on the runs grown by one pixel: the cells of band pixels read their right and
     // lower neighbours.
     std::vector<cv::Rect> blur_rects;
-    for (const cv::Rect& r : run_rects) blur_rects.push_back(Clip(cv::Rect(r.x - 1, r.y - 1, r.width + 2, r.height + 2), wp, hp));
+    for (const cv::Rect& r : run_rects)
+      blur_rects.push_back(Clip(cv::Rect(r.x - 1, r.y - 1, r.width + 2, r.height + 2), wp, hp));
     const std::vector<cv::Rect> run_blur_rects = blur_rects;
     // Each rectangle is blurred from a copy of it and the kernel's reach around it (clipped
     // where the image ends, which BORDER_REPLICATE then continues as the whole image's blur does).
@@ -485,11 +488,15 @@ void BuildFieldsBanded(HullView& v, const cv::Mat& coverage, const cv::Mat& bina
     for (std::size_t k = 0; k < run_rects.size(); ++k)
       for (std::size_t i = 0; i < blur_rects.size() && !run_patch[k]; ++i)
         if ((blur_rects[i] & run_blur_rects[k]) == run_blur_rects[k]) run_patch[k] = &v.blurred_patches[i];
+    // Merging only grows rectangles, so each run's lies in one of them.
+    for (const HullView::BlurredPatch* patch : run_patch)
+      Require(patch != nullptr, "visual hull: a band run lies in no blurred patch (internal error)");
   }
   // Calls f(y, x0, x1, patch) for the band pixels of padded row y (x in [x0, x1)), row-major,
   // with the blurred patch that holds them (subpixel).
   std::vector<std::size_t> first_run_of_tile_row(band.tiles_y + 1, 0);
-  for (int ty = 0; ty < band.tiles_y; ++ty) first_run_of_tile_row[ty + 1] = first_run_of_tile_row[ty] + band.runs[ty].size();
+  for (int ty = 0; ty < band.tiles_y; ++ty)
+    first_run_of_tile_row[ty + 1] = first_run_of_tile_row[ty] + band.runs[ty].size();
   auto for_band_patch_rows = [&](int y_begin, int y_end, auto&& f) {
     for (int y = y_begin; y < y_end; ++y) {
       const int ty = y / kTile;
