@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <tbb/global_control.h>
 
 #include "fvg/core/error.h"
 #include "fvg/grasp/planner.h"
@@ -17,6 +18,14 @@
 
 namespace fvg {
 namespace {
+
+#if defined(__SANITIZE_THREAD__)
+// TBB is not built with ThreadSanitizer, so its own synchronisation looks like races to it. In
+// a ThreadSanitizer build (scripts/tsan.sh) the TBB loops inside the stages (the hull test's
+// views, the coverage, the planner's last two hulls) run on one thread, and what is checked is
+// the two threads of RunReconstructionAndPlanning and everything they share.
+const tbb::global_control kSerialTbbUnderThreadSanitizer(tbb::global_control::max_allowed_parallelism, 1);
+#endif
 
 const Eigen::Vector3d kCenter(0.0, 0.0, 0.05);
 constexpr double kRadius = 0.05;
