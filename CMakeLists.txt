@@ -36,6 +36,12 @@ endif()
 if(FVG_ASAN)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined -g)
   add_link_options(-fsanitize=address,undefined)
+  # Eigen allocates with its own 16-byte alignment offset when GCC's AddressSanitizer is on, and
+  # with plain malloc otherwise; the prebuilt libraries (Ceres, PCL) carry the plain copies of
+  # its inline allocator, which the linker may pick for our calls, and our frees then read the
+  # offset that was never written (a heap-buffer-overflow report in the planner). malloc is
+  # 16-byte aligned under AddressSanitizer too, so Eigen is told so, as in the prebuilt libraries.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
   # Uninstrumented programs that load an instrumented module (the Python interpreter) need the
   # sanitizer runtimes preloaded; CPython (and Snakemake) keep objects alive at exit on purpose,
   # so leaks are not checked there. FVG_SANITIZED_INTERPRETER_ENV: the tests' environment for them.
