@@ -5,7 +5,6 @@
 #include <cstdlib>
 #include <cstring>
 #include <mutex>
-#include <new>
 #include <vector>
 
 #if defined(__GLIBC__)
@@ -46,14 +45,13 @@ TableArena::TableArena(std::size_t capacity) {
   void* p = mmap(nullptr, capacity_ + kHugePage, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS | MAP_NORESERVE,
                  -1, 0);
   if (p != MAP_FAILED) {
-    mapped_ = true;
     auto* raw = static_cast<std::byte*>(p);
     const auto address = reinterpret_cast<std::uintptr_t>(raw);
     base_ = raw + ((kHugePage - address % kHugePage) % kHugePage);
     // The slack beyond the aligned range is given back.
     const std::size_t head = static_cast<std::size_t>(base_ - raw);
     if (head > 0) munmap(raw, head);
-    if (kHugePage - head > 0) munmap(base_ + capacity_, kHugePage - head);
+    munmap(base_ + capacity_, kHugePage - head);
 #if defined(MADV_HUGEPAGE)
     huge_pages_ = madvise(base_, capacity_, MADV_HUGEPAGE) == 0;
 #endif
@@ -67,13 +65,12 @@ TableArena::TableArena(std::size_t capacity) {
 
 TableArena::~TableArena() {
 #if defined(__linux__)
-  if (mapped_) munmap(base_, capacity_);
+  if (base_) munmap(base_, capacity_);
 #endif
 }
 
 void* TableArena::Allocate(std::size_t bytes) {
   const std::size_t size = (std::max(bytes, std::size_t{1}) + kAlignment - 1) / kAlignment * kAlignment;
-  if (capacity_ == 0) return nullptr;
   std::size_t offset = used_.load(std::memory_order_relaxed);
   do {
     if (size > capacity_ - offset) return nullptr;
@@ -105,7 +102,7 @@ struct TableArenaPool {
   }
   void Give(TableArena* arena) {
     std::unique_ptr<TableArena> owned(arena);
-    if (owned->capacity_ > TableArena::kMaxPooledBytes) return;
+    if (owned->capacity_ == 0 || owned->capacity_ > TableArena::kMaxPooledBytes) return;
     const std::lock_guard<std::mutex> lock(mutex);
     if (idle.size() >= kMaxIdle) {
       // The smallest goes: the larger one serves more requests.

@@ -58,10 +58,10 @@ struct HullView {
   const std::int16_t* phi_data = nullptr;
   int phi_stride = 0;  // elements per row
   TableArena* arena = nullptr;  // the hull test's (Impl::arena), or none
-  // A CV_8UC1 matrix of `size` in the arena when it fits, else of its own.
-  cv::Mat ArenaBytes(cv::Size size) const {
-    auto* p = arena ? arena->AllocateArray<std::uint8_t>(size.area()) : nullptr;
-    return p ? cv::Mat(size, CV_8UC1, p) : cv::Mat(size, CV_8UC1);
+  // A matrix of `size` and `type` in the arena when it fits, else of its own.
+  cv::Mat ArenaMat(cv::Size size, int type) const {
+    void* p = arena ? arena->Allocate(static_cast<std::size_t>(size.area()) * CV_ELEM_SIZE(type)) : nullptr;
+    return p ? cv::Mat(size, type, p) : cv::Mat(size, type);
   }
   // The mask (0/1) blurred, kSubpixel only, CV_32F on padded coordinates like phi, kept on a
   // few padded rectangles (patches) where Classify can read it: the whole padded image in the

@@ -477,8 +477,7 @@ void BuildFieldsBanded(HullView& v, const cv::Mat& coverage, const cv::Mat& bina
       const cv::Rect around = grown(r);
       PaddedPatch(coverage, frame_value, around).convertTo(unit, CV_32F, 1.0 / 255.0);
       cv::GaussianBlur(unit, blurred_around, cv::Size(0, 0), sigma, sigma, cv::BORDER_REPLICATE);
-      float* table = v.arena ? v.arena->AllocateArray<float>(static_cast<std::size_t>(r.area())) : nullptr;
-      v.blurred_storage[i] = table ? cv::Mat(r.height, r.width, CV_32F, table) : cv::Mat(r.height, r.width, CV_32F);
+      v.blurred_storage[i] = v.ArenaMat(r.size(), CV_32F);
       blurred_around(r - around.tl()).copyTo(v.blurred_storage[i]);  // in place: same size and type
       v.blurred_patches[i] = HullView::BlurredPatch{r.x, r.y, r.x + r.width, r.y + r.height,
                                                     v.blurred_storage[i].ptr<float>(0),
@@ -534,7 +533,7 @@ void BuildFieldsBanded(HullView& v, const cv::Mat& coverage, const cv::Mat& bina
       band_image_box.area() > 0
           ? Clip(cv::Rect(band_image_box.x - 2, band_image_box.y - 2, band_image_box.width + 4, band_image_box.height + 4), w, h)
           : cv::Rect();
-  cv::Mat in_set = binary(sets_box).clone(), out_set = v.ArenaBytes(sets_box.size());
+  cv::Mat in_set = binary(sets_box).clone(), out_set = v.ArenaMat(sets_box.size(), CV_8UC1);
   cv::bitwise_not(in_set, out_set);  // in place: same size and type
   if (subpixel) {
     // phi_q / 16.0 < -margin_in  <=>  phi_q < ceil(-16 margin_in), and

@@ -256,7 +256,7 @@ VisualHullTest::VisualHullTest(std::vector<Camera> cameras, const std::vector<cv
     v.height = in.rows;
     cv::Mat coverage = in;  // read only
     if (!options.mask_is_coverage) {
-      coverage = v.ArenaBytes(in.size());
+      coverage = v.ArenaMat(in.size(), CV_8UC1);
       cv::compare(in, 0, coverage, cv::CMP_GT);  // in place: same size and type
     }
     if (cam.intrinsics.HasDistortion()) coverage = UndistortMask(coverage, cam.intrinsics, frame_value);

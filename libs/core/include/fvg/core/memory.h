@@ -72,9 +72,8 @@ class TableArena {
  private:
   explicit TableArena(std::size_t capacity);
   friend struct TableArenaPool;
-  std::byte* base_ = nullptr;
+  std::byte* base_ = nullptr;  // the mapped range (none: the arena is empty)
   std::size_t capacity_ = 0;
-  bool mapped_ = false;  // base_ from mmap (else the arena is empty)
   bool huge_pages_ = false;
   std::atomic<std::size_t> used_{0};
 };
