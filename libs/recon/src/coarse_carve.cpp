@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 
+#include "fvg/core/error.h"
 #include "hull_internal.h"
 #include "polar_table.h"
 
@@ -211,23 +212,29 @@ std::size_t StarCertificate::ValidViews() const {
   return count;
 }
 
-StarCertificate MakeStarCertificate(const VisualHullTest& hull, const Eigen::Vector3d& target) {
+StarCertificate MakeStarCertificate(const VisualHullTest& hull, const Eigen::Vector3d& target,
+                                    const std::vector<PolarTable>* tables) {
   const Impl& impl = HullAccess::Get(hull);
   StarCertificate certificate;
   certificate.target = target;
   certificate.within_bounds = WithinBoundsWithMargin(impl, target);
-  certificate.views.resize(impl.views.size());
-  PolarTable table;
-  for (std::size_t k = 0; k < impl.views.size(); ++k) {
-    BuildPolarTable(impl.views[k], impl.subpixel, target, &table);
-    if (!table.valid) continue;
+  const std::size_t nv = impl.views.size();
+  certificate.views.resize(nv);
+  if (tables)
+    Require(tables->size() == nv, "star certificate: " + std::to_string(tables->size()) + " polar tables for " +
+                                      std::to_string(nv) + " views");
+  tbb::parallel_for(std::size_t{0}, nv, [&](std::size_t k) {
+    PolarTable built;
+    if (!tables) BuildPolarTable(impl.views[k], impl.subpixel, target, &built);
+    const PolarTable& table = tables ? (*tables)[k] : built;
+    if (!table.valid) return;
     // rmin of every bin (rmin is 0 everywhere when the target's image is not certainly inside).
     double smallest = std::numeric_limits<double>::infinity(), largest = 0.0;
     for (int b = 0; b < kPolarBins; ++b) {
       smallest = std::min(smallest, static_cast<double>(table.r[2 * b]));
       largest = std::max(largest, static_cast<double>(table.r[2 * b]));
     }
-    if (!(largest > 0.0)) continue;
+    if (!(largest > 0.0)) return;
     StarCertificate::View& view = certificate.views[k];
     view.valid = true;
     view.cx = table.cx;
@@ -245,7 +252,7 @@ StarCertificate MakeStarCertificate(const VisualHullTest& hull, const Eigen::Vec
                                  table.r[2 * ((b + 1) % kPolarBins)]});
       view.bin_r2[b] = static_cast<float>(r * r * (1.0 - 1e-6));
     }
-  }
+  });
   certificate.every_view_valid = certificate.ValidViews() == certificate.views.size();
   return certificate;
 }

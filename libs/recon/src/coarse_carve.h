@@ -9,6 +9,10 @@
 
 #include "fvg/recon/visual_hull_test.h"
 
+namespace fvg {
+struct PolarTable;
+}
+
 namespace fvg::recon_detail {
 
 struct VoxelBox {
@@ -89,7 +93,10 @@ struct StarCertificate {
   bool every_view_valid = false;
   std::size_t ValidViews() const;
 };
-StarCertificate MakeStarCertificate(const VisualHullTest& hull, const Eigen::Vector3d& target);
+// `tables`: the views' polar tables around `target` when the caller has them (a fast-mode
+// compression around it: CompressionAccess::PolarTables); else they are built, views in parallel.
+StarCertificate MakeStarCertificate(const VisualHullTest& hull, const Eigen::Vector3d& target,
+                                    const std::vector<PolarTable>* tables = nullptr);
 // Whether every view certifies the segment from `from` to the certificate's target (then every
 // point of it is inside the hull).
 bool SegmentCertified(const VisualHullTest& hull, const StarCertificate& certificate, const Eigen::Vector3d& from);

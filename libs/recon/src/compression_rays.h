@@ -16,6 +16,8 @@
 
 namespace fvg {
 
+struct PolarTable;
+
 struct CompressionRays {
   std::shared_ptr<const VisualHullTest> hull_owner;
   const HullAccess::Impl* hull = nullptr;
@@ -25,6 +27,8 @@ struct CompressionRays {
   std::shared_ptr<const SurfaceTopology> topology;  // the rays: topology->directions
   int num_views = 0;
   bool ignore_unseen = false;  // kIgnoreView: a point no view sees inside its image is outside
+  // kFast: its polar tables around `center`, one per view (owned by the algorithm); else null.
+  const std::vector<PolarTable>* polar_tables = nullptr;
 
   // Per point (ray).
   std::vector<Eigen::Vector3d> positions;
@@ -72,5 +76,11 @@ std::unique_ptr<CompressionAlgorithm> MakePaperCompression(CompressionRays& rays
 // kFast: options.rays_per_step rays (0: all) solved per iteration; builds the per-view polar
 // tables (the set-up SphereCompressionSummary::time_ms counts with the constructor).
 std::unique_ptr<CompressionAlgorithm> MakeFastCompression(CompressionRays& rays);
+
+struct CompressionAccess {
+  // The polar tables around the compression's centre that its fast mode built (null in the paper
+  // mode): the multi-centre classification's star certificate around the same centre reuses them.
+  static const std::vector<PolarTable>* PolarTables(const SphereCompression& compression);
+};
 
 }  // namespace fvg

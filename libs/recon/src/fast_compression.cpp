@@ -9,6 +9,8 @@
 #include <cstdint>
 #include <limits>
 
+#include <tbb/parallel_for.h>
+
 #include "compression_rays.h"
 #include "polar_table.h"
 
@@ -495,7 +497,9 @@ FastCompression::FastCompression(CompressionRays& rays) : rays_(rays) {
   for (const HullView& view : hull.views)
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 3; ++c) view_rows_.push_back(view.M(r, c));
-  for (int v = 0; v < num_views; ++v) BuildPolarTable(hull.views[v], hull.subpixel, rays.center, &tables_[v]);
+  // The views' tables are independent (each from its own outline): built in parallel.
+  tbb::parallel_for(0, num_views, [&](int v) { BuildPolarTable(hull.views[v], hull.subpixel, rays.center, &tables_[v]); });
+  rays.polar_tables = &tables_;
   all_views_ = num_views == 64 ? ~std::uint64_t{0} : (std::uint64_t{1} << num_views) - 1;
   coefficients_.resize(num_views);
   for (int v = 0; v < num_views; ++v) {

@@ -11,6 +11,7 @@
 #include <tbb/parallel_reduce.h>
 
 #include "coarse_carve.h"
+#include "compression_rays.h"
 #include "fvg/core/error.h"
 #include "fvg/core/progress.h"
 #include "fvg/recon/sphere_grid.h"
@@ -141,7 +142,8 @@ struct MultiCenterCompression::Impl {
     recon_detail::StarCertificate certificate;
     const bool use_star =
         coverage.star_certificates && std::find(march.begin(), march.end(), 1) != march.end();
-    if (use_star) certificate = recon_detail::MakeStarCertificate(*hull, g.center);
+    if (use_star)
+      certificate = recon_detail::MakeStarCertificate(*hull, g.center, CompressionAccess::PolarTables(*g.compression));
     const recon_detail::StarCertificate* star = use_star ? &certificate : nullptr;
     const std::uint64_t reads = tbb::parallel_reduce(
         tbb::blocked_range<std::size_t>(0, per_grid), std::uint64_t{0},

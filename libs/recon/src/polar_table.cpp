@@ -63,6 +63,20 @@ FVG_CLONES_V3 void BuildPolarTable(const HullView& view, bool subpixel, const Ei
     const float value = static_cast<float>(std::max(0.0, (rho - item_pad) * (1.0 - 1e-6) - 1e-3));
     inner = ForDiskBins(dx, dy, rho, item_pad, [&](int k) { r[2 * k] = std::min(r[2 * k], value); }) && inner;
   };
+  // fill_outer and fill_inner of one item in one pass over its bins.
+  auto fill_both = [&](double dx, double dy, double item_pad) {
+    const double rho = std::sqrt(dx * dx + dy * dy);
+    const float outer = static_cast<float>((rho + item_pad) * (1.0 + 1e-6) + 1e-3);
+    const float inner_value = static_cast<float>(std::max(0.0, (rho - item_pad) * (1.0 - 1e-6) - 1e-3));
+    const bool outside_disk = ForDiskBins(dx, dy, rho, item_pad, [&](int k) {
+      r[2 * k] = std::min(r[2 * k], inner_value);
+      r[2 * k + 1] = std::max(r[2 * k + 1], outer);
+    });
+    if (!outside_disk) {
+      for (int k = 0; k < kPolarBins; ++k) r[2 * k + 1] = std::max(r[2 * k + 1], outer);
+      inner = false;
+    }
+  };
   if (subpixel) {
     // The boundary's sub-cells (HullView::contour_x/y) bound both extents, plus the S' pixels
     // on the image edge the outer one. Far items (their disk within one bin's angle) take the
@@ -122,9 +136,7 @@ FVG_CLONES_V3 void BuildPolarTable(const HullView& view, bool subpixel, const Ei
           current_max = std::max(current_max, outer);
         }
       } else {
-        const double dx = xs[j] - table->cx, dy = ys[j] - table->cy;
-        fill_outer(dx, dy, kPad);
-        fill_inner(dx, dy, kPad);
+        fill_both(xs[j] - table->cx, ys[j] - table->cy, kPad);
       }
     }
     flush();

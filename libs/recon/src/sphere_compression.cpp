@@ -95,6 +95,10 @@ SphereCompression::SphereCompression(std::shared_ptr<const VisualHullTest> hull,
 
 SphereCompression::~SphereCompression() = default;
 
+const std::vector<PolarTable>* CompressionAccess::PolarTables(const SphereCompression& compression) {
+  return compression.impl_->rays.polar_tables;
+}
+
 bool SphereCompression::Step() {
   Impl& m = *impl_;
   CompressionRays& rays = m.rays;

@@ -126,6 +126,7 @@ class SphereCompression {
   const std::vector<double>& Distances() const;
 
  private:
+  friend struct CompressionAccess;  // internal: the fast mode's polar tables (src/compression_rays.h)
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
