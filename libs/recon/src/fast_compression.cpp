@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <limits>
 
+#include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
 #include "compression_rays.h"
@@ -49,21 +50,42 @@ struct RayView {
 };
 
 class FastCompression final : public CompressionAlgorithm {
+  struct Lane;  // a lane's work space (below)
+
  public:
   explicit FastCompression(CompressionRays& rays);
 
   void Iterate() override {
     // Rays in grid order (neighbours share their rejecting view), rays_per_step per iteration
-    // (0: all).
+    // (0: all), in lanes of kLane consecutive rays solved in parallel. Each lane carries its
+    // own hints from ray to ray, starting from the first ray's (the smallest minimum step), so
+    // the surface does not depend on the threads or on rays_per_step.
     const std::size_t count = rays_.states.size();
-    const std::size_t chunk =
+    const std::size_t step =
         rays_.options.rays_per_step > 0 ? static_cast<std::size_t>(rays_.options.rays_per_step) : count;
-    const std::size_t end = std::min(count, next_ray_ + chunk);
-    for (std::size_t begin = next_ray_; begin < end; begin += kBlock) {
-      const std::size_t block_end = std::min(end, begin + kBlock);
-      PrepareBlock(begin, block_end);
-      for (std::size_t i = begin; i < block_end; ++i)
-        if (rays_.states[i] == PointState::kMoving) SolveRay(i, static_cast<int>(i - begin));
+    const std::size_t end = std::min(count, next_ray_ + step);
+    const std::size_t first_lane = next_ray_ / kLane, last_lane = (end + kLane - 1) / kLane;
+    std::vector<LaneCounts> counts(last_lane - first_lane);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(first_lane, last_lane, 1),
+                      [&](const tbb::blocked_range<std::size_t>& lanes) {
+                        RayBlock block;
+                        for (std::size_t lane = lanes.begin(); lane < lanes.end(); ++lane) {
+                          Lane state{block, lane_hints_[lane], counts[lane - first_lane]};
+                          const std::size_t lane_end = std::min(end, (lane + 1) * kLane);
+                          for (std::size_t begin = std::max(next_ray_, lane * kLane); begin < lane_end; begin += kBlock) {
+                            const std::size_t block_end = std::min(lane_end, begin + kBlock);
+                            PrepareBlock(state, begin, block_end);
+                            for (std::size_t i = begin; i < block_end; ++i)
+                              if (rays_.states[i] == PointState::kMoving) SolveRay(state, i, static_cast<int>(i - begin));
+                          }
+                        }
+                      });
+    for (const LaneCounts& c : counts) {
+      rays_.summary.projections_tested += c.projections;
+      rays_.summary.table_lookups += c.table_lookups;
+      rays_.summary.points_fixed += c.fixed;
+      rays_.summary.points_lost += c.lost;
+      rays_.active -= c.fixed + c.lost;
     }
     next_ray_ = end;
   }
@@ -87,8 +109,8 @@ class FastCompression final : public CompressionAlgorithm {
   // without branches: the compiler vectorises them, and target_clones adds AVX-512 and
   // AVX2/FMA builds of this function, picked at load time where the CPU has them (the
   // project's flags stay generic x86-64).
-  FVG_CLONES_V4_V3 void PrepareBlock(std::size_t begin, std::size_t end) {
-    RayBlock& blk = block_data_;
+  FVG_CLONES_V4_V3 void PrepareBlock(Lane& lane, std::size_t begin, std::size_t end) {
+    RayBlock& blk = lane.block;
     const int n = static_cast<int>(end - begin);
     const int nv = rays_.num_views;
     blk.sigma_in.resize(static_cast<std::size_t>(nv) * kBlock);
@@ -158,7 +180,7 @@ class FastCompression final : public CompressionAlgorithm {
         const int* __restrict bin_of = bins;
         for (int j = 0; j < n; ++j) gathered[j] = table_r[bin_of[j] < 0 ? 0 : bin_of[j]];
       }
-      rays_.summary.table_lookups += static_cast<std::uint64_t>(n);
+      lane.counts.table_lookups += static_cast<std::uint64_t>(n);
       const float a = c.a, inv_a = c.inv_a;
       const float q_error = c.q_error, b_error = c.b_error;
       const float r_rect = static_cast<float>(tables_[v].r_rect);
@@ -221,8 +243,9 @@ class FastCompression final : public CompressionAlgorithm {
   // certified jumps (polar tables, then distance-field safe steps), steps of at least min_step
   // where nothing is certified, then bisection of the entering bracket with only the views
   // that are not certified inside over the whole bracket.
-  void SolveRay(std::size_t i, int j) {
-    const RayBlock& blk = block_data_;
+  void SolveRay(Lane& lane, std::size_t i, int j) {
+    const RayBlock& blk = lane.block;
+    int& hint_view = lane.hints.view;
     const Eigen::Vector3d& u = rays_.topology->directions[i];
     RayInViews views;
     auto& hu = views.hu;
@@ -266,16 +289,16 @@ class FastCompression final : public CompressionAlgorithm {
     const bool seen_by_certified = active_views != all_views_;
     double t_cur = blk.t_hi[j];
     double t_out = blk.decider[j] >= 0 ? t_cur : blk.t0[j] * (blk.t0[j] < rays_.t[i] ? 1.0 + 1e-12 : 1.0);
-    int b = blk.decider[j] >= 0 && (active_views >> blk.decider[j] & 1) ? blk.decider[j] : hint_view_;
+    int b = blk.decider[j] >= 0 && (active_views >> blk.decider[j] & 1) ? blk.decider[j] : hint_view;
     if (!(active_views >> b & 1)) b = active_views ? __builtin_ctzll(active_views) : 0;
     // Probe step where nothing is certified: 2 tolerances, but at least 1 pixel (the bisection
     // below reaches any finer tolerance in log steps instead of linear ones).
     // (Never below 1e-12 of the radius: a step under the spacing of doubles would not move t.)
-    const double min_step = std::max(std::max(2.0 * rays_.options.tolerance_px, 1.0) / (1.3 * speed_hint_), 1e-12 * rays_.radius);
+    const double min_step = std::max(std::max(2.0 * rays_.options.tolerance_px, 1.0) / (1.3 * lane.hints.speed), 1e-12 * rays_.radius);
     auto eval = [&](int v) {
       const Eigen::Vector3d& hc = tables_[v].hc;
       h0[v] = Eigen::Vector3d(hc.x() + t_cur * hu[v][0], hc.y() + t_cur * hu[v][1], hc.z() + t_cur * hu[v][2]);
-      result[v] = rays_.Project(v, h0[v], &phi[v]);
+      result[v] = Project(lane, v, h0[v], &phi[v]);
       return !rays_.hull->CountsAsInside(result[v]);
     };
     auto safe_step = [&](int v) {
@@ -284,8 +307,8 @@ class FastCompression final : public CompressionAlgorithm {
       return HullAccess::Impl::SafeStepFromImageDistance(h0[v], h1, rays_.hull->SafeImageDistance(rays_.hull->views[v], phi[v]));
     };
     if (active_views == 0) {  // every view certifies inside up to t_hi (the support plane)
-      if (!(t_cur > 0.0)) return rays_.Lose(i);
-      return rays_.Fix(i, t_cur);
+      if (!(t_cur > 0.0)) return Lose(lane, i);
+      return Fix(lane, i, t_cur);
     }
     if (blk.decider[j] == b) {
       // t_hi is where the decider's table stops proving "outside". Where its band (rmin, rmax)
@@ -303,8 +326,8 @@ class FastCompression final : public CompressionAlgorithm {
         t_out = t_cur;
       }
       if (!(t_cur > 0.0)) {
-        hint_view_ = b;
-        return rays_.Lose(i);
+        hint_view = b;
+        return Lose(lane, i);
       }
       certified_inside[b] = false;
       if (eval(b)) {  // outside b: its safe step, at least min_step
@@ -355,12 +378,12 @@ class FastCompression final : public CompressionAlgorithm {
       }
       break;  // inside every silhouette
     }
-    hint_view_ = b;
+    hint_view = b;
     // Bracket [t_in, t_out]: views certified inside over the whole bracket (inactive views,
     // polar table, or inside budget from the distance field moving outward) need no further
     // test.
     double t_in = t_cur;
-    if (!(t_out > t_in)) return rays_.Fix(i, t_in);
+    if (!(t_out > t_in)) return Fix(lane, i, t_in);
     double speed_max = blk.speed2[j] * (1.0 + 1e-5);  // every view at t_hi (squared; float rounding)
     // The speeds at t_hi stand in for those at t_in when the two are a few pixels apart;
     // otherwise (no table certified the outer part, or the walk went far) every view's own.
@@ -381,9 +404,9 @@ class FastCompression final : public CompressionAlgorithm {
         speed_max = std::max(speed_max, polar[v].Speed2(t_in));
     }
     speed_max = std::sqrt(speed_max);  // the loops took squares
-    if (speed_max > 0.0) speed_hint_ = speed_max;
+    if (speed_max > 0.0) lane.hints.speed = speed_max;
     const double width_limit = 2.0 * rays_.options.tolerance_px / (1.02 * std::max(speed_max, 1e-300));
-    if (t_out - t_in <= width_limit) return rays_.Fix(i, 0.5 * (t_in + t_out));  // (most rays)
+    if (t_out - t_in <= width_limit) return Fix(lane, i, 0.5 * (t_in + t_out));  // (most rays)
     std::uint64_t check = 0;
     bool skipped_inside = seen_by_certified;
     for (std::uint64_t bits = active_views; bits != 0; bits &= bits - 1) {
@@ -405,12 +428,12 @@ class FastCompression final : public CompressionAlgorithm {
       }
       check |= std::uint64_t{1} << v;
     }
-    Bisect(i, t_in, t_out, b, check, skipped_inside, width_limit, views);
+    Bisect(lane, i, t_in, t_out, b, check, skipped_inside, width_limit, views);
   }
 
   // Bisects [t_in, t_out] (inside / outside) testing the views in `check` until it is at most
   // width_limit long (2 tolerances in every view), then fixes ray i at the midpoint.
-  void Bisect(std::size_t i, double t_in, double t_out, int b, std::uint64_t check, bool skipped_inside,
+  void Bisect(Lane& lane, std::size_t i, double t_in, double t_out, int b, std::uint64_t check, bool skipped_inside,
               double width_limit, RayInViews& views) {
     const auto& hu = views.hu;
     const auto& polar = views.polar;
@@ -434,7 +457,7 @@ class FastCompression final : public CompressionAlgorithm {
         if (!outside) {
           const Eigen::Vector3d& hc = tables_[v].hc;
           h0[v] = Eigen::Vector3d(hc.x() + t_cur * hu[v][0], hc.y() + t_cur * hu[v][1], hc.z() + t_cur * hu[v][2]);
-          result[v] = rays_.Project(v, h0[v], &phi[v]);
+          result[v] = Project(lane, v, h0[v], &phi[v]);
           outside = !rays_.hull->CountsAsInside(result[v]);
         }
         if (outside) {
@@ -447,14 +470,25 @@ class FastCompression final : public CompressionAlgorithm {
       if (inside && (seen || !rays_.ignore_unseen)) t_in = t_cur;
       else t_out = t_cur;
     }
-    rays_.Fix(i, 0.5 * (t_in + t_out));
+    Fix(lane, i, 0.5 * (t_in + t_out));
   }
 
   CompressionRays& rays_;
   std::vector<PolarTable> tables_;  // per view (also holds M_v c + m_v)
   std::vector<double> view_rows_;   // per view M_v row-major (9 doubles)
-  int hint_view_ = 0;               // view that rejected the previous ray last (tested first)
-  double speed_hint_ = 0;           // largest image speed (px / m) at the previous ray's crossing
+  // Per lane, from its previous ray: the view that rejected it last (tested first) and the
+  // largest image speed (px / m) at its crossing (sets the minimum step).
+  struct Hints {
+    int view = 0;
+    double speed = 0;
+  };
+  static constexpr std::size_t kLane = 512;  // rays per lane (4 blocks)
+  std::vector<Hints> lane_hints_;
+  // What a lane adds to the summary and the rays' counters (merged after the parallel loop).
+  struct LaneCounts {
+    std::uint64_t projections = 0, table_lookups = 0;
+    std::size_t fixed = 0, lost = 0;
+  };
   std::size_t next_ray_ = 0;        // rays [0, next_ray_) are solved
   // Ray blocks: every view's polar-table bounds for kBlock rays at once, in plain
   // loops over the rays that the compiler vectorises (structure of arrays).
@@ -487,7 +521,29 @@ class FastCompression final : public CompressionAlgorithm {
     std::vector<int> bins;  // per view (view-major): polar-table bin (-1: no table)
     PolarTable::InverseRadii inv_r[kBlock];
   };
-  RayBlock block_data_;
+  // A lane's work space (a thread's block, the lane's hints and counts).
+  struct Lane {
+    RayBlock& block;
+    Hints& hints;
+    LaneCounts& counts;
+  };
+  // CompressionRays::Project, Fix and Lose with the counts kept in the lane.
+  ViewTest Project(Lane& lane, int v, const Eigen::Vector3d& h, double* phi) const {
+    ++lane.counts.projections;
+    return rays_.hull->Classify(rays_.hull->views[v], h, phi);
+  }
+  void Fix(Lane& lane, std::size_t i, double ti) const {
+    rays_.t[i] = ti;
+    rays_.positions[i] = rays_.PointAt(i, ti);
+    rays_.states[i] = PointState::kFixed;
+    ++lane.counts.fixed;
+  }
+  void Lose(Lane& lane, std::size_t i) const {
+    rays_.t[i] = 0.0;
+    rays_.positions[i] = rays_.center;
+    rays_.states[i] = PointState::kLost;
+    ++lane.counts.lost;
+  }
 };
 
 FastCompression::FastCompression(CompressionRays& rays) : rays_(rays) {
@@ -537,7 +593,7 @@ FastCompression::FastCompression(CompressionRays& rays) : rays_(rays) {
     const double f = std::max(view.camera.intrinsics.fx, view.camera.intrinsics.fy);
     speed = std::max(speed, depth > 1e-9 ? f / depth : f / (1e-3 * rays.radius));
   }
-  speed_hint_ = speed > 0 ? speed : 1.0 / rays.radius;
+  lane_hints_.assign((rays.states.size() + kLane - 1) / kLane, Hints{0, speed > 0 ? speed : 1.0 / rays.radius});
 }
 
 }  // namespace

@@ -471,10 +471,13 @@ std::shared_ptr<const SurfaceSnapshot> MultiCenterCompression::Snapshot() const 
           local[i] = s->positions[base + i];
         }
         g.normals.resize(m.per_grid);
-        for (std::size_t i = 0; i < m.per_grid; ++i) {
-          const Eigen::Vector3d& radial = blocks.directions[i];
-          g.normals[i] = usable[i] ? GridNormal(blocks, local, static_cast<int>(i), usable, radial) : radial;
-        }
+        // Each normal from its own ring (read-only inputs): in parallel.
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, m.per_grid, 256), [&](const tbb::blocked_range<std::size_t>& r) {
+          for (std::size_t i = r.begin(); i < r.end(); ++i) {
+            const Eigen::Vector3d& radial = blocks.directions[i];
+            g.normals[i] = usable[i] ? GridNormal(blocks, local, static_cast<int>(i), usable, radial) : radial;
+          }
+        });
         g.normals_revision = g.revision;
       }
       std::copy(g.normals.begin(), g.normals.end(), s->normals.begin() + static_cast<std::ptrdiff_t>(base));
