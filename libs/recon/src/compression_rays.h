@@ -46,17 +46,24 @@ struct CompressionRays {
     return hull->Classify(hull->views[v], h, phi);
   }
 
-  void Fix(std::size_t i, double ti) {
+  // The ray's own entries (SetFixed, SetLost: safe for different rays at once), then the counts.
+  void SetFixed(std::size_t i, double ti) {
     t[i] = ti;
     positions[i] = PointAt(i, ti);
     states[i] = PointState::kFixed;
+  }
+  void SetLost(std::size_t i) {
+    t[i] = 0.0;
+    positions[i] = center;
+    states[i] = PointState::kLost;
+  }
+  void Fix(std::size_t i, double ti) {
+    SetFixed(i, ti);
     --active;
     ++summary.points_fixed;
   }
   void Lose(std::size_t i) {
-    t[i] = 0.0;
-    positions[i] = center;
-    states[i] = PointState::kLost;
+    SetLost(i);
     --active;
     ++summary.points_lost;
   }

@@ -533,15 +533,11 @@ class FastCompression final : public CompressionAlgorithm {
     return rays_.hull->Classify(rays_.hull->views[v], h, phi);
   }
   void Fix(Lane& lane, std::size_t i, double ti) const {
-    rays_.t[i] = ti;
-    rays_.positions[i] = rays_.PointAt(i, ti);
-    rays_.states[i] = PointState::kFixed;
+    rays_.SetFixed(i, ti);
     ++lane.counts.fixed;
   }
   void Lose(Lane& lane, std::size_t i) const {
-    rays_.t[i] = 0.0;
-    rays_.positions[i] = rays_.center;
-    rays_.states[i] = PointState::kLost;
+    rays_.SetLost(i);
     ++lane.counts.lost;
   }
 };
