@@ -27,8 +27,6 @@ struct CompressionRays {
   std::shared_ptr<const SurfaceTopology> topology;  // the rays: topology->directions
   int num_views = 0;
   bool ignore_unseen = false;  // kIgnoreView: a point no view sees inside its image is outside
-  // kFast: its polar tables around `center`, one per view (owned by the algorithm); else null.
-  const std::vector<PolarTable>* polar_tables = nullptr;
 
   // Per point (ray).
   std::vector<Eigen::Vector3d> positions;
@@ -76,6 +74,8 @@ class CompressionAlgorithm {
  public:
   virtual ~CompressionAlgorithm() = default;
   virtual void Iterate() = 0;
+  // Its polar tables around the centre, one per view (kFast); null when it has none.
+  virtual const std::vector<PolarTable>* PolarTables() const { return nullptr; }
 };
 
 // kPaper: every moving point makes one coarse or fine step per iteration.

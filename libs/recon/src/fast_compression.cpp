@@ -54,6 +54,7 @@ class FastCompression final : public CompressionAlgorithm {
 
  public:
   explicit FastCompression(CompressionRays& rays);
+  const std::vector<PolarTable>* PolarTables() const override { return &tables_; }
 
   void Iterate() override {
     // Rays in grid order (neighbours share their rejecting view), rays_per_step per iteration
@@ -551,7 +552,6 @@ FastCompression::FastCompression(CompressionRays& rays) : rays_(rays) {
       for (int c = 0; c < 3; ++c) view_rows_.push_back(view.M(r, c));
   // The views' tables are independent (each from its own outline): built in parallel.
   tbb::parallel_for(0, num_views, [&](int v) { BuildPolarTable(hull.views[v], hull.subpixel, rays.center, &tables_[v]); });
-  rays.polar_tables = &tables_;
   all_views_ = num_views == 64 ? ~std::uint64_t{0} : (std::uint64_t{1} << num_views) - 1;
   coefficients_.resize(num_views);
   for (int v = 0; v < num_views; ++v) {

@@ -51,23 +51,30 @@ FVG_CLONES_V3 void BuildPolarTable(const HullView& view, bool subpixel, const Ei
   const int py = static_cast<int>(std::lround(table->cy));
   // Inner extent: only when c's image is an object pixel away from every item of the outline.
   bool inner = !view.InOutsideSet(px, py);
+  // The extents an item (a disk of radius item_pad at distance rho) gives: outer rounded up, inner down.
+  auto outer_extent = [](double rho, double item_pad) {
+    return static_cast<float>((rho + item_pad) * (1.0 + 1e-6) + 1e-3);
+  };
+  auto inner_extent = [](double rho, double item_pad) {
+    return static_cast<float>(std::max(0.0, (rho - item_pad) * (1.0 - 1e-6) - 1e-3));
+  };
   auto fill_outer = [&](double dx, double dy, double item_pad) {
     const double rho = std::sqrt(dx * dx + dy * dy);
-    const float value = static_cast<float>((rho + item_pad) * (1.0 + 1e-6) + 1e-3);
+    const float value = outer_extent(rho, item_pad);
     auto fill = [&](int k) { r[2 * k + 1] = std::max(r[2 * k + 1], value); };
     if (!ForDiskBins(dx, dy, rho, item_pad, fill))
       for (int k = 0; k < kPolarBins; ++k) fill(k);
   };
   auto fill_inner = [&](double dx, double dy, double item_pad) {
     const double rho = std::sqrt(dx * dx + dy * dy);
-    const float value = static_cast<float>(std::max(0.0, (rho - item_pad) * (1.0 - 1e-6) - 1e-3));
+    const float value = inner_extent(rho, item_pad);
     inner = ForDiskBins(dx, dy, rho, item_pad, [&](int k) { r[2 * k] = std::min(r[2 * k], value); }) && inner;
   };
   // fill_outer and fill_inner of one item in one pass over its bins.
   auto fill_both = [&](double dx, double dy, double item_pad) {
     const double rho = std::sqrt(dx * dx + dy * dy);
-    const float outer = static_cast<float>((rho + item_pad) * (1.0 + 1e-6) + 1e-3);
-    const float inner_value = static_cast<float>(std::max(0.0, (rho - item_pad) * (1.0 - 1e-6) - 1e-3));
+    const float outer = outer_extent(rho, item_pad);
+    const float inner_value = inner_extent(rho, item_pad);
     const bool outside_disk = ForDiskBins(dx, dy, rho, item_pad, [&](int k) {
       r[2 * k] = std::min(r[2 * k], inner_value);
       r[2 * k + 1] = std::max(r[2 * k + 1], outer);

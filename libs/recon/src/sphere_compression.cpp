@@ -96,7 +96,7 @@ SphereCompression::SphereCompression(std::shared_ptr<const VisualHullTest> hull,
 SphereCompression::~SphereCompression() = default;
 
 const std::vector<PolarTable>* CompressionAccess::PolarTables(const SphereCompression& compression) {
-  return compression.impl_->rays.polar_tables;
+  return compression.impl_->algorithm->PolarTables();
 }
 
 bool SphereCompression::Step() {
