@@ -456,6 +456,85 @@ TEST(MultiCenter, StarCertificatesCertifyOnlySegmentsInsideTheHull) {
   }
 }
 
+// The view-by-view segment test (the centre placement's) against the hull test itself: a
+// segment it takes as inside has every one of 4001 evenly spaced points inside (Contains), and
+// one it rejects has a point outside (found among 4001, else among 400001 points). The 3D march
+// steps over some of those outside stretches (thinner than its probes); the view-by-view test
+// reads fewer cells than the march projects. Also with views that see only part of the
+// segments (a close-up torus whose images clip it) and, for nearest-pixel classes, where it is
+// the 3D march.
+TEST(MultiCenter, SegmentsTestedViewByViewAreInsideExactlyWhenEveryPointIs) {
+  std::vector<NonStarScene> scenes = MakeNonStarScenes();
+  const testing::Torus torus{Eigen::Vector3d(0, 0, 0.05), 0.04, 0.015};
+  {  // close up: every image cuts the torus off (no verified sphere: the torus's own box)
+    AnalyticScene close;
+    close.cameras = testing::PaperStations(Eigen::Vector3d(0, 0, 0.05), 0.5, 200, 150, 900);
+    for (const Camera& c : close.cameras) close.masks.push_back(testing::RasteriseCoverage(c, torus.AsHit()));
+    VisualHullTestOptions o;
+    o.mask_is_coverage = true;
+    close.hull = std::make_shared<VisualHullTest>(close.cameras, close.masks, o);
+    close.sphere.center = Eigen::Vector3d(0, 0, 0.05);
+    close.sphere.radius = 0.06;
+    scenes.push_back({"close-up torus", std::move(close), Eigen::Vector3d(0.04, 0, 0.05)});
+  }
+  for (const NonStarScene& t : scenes) {
+    SCOPED_TRACE(t.name);
+    const VisualHullTest& hull = *t.scene.hull;
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> unit(-1.0, 1.0);
+    std::vector<Eigen::Vector3d> points;
+    for (int trial = 0; trial < 100000 && points.size() < 601; ++trial) {
+      const Eigen::Vector3d x = t.scene.sphere.center + t.scene.sphere.radius * Eigen::Vector3d(unit(rng), unit(rng), unit(rng));
+      if (hull.Contains(x)) points.push_back(x);
+    }
+    ASSERT_EQ(points.size(), 601u);
+    auto first_outside = [&](const Eigen::Vector3d& a, const Eigen::Vector3d& b, int n) {
+      for (int k = 0; k <= n; ++k)
+        if (!hull.Contains(a + (static_cast<double>(k) / n) * (b - a))) return k;
+      return -1;
+    };
+    int inside = 0, rejected = 0, march_steps_over = 0;
+    std::uint64_t reads_views = 0, reads_march = 0;
+    int first_view = 0;
+    for (std::size_t i = 0; i + 1 < points.size(); ++i) {
+      const Eigen::Vector3d &a = points[i], &b = points[i + 1];
+      const bool by_views = recon_detail::SegmentInsideHullByViews(hull, a, b, 1.0, &reads_views, &first_view);
+      const bool by_march = recon_detail::SegmentInsideHull(hull, a, b, 1.0, &reads_march);
+      const bool dense_inside = first_outside(a, b, 4000) < 0;
+      if (by_views) {
+        ++inside;
+        EXPECT_TRUE(dense_inside) << "from " << a.transpose() << " to " << b.transpose();
+      } else {
+        ++rejected;
+        if (dense_inside) { EXPECT_GE(first_outside(a, b, 400000), 0) << "from " << a.transpose() << " to " << b.transpose(); }
+      }
+      march_steps_over += by_march && !by_views;
+      EXPECT_FALSE(by_views && !by_march) << "from " << a.transpose() << " to " << b.transpose();
+    }
+    std::cout << t.name << ": " << inside << " segments inside, " << rejected << " leave the hull, " << march_steps_over
+              << " of them taken as inside by the 3D march; field reads " << reads_march << " (march) -> "
+              << reads_views << " (view by view)\n";
+    EXPECT_GE(inside, 50);
+    EXPECT_GE(rejected, 50);
+    EXPECT_LT(reads_views, reads_march / 2);
+  }
+  // Nearest-pixel classes: the 3D march's answers.
+  const NonStarScene& u = NonStarScenes().front();
+  VisualHullTestOptions pixel;
+  pixel.boundary = SilhouetteBoundary::kPixel;
+  const VisualHullTest hull(u.scene.cameras, u.scene.masks, pixel);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  int compared = 0;
+  for (int trial = 0; trial < 2000; ++trial) {
+    const Eigen::Vector3d a = u.scene.sphere.center + u.scene.sphere.radius * Eigen::Vector3d(unit(rng), unit(rng), unit(rng));
+    if (!hull.Contains(a)) continue;
+    ++compared;
+    EXPECT_EQ(recon_detail::SegmentInsideHullByViews(hull, a, u.center), recon_detail::SegmentInsideHull(hull, a, u.center));
+  }
+  EXPECT_GE(compared, 50);
+}
+
 // The multi-centre classification with the star certificates is the full march's: the same
 // centres, the same seen / hidden / lost / duplicate points, the same merged surface.
 TEST(MultiCenter, StarCertificatesLeaveTheClassificationUnchanged) {

@@ -278,7 +278,6 @@ double InsideRun(const VisualHullTest& hull, const Eigen::Vector3d& from, const 
   const double length = delta.norm();
   if (!(length > 0)) return hull.Contains(from, projections) ? kAll : 0.0;
   const Eigen::Vector3d dir = delta / length;
-  constexpr double kInvSqrt2 = 0.70710678118654752;
   const std::size_t nv = impl.views.size();
   std::uint64_t reads = 0;
   double s = 0.0;
@@ -337,8 +336,7 @@ double InsideRun(const VisualHullTest& hull, const Eigen::Vector3d& from, const 
       const double phi = view.phi;
       double image_distance = 0.0;
       if (t == ViewTest::kInside) {
-        image_distance = impl.subpixel ? (-phi - v.margin_in) * kInvSqrt2 * (16.0 / 17.0) * (1.0 - 1e-9)
-                                       : -phi - 0.9143 - 1.0 / 16.0;
+        image_distance = impl.SafeInsideImageDistance(v, phi);
       } else if (t == ViewTest::kOutsideImage && impl.options.outside_image != OutsideImagePolicy::kOutside) {
         // Outside the image the view does not veto: safe until the projection reaches the image.
         const double u = h0.x() / h0.z(), w = h0.y() / h0.z();
@@ -397,6 +395,200 @@ double InsideRun(const VisualHullTest& hull, const Eigen::Vector3d& from, const 
   }
   if (projections) *projections += reads;
   return inside ? kAll : s;
+}
+
+namespace {
+
+// A bilinear cell's values (corners v00 at (0, 0), v10 at (1, 0), v01, v11) along the line
+// (fx, fy) + s (ux, uy), s in [0, length]: a quadratic in s. Its smallest and largest value there
+// and where they are.
+struct AlongLine {
+  double min, argmin, max, argmax;
+};
+AlongLine BilinearAlongLine(double v00, double v10, double v01, double v11, double fx, double fy, double ux, double uy,
+                            double length) {
+  const double d = v00 - v10 - v01 + v11;
+  const double a = v00 + (v10 - v00) * fx + (v01 - v00) * fy + d * fx * fy;
+  const double b = (v10 - v00) * ux + (v01 - v00) * uy + d * (fx * uy + fy * ux);
+  const double c = d * ux * uy;
+  auto f = [&](double s) { return a + s * (b + s * c); };
+  AlongLine r{a, 0.0, a, 0.0};
+  auto take = [&](double s) {
+    const double value = f(s);
+    if (value < r.min) r = AlongLine{value, s, r.max, r.argmax};
+    if (value > r.max) r = AlongLine{r.min, r.argmin, value, s};
+  };
+  take(length);
+  if (c != 0.0) {
+    const double vertex = -b / (2.0 * c);
+    if (vertex > 0.0 && vertex < length) take(vertex);
+  }
+  return r;
+}
+
+// Whether every point of the image segment (u, v) + s (ux, uy), s in [s0, s1], of a view lies
+// where ClassifyInImage says kInside (kSubpixel). The segment is cut where it crosses the
+// bilinear cells (padded pixel grid), and in each cell phi and the blurred mask are quadratics
+// along it: a point whose phi exceeds margin_out is outside, the whole stretch is inside where
+// phi stays below -margin_in, or where phi stays at most margin_out and the blurred mask at
+// least 0.5 (without a blurred patch: where phi stays at most 0), and a point where the blurred
+// mask is below 0.5 and phi is not below -margin_in is outside. A cell that none of these
+// decides (the blurred mask below 0.5 only where phi is below -margin_in, which the margins
+// leave to rounding) is sampled at 33 points. `reads` counts the cells.
+bool StretchInside(const HullAccess::Impl& impl, const HullView& view, double u, double v, double ux, double uy,
+                   double s0, double s1, std::uint64_t* reads) {
+  const double x = u + 1.0, y = v + 1.0;  // padded coordinates
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  const int max_cx = view.width, max_cy = view.height;  // cells x..x+1 of the padded grid
+  int cx = std::clamp(static_cast<int>(std::floor(x + s0 * ux)), 0, max_cx);
+  int cy = std::clamp(static_cast<int>(std::floor(y + s0 * uy)), 0, max_cy);
+  const int step_x = ux > 0 ? 1 : -1, step_y = uy > 0 ? 1 : -1;
+  const double out_q = 16.0 * view.margin_out, in_q = -16.0 * view.margin_in;  // in phi_q units
+  double s = s0;
+  for (int cells = 0; cells < 64; ++cells) {
+    // Where the line leaves the cell.
+    const double next_x = ux != 0.0 ? ((step_x > 0 ? cx + 1 : cx) - x) / ux : kInf;
+    const double next_y = uy != 0.0 ? ((step_y > 0 ? cy + 1 : cy) - y) / uy : kInf;
+    const double end = std::max(s, std::min({s1, next_x, next_y}));
+    ++*reads;
+    const double fx = x + s * ux - cx, fy = y + s * uy - cy, length = end - s;
+    const std::int16_t* p0 = view.phi_data + static_cast<std::ptrdiff_t>(cy) * view.phi_stride + cx;
+    const std::int16_t* p1 = p0 + view.phi_stride;
+    const AlongLine phi = BilinearAlongLine(p0[0], p0[1], p1[0], p1[1], fx, fy, ux, uy, length);
+    if (phi.max > out_q) return false;
+    if (!(phi.max < in_q)) {
+      const HullView::BlurredPatch* patch = view.BlurredCellPatch(cx, cy);
+      if (!patch) {
+        if (phi.max > 0.0) return false;
+      } else {
+        const float* b0 = patch->data + (static_cast<std::ptrdiff_t>(cy - patch->y0) * patch->stride + (cx - patch->x0));
+        const float* b1 = b0 + patch->stride;
+        const AlongLine blurred = BilinearAlongLine(b0[0], b0[1], b1[0], b1[1], fx, fy, ux, uy, length);
+        if (blurred.min < 0.5) {
+          const double gx = fx + blurred.argmin * ux, gy = fy + blurred.argmin * uy;
+          const double a0 = p0[0] + gx * (p0[1] - p0[0]), a1 = p1[0] + gx * (p1[1] - p1[0]);
+          if (!(a0 + gy * (a1 - a0) < in_q)) return false;
+          for (int k = 0; k <= 32; ++k) {
+            const double t = s + length * k / 32.0;
+            ++*reads;
+            if (impl.ClassifyInImage(view, u + t * ux, v + t * uy, nullptr) != ViewTest::kInside) return false;
+          }
+        }
+      }
+    }
+    if (end >= s1) return true;
+    if (next_x <= next_y) cx = std::clamp(cx + step_x, 0, max_cx);
+    else cy = std::clamp(cy + step_y, 0, max_cy);
+    s = end;
+  }
+  return true;  // a stretch of at most a few pixels crosses fewer cells: not reached
+}
+
+}  // namespace
+
+bool SegmentInsideHullByViews(const VisualHullTest& hull, const Eigen::Vector3d& from, const Eigen::Vector3d& to,
+                              double probe_px, std::uint64_t* projections, int* first_view) {
+  const Impl& impl = HullAccess::Get(hull);
+  // Nearest-pixel classes (kPixel) are marched in 3D.
+  if (!impl.subpixel) return InsideRun(hull, from, to, probe_px, projections) == std::numeric_limits<double>::infinity();
+  // The bounds are convex: the segment is within them when both ends are.
+  if (!impl.WithinBounds(from) || !impl.WithinBounds(to)) return false;
+  const std::size_t nv = impl.views.size();
+  // Both ends' images. Under kIgnoreView a view does not veto a point outside its image, and the
+  // points of the image segment inside the image form one stretch (the image is convex): that
+  // stretch is marched, and a view that sees none of the segment is skipped. Every point of the
+  // segment is then seen (inside its image) by some view when one view sees both ends. Segments
+  // that reach behind a camera, or leave an image under another policy or with no view seeing
+  // both ends, are marched in 3D (InsideRun), where the policy decides point by point.
+  struct Ends {
+    double ax, ay, bx, by;
+    bool skip;
+  };
+  thread_local std::vector<Ends> ends;
+  ends.resize(nv);
+  const bool ignore = impl.options.outside_image == OutsideImagePolicy::kIgnoreView;
+  bool some_view_sees_both = false, march_in_3d = false;
+  for (std::size_t k = 0; k < nv && !march_in_3d; ++k) {
+    const HullView& v = impl.views[k];
+    const Eigen::Vector3d ha = v.M * from + v.m, hb = v.M * to + v.m;
+    if (!(ha.z() > 1e-12 && hb.z() > 1e-12)) {
+      march_in_3d = true;
+      break;
+    }
+    Ends& e = ends[k];
+    e = Ends{ha.x() / ha.z(), ha.y() / ha.z(), hb.x() / hb.z(), hb.y() / hb.z(), false};
+    auto in_image = [&](double u, double w) { return u >= -0.5 && u < v.width - 0.5 && w >= -0.5 && w < v.height - 0.5; };
+    if (in_image(e.ax, e.ay) && in_image(e.bx, e.by)) {
+      some_view_sees_both = true;
+      continue;
+    }
+    if (!ignore) {
+      march_in_3d = true;
+      break;
+    }
+    // Liang-Barsky: the parameters [t0, t1] of a + t (b - a) inside the image's closed
+    // rectangle, shrunk by 1e-7 px where the image's half-open one ends.
+    const double dx = e.bx - e.ax, dy = e.by - e.ay;
+    double t0 = 0.0, t1 = 1.0;
+    auto clip = [&](double p, double q) {  // keeps p t <= q
+      if (p == 0.0) return q >= 0.0;
+      const double r = q / p;
+      if (p < 0.0) t0 = std::max(t0, r);
+      else t1 = std::min(t1, r);
+      return t0 <= t1;
+    };
+    const double x_hi = v.width - 0.5 - 1e-7, y_hi = v.height - 0.5 - 1e-7;
+    if (!(clip(-dx, e.ax + 0.5) && clip(dx, x_hi - e.ax) && clip(-dy, e.ay + 0.5) && clip(dy, y_hi - e.ay))) {
+      e.skip = true;
+      continue;
+    }
+    const double ax = e.ax, ay = e.ay;
+    e.ax = std::clamp(ax + t0 * dx, -0.5, x_hi);
+    e.ay = std::clamp(ay + t0 * dy, -0.5, y_hi);
+    e.bx = std::clamp(ax + t1 * dx, -0.5, x_hi);
+    e.by = std::clamp(ay + t1 * dy, -0.5, y_hi);
+  }
+  if (march_in_3d || !some_view_sees_both)
+    return InsideRun(hull, from, to, probe_px, projections) == std::numeric_limits<double>::infinity();
+  // Each view's image segment from a to b: steps its field certifies inside, else a probe of
+  // probe_px pixels that must be inside.
+  std::uint64_t reads = 0;
+  auto view_inside = [&](std::size_t k) {
+    const HullView& v = impl.views[k];
+    const Ends& e = ends[k];
+    if (e.skip) return true;
+    const double dx = e.bx - e.ax, dy = e.by - e.ay;
+    const double length = std::sqrt(dx * dx + dy * dy);
+    double phi = 0.0;
+    ++reads;
+    if (impl.ClassifyInImage(v, e.ax, e.ay, &phi) != ViewTest::kInside) return false;
+    if (!(length > 0)) return true;
+    const double ux = dx / length, uy = dy / length;
+    double t = 0.0;
+    // Steps the field certifies, and where it certifies less than probe_px the next probe_px
+    // of the segment tested exactly, cell by cell (StretchInside).
+    for (int steps = 0; steps < 100000; ++steps) {
+      const double safe = impl.SafeInsideImageDistance(v, phi);
+      const bool certified = safe >= probe_px;
+      const double next = std::min(length, t + (certified ? safe : probe_px));
+      if (!certified && !StretchInside(impl, v, e.ax, e.ay, ux, uy, t, next, &reads)) return false;
+      if (next >= length) return true;
+      t = next;
+      ++reads;
+      // Inside (certified or tested): a class other than kInside is rounding; tested on from here.
+      if (impl.ClassifyInImage(v, e.ax + t * ux, e.ay + t * uy, &phi) != ViewTest::kInside) phi = 0.0;
+    }
+    return true;  // a march that never ends is taken as inside (nothing disproved it)
+  };
+  const std::size_t start = first_view ? static_cast<std::size_t>(*first_view) % nv : 0;
+  bool inside = true;
+  for (std::size_t j = 0; j < nv && inside; ++j) {
+    const std::size_t k = start + j < nv ? start + j : start + j - nv;
+    inside = view_inside(k);
+    if (!inside && first_view) *first_view = static_cast<int>(k);
+  }
+  if (projections) *projections += reads;
+  return inside;
 }
 
 }  // namespace fvg::recon_detail

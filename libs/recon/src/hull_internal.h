@@ -157,6 +157,11 @@ struct VisualHullTest::Impl {
     const double v = h.y() * inv;
     if (!(u >= -0.5 && u < view.width - 0.5 && v >= -0.5 && v < view.height - 0.5))
       return ViewTest::kOutsideImage;
+    return ClassifyInImage(view, u, v, phi);
+  }
+  // Classify for an image point (u, v) of the (undistorted) view that lies in the image:
+  // -0.5 <= u < width - 0.5, -0.5 <= v < height - 0.5.
+  [[gnu::always_inline]] ViewTest ClassifyInImage(const HullView& view, double u, double v, double* phi) const {
     const double x = u + 1.0;  // padded field coordinates
     const double y = v + 1.0;
     if (subpixel) {
@@ -237,6 +242,11 @@ struct VisualHullTest::Impl {
     return subpixel ? (phi - view.margin_out) * kInvSqrt2 * (16.0 / 17.0) * (1.0 - 1e-9) : phi - 0.9143 - 1.0 / 16.0;
   }
   double SafeImageDistance(const HullView& view, double phi) const { return SafeImageDistance(view, subpixel, phi); }
+  // The same for an inside point (phi < 0): how far its projection may move and stay inside.
+  double SafeInsideImageDistance(const HullView& view, double phi) const {
+    constexpr double kInvSqrt2 = 0.70710678118654752;
+    return subpixel ? (-phi - view.margin_in) * kInvSqrt2 * (16.0 / 17.0) * (1.0 - 1e-9) : -phi - 0.9143 - 1.0 / 16.0;
+  }
 
   // Safe distance along a homogeneous segment h0 + s h1 (s >= 0) for a projection allowed to
   // move by d pixels: the largest s whose projection moved at most d.

@@ -262,6 +262,9 @@ struct MultiCenterCompression::Impl {
     int best_score = 0;
     Eigen::Vector3d best = Eigen::Vector3d::Zero();
     constexpr std::size_t kBlock = 16;  // samples marched in parallel between two bound checks
+    // Per sample, the view that rejected its segment to the last candidate: tried first for the
+    // next one (a sample's segments to nearby candidates mostly leave through the same view).
+    std::vector<int> rejecting_view(samples.size(), 0);
     for (const auto& [c, depth] : candidates) {
       if (depth < 0.25 * deepest) continue;
       // Not again where a centre is already (it would see the same).
@@ -279,7 +282,8 @@ struct MultiCenterCompression::Impl {
         std::vector<std::uint8_t> seen(end - begin, 0);
         tbb::parallel_for(begin, end, [&](std::size_t k) {
           const Eigen::Vector3d& from = main.inner[samples[k]];
-          seen[k - begin] = recon_detail::SegmentInsideHull(*hull, from, c, coverage.probe_px, &block_reads[k - begin]);
+          seen[k - begin] = recon_detail::SegmentInsideHullByViews(*hull, from, c, coverage.probe_px,
+                                                                   &block_reads[k - begin], &rejecting_view[k]);
         });
         for (std::size_t k = 0; k < seen.size(); ++k) {
           score += seen[k];
