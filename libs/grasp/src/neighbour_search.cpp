@@ -229,8 +229,7 @@ double CriterionContext::JointLimitExcess() {
 void CriterionContext::FingerJacobian() {
   CandidateEval& c = *contact_;
   const Eigen::MatrixXd jacobian = FingertipJacobian(search_.hand_.fingers[finger_], search_.world_from_palm_, c.joints);
-  Eigen::JacobiSVD<Eigen::MatrixXd> svd(jacobian);
-  const auto& s = svd.singularValues();
+  const Eigen::VectorXd s = SingularValues(jacobian);
   c.sigma_max = s[0];
   c.sigma_min = s[std::min<int>(2, static_cast<int>(s.size()) - 1)];
 }

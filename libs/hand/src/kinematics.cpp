@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <Eigen/SVD>
+#include <boost/container/small_vector.hpp>
 #include <cmath>
 #include <limits>
 
@@ -10,15 +11,17 @@
 namespace fvg {
 namespace {
 
-// Walks the chain: joint positions and world axes, then the tip.
+// Walks the chain: joint positions and world axes, then the tip. The planner walks chains
+// for every IK iteration of every candidate contact: the points stay off the heap for the usual
+// few joints.
 struct ChainState {
-  std::vector<Eigen::Vector3d> joint_positions;
-  std::vector<Eigen::Vector3d> joint_axes;
+  boost::container::small_vector<Eigen::Vector3d, 8> joint_positions;
+  boost::container::small_vector<Eigen::Vector3d, 8> joint_axes;
   Eigen::Vector3d tip;
 };
 
 ChainState WalkChain(const FingerModel& finger, const Rigid3d& world_from_palm, const Eigen::VectorXd& q) {
-  Require(q.size() == finger.dof(), "finger \"" + finger.name + "\": joint vector has the wrong size");
+  if (q.size() != finger.dof()) throw Error("finger \"" + finger.name + "\": joint vector has the wrong size");
   ChainState state;
   Eigen::Matrix3d rotation = (world_from_palm.rotation * finger.palm_from_base.rotation).toRotationMatrix();
   Eigen::Vector3d position = world_from_palm * finger.palm_from_base.translation;
@@ -63,9 +66,14 @@ Eigen::MatrixXd FingertipJacobian(const FingerModel& finger, const Rigid3d& worl
   return jacobian;
 }
 
+Eigen::VectorXd SingularValues(const Eigen::MatrixXd& matrix) {
+  // A 3 x 3 Jacobian (three joints) in fixed size: the same Jacobi sweeps without the heap.
+  if (matrix.rows() == 3 && matrix.cols() == 3) return Eigen::JacobiSVD<Eigen::Matrix3d>(Eigen::Matrix3d(matrix)).singularValues();
+  return Eigen::JacobiSVD<Eigen::MatrixXd>(matrix).singularValues();
+}
+
 double ConditionNumber(const Eigen::MatrixXd& jacobian) {
-  Eigen::JacobiSVD<Eigen::MatrixXd> svd(jacobian);
-  const Eigen::VectorXd& s = svd.singularValues();
+  const Eigen::VectorXd s = SingularValues(jacobian);
   const int rank_slots = static_cast<int>(std::min(jacobian.rows(), jacobian.cols()));
   if (rank_slots == 0) return std::numeric_limits<double>::infinity();
   const double smallest = s[rank_slots - 1];
@@ -77,8 +85,7 @@ double HandConditionNumber(const std::vector<Eigen::MatrixXd>& finger_jacobians)
   double largest = 0.0;
   double smallest = std::numeric_limits<double>::infinity();
   for (const auto& j : finger_jacobians) {
-    Eigen::JacobiSVD<Eigen::MatrixXd> svd(j);
-    const Eigen::VectorXd& s = svd.singularValues();
+    const Eigen::VectorXd s = SingularValues(j);
     const int slots = static_cast<int>(std::min(j.rows(), j.cols()));
     if (slots == 0) continue;
     largest = std::max(largest, s[0]);

@@ -25,6 +25,8 @@ Eigen::MatrixXd FingertipJacobian(const FingerModel& finger, const Rigid3d& worl
 // Condition number sigma_max / sigma_min by SVD (Eigen::JacobiSVD); +inf when sigma_min ~ 0.
 // For a wide matrix (dof > 3) it is taken over the 3 non-trivial singular values.
 double ConditionNumber(const Eigen::MatrixXd& jacobian);
+// The singular values, largest first (Eigen's JacobiSVD; fixed size for 3 x 3).
+Eigen::VectorXd SingularValues(const Eigen::MatrixXd& matrix);
 // Hand Jacobian condition: of the block-diagonal stack of the finger Jacobians, i.e.
 // max over fingers of sigma_max / min over fingers of sigma_min.
 double HandConditionNumber(const std::vector<Eigen::MatrixXd>& finger_jacobians);
