@@ -236,6 +236,54 @@ TEST(Silhouette, HolesOpenToTheFrameAreNotHoles) {
   EXPECT_EQ(labels.at<int>(45, 5), 0);
 }
 
+// Holes against a flood fill of the background from the image border (4-connected): on random
+// masks of discs and rings, some cut by the frame, the same hole pixels, and the labels in
+// raster order of each hole's first pixel with its area; LabelHolesInBox is the same on its box.
+TEST(Silhouette, HolesAreTheBackgroundAFloodFillFromTheBorderMisses) {
+  std::mt19937 rng(3);
+  int holes = 0, open = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    cv::Mat mask(120, 160, CV_8UC1, cv::Scalar(0));
+    std::uniform_int_distribution<int> x(-20, 180), y(-20, 140), r(4, 30);
+    for (int k = 0; k < 6; ++k) {
+      const cv::Point c(x(rng), y(rng));
+      const int outer = r(rng);
+      cv::circle(mask, c, outer, cv::Scalar(255), cv::FILLED);
+      if (k % 2) cv::circle(mask, c, outer / 2, cv::Scalar(0), cv::FILLED);  // a ring
+    }
+    // Truth: background pixels not reached from the border.
+    cv::Mat padded;
+    cv::copyMakeBorder(mask == 0, padded, 1, 1, 1, 1, cv::BORDER_CONSTANT, cv::Scalar(255));
+    cv::floodFill(padded, cv::Point(0, 0), cv::Scalar(0), nullptr, cv::Scalar(), cv::Scalar(), 4);
+    const cv::Mat truth = padded(cv::Rect(1, 1, mask.cols, mask.rows)) != 0;
+    cv::Mat labels;
+    std::vector<int> areas;
+    const int n = LabelHoles(mask, &labels, &areas);
+    holes += n;
+    open += cv::countNonZero(mask == 0) > cv::countNonZero(truth);
+    ASSERT_EQ(labels.size(), mask.size());
+    EXPECT_EQ(cv::countNonZero((labels > 0) != truth), 0) << "trial " << trial;
+    std::vector<int> first_label_seen, counted(n + 1, 0);
+    for (int py = 0; py < mask.rows; ++py)
+      for (int px = 0; px < mask.cols; ++px) {
+        const int l = labels.at<int>(py, px);
+        if (l > 0 && counted[l]++ == 0) first_label_seen.push_back(l);
+      }
+    for (int k = 0; k < static_cast<int>(first_label_seen.size()); ++k) EXPECT_EQ(first_label_seen[k], k + 1);
+    ASSERT_EQ(static_cast<int>(areas.size()), n);
+    for (int l = 1; l <= n; ++l) EXPECT_EQ(areas[l - 1], counted[l]);
+    cv::Rect box;
+    cv::Mat in_box;
+    std::vector<int> box_areas;
+    EXPECT_EQ(LabelHolesInBox(mask, &box, &in_box, &box_areas), n);
+    EXPECT_EQ(box_areas, areas);
+    if (n > 0) { EXPECT_EQ(cv::countNonZero(in_box != labels(box)), 0); }
+    EXPECT_EQ(cv::countNonZero(labels) - (n > 0 ? cv::countNonZero(labels(box)) : 0), 0);
+  }
+  EXPECT_GE(holes, 40);  // rings enclose holes
+  EXPECT_EQ(open, 40);   // and every mask has background open to the frame
+}
+
 // The Middlebury dino photo with no flags: the automatic threshold and relative cleaning give
 // the documented recipe's silhouette (grey > 0.19 * 255, dilate 10, erode 7) without its holes
 // (shading inside the object that the recipe's threshold takes for background).

@@ -271,9 +271,10 @@ Silhouette Clean(cv::Mat mask, const SilhouetteOptions& o, Silhouette s) {
     }
   }
   if (area > 0 && o.small_hole_fraction > 0) {
-    cv::Mat holes;
+    cv::Mat holes;  // on `box`
+    cv::Rect box;
     std::vector<int> hole_areas;
-    const int n = LabelHoles(mask, &holes, &hole_areas);
+    const int n = LabelHolesInBox(mask, &box, &holes, &hole_areas);
     const double object_area = cv::countNonZero(mask);
     std::vector<std::uint8_t> fill(n + 1, 0);
     for (int k = 1; k <= n; ++k)
@@ -282,10 +283,10 @@ Silhouette Clean(cv::Mat mask, const SilhouetteOptions& o, Silhouette s) {
         ++s.holes_filled;
       }
     if (s.holes_filled > 0)
-      for (int y = 0; y < mask.rows; ++y) {
+      for (int y = 0; y < box.height; ++y) {
         const int* l = holes.ptr<int>(y);
-        std::uint8_t* row = mask.ptr<std::uint8_t>(y);
-        for (int x = 0; x < mask.cols; ++x)
+        std::uint8_t* row = mask.ptr<std::uint8_t>(box.y + y) + box.x;
+        for (int x = 0; x < box.width; ++x)
           if (fill[l[x]]) row[x] = 255;
       }
   }
@@ -297,10 +298,11 @@ Silhouette Clean(cv::Mat mask, const SilhouetteOptions& o, Silhouette s) {
     }
   }
   if (o.fill_holes) {
-    cv::Mat holes;
+    cv::Mat holes;  // on `box`
+    cv::Rect box;
     std::vector<int> hole_areas;
-    s.holes_filled += LabelHoles(mask, &holes, &hole_areas);
-    mask.setTo(255, holes > 0);
+    s.holes_filled += LabelHolesInBox(mask, &box, &holes, &hole_areas);
+    if (box.area() > 0) mask(box).setTo(255, holes > 0);
   }
 
   s.mask = mask;
@@ -333,26 +335,48 @@ Silhouette Clean(cv::Mat mask, const SilhouetteOptions& o, Silhouette s) {
 
 }  // namespace
 
-int LabelHoles(const cv::Mat& mask, cv::Mat* labels, std::vector<int>* areas) {
-  const cv::Mat background = mask == 0;
+int LabelHolesInBox(const cv::Mat& mask, cv::Rect* box, cv::Mat* labels, std::vector<int>* areas) {
+  areas->clear();
+  // Every hole lies within the object's bounding box, and the background beyond the box is one
+  // region open to the frame. Labelled on the box grown by a pixel (clipped to the image): a
+  // region there touches the rectangle's edge exactly when it reaches the image border (the
+  // grown pixels are background connected to the rest beyond the box, or the image border).
+  const cv::Rect object = cv::boundingRect(mask);
+  *box = object.area() > 0
+             ? cv::Rect(object.x - 1, object.y - 1, object.width + 2, object.height + 2) & cv::Rect(0, 0, mask.cols, mask.rows)
+             : cv::Rect();
+  if (box->area() == 0) {
+    labels->release();
+    return 0;
+  }
+  const cv::Mat background = mask(*box) == 0;
   cv::Mat all, stats, centroids;
   const int n = cv::connectedComponentsWithStats(background, all, stats, centroids, 4, CV_32S);
   std::vector<int> renumber(n, 0);
-  areas->clear();
   for (int l = 1; l < n; ++l) {
     const int x = stats.at<int>(l, cv::CC_STAT_LEFT), y = stats.at<int>(l, cv::CC_STAT_TOP);
     const int w = stats.at<int>(l, cv::CC_STAT_WIDTH), h = stats.at<int>(l, cv::CC_STAT_HEIGHT);
-    if (x == 0 || y == 0 || x + w == mask.cols || y + h == mask.rows) continue;  // open to the frame
+    if (x == 0 || y == 0 || x + w == box->width || y + h == box->height) continue;  // open to the frame
     areas->push_back(stats.at<int>(l, cv::CC_STAT_AREA));
     renumber[l] = static_cast<int>(areas->size());
   }
-  labels->create(mask.size(), CV_32S);
-  for (int y = 0; y < mask.rows; ++y) {
+  labels->create(box->size(), CV_32S);
+  for (int y = 0; y < box->height; ++y) {
     const int* in = all.ptr<int>(y);
     int* out = labels->ptr<int>(y);
-    for (int x = 0; x < mask.cols; ++x) out[x] = renumber[in[x]];
+    for (int x = 0; x < box->width; ++x) out[x] = renumber[in[x]];
   }
   return static_cast<int>(areas->size());
+}
+
+int LabelHoles(const cv::Mat& mask, cv::Mat* labels, std::vector<int>* areas) {
+  cv::Rect box;
+  cv::Mat in_box;
+  const int n = LabelHolesInBox(mask, &box, &in_box, areas);
+  labels->create(mask.size(), CV_32S);
+  labels->setTo(0);
+  if (box.area() > 0) in_box.copyTo((*labels)(box));
+  return n;
 }
 
 Silhouette ExtractSilhouette(const cv::Mat& image, const SilhouetteOptions& options) {

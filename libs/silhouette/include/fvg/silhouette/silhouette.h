@@ -135,5 +135,9 @@ Silhouette AnalyzeMask(const cv::Mat& mask, const SilhouetteOptions& cleaning = 
 // (areas[k - 1]); a background region that reaches the image border is open (the frame cuts
 // it), not a hole.
 int LabelHoles(const cv::Mat& mask, cv::Mat* labels, std::vector<int>* areas);
+// The same on the object's bounding box grown by one pixel (`box`, clipped to the image; empty
+// without object pixels): `labels` covers `box` only (the work follows the object, not the
+// image).
+int LabelHolesInBox(const cv::Mat& mask, cv::Rect* box, cv::Mat* labels, std::vector<int>* areas);
 
 }  // namespace fvg
