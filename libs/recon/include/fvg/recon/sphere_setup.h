@@ -107,7 +107,8 @@ struct SphereSetup {
   bool region_bounds_hull = false;                   // true: hull->options().bounding_ball is `region`
   double time_ms = 0.0;  // hull test + centre + sphere (no file reading)
   // Where the set-up's time goes (wall, ms): `time_ms` is hull_test + centroid_rays + first_sphere +
-  // deepest_point + center_sphere; masks (per-view centroid and contours) and reading come before it.
+  // deepest_point + center_sphere; masks (per-view centroid and contours) and reading come before it
+  // (the latency that fvg-run and fvg-reconstruct report counts masks + time_ms).
   struct Times {
     double read_masks = 0.0;     // PrepareSphereSetup(Dataset): decoding the mask files
     double masks = 0.0;          // per-view centroid, contours, border and full checks
