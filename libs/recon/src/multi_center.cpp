@@ -37,6 +37,10 @@ struct MultiCenterCompression::Impl {
 
   struct Grid {
     std::unique_ptr<SphereCompression> compression;
+    // The compression's topology (it owns it), read without copying its shared_ptr: the
+    // classification's parallel loops look it up per point, and the copies' reference counts
+    // were one cache line written by both threads.
+    const SurfaceTopology* grid_topology = nullptr;
     Eigen::Vector3d center = Eigen::Vector3d::Zero();
     double radius = 0.0;
     double depth = 0.0;
@@ -71,6 +75,7 @@ struct MultiCenterCompression::Impl {
     g.radius = radius;
     g.depth = recon_detail::InsideDepth(*hull, center);
     g.compression = std::make_unique<SphereCompression>(hull, center, radius, options);
+    g.grid_topology = g.compression->Topology().get();
     if (grids.empty()) {
       n = g.compression->Topology()->grid_resolution;
       per_grid = g.compression->Topology()->size();
@@ -96,7 +101,7 @@ struct MultiCenterCompression::Impl {
     const double cos_max = std::cos(angular_spacing);
     const double depth_window = coverage.cover_reach * angular_spacing * distance;
     const auto& positions = g.compression->Positions();
-    const SurfaceTopology& one = *g.compression->Topology();
+    const SurfaceTopology& one = *g.grid_topology;
     auto near = [&](int k) {
       if (k < 0 || g.cls[k] != kSurface) return false;
       const Eigen::Vector3d q = positions[k] - g.center;
