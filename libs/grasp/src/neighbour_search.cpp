@@ -1,6 +1,7 @@
 #include "neighbour_search.h"
 
 #include <Eigen/SVD>
+#include <tbb/parallel_for.h>
 #include <algorithm>
 #include <cmath>
 
@@ -345,6 +346,45 @@ const CandidateEval& NeighbourSearch::Candidate(int finger, int gi, const Eigen:
   return slot;
 }
 
+void NeighbourSearch::PrefetchCandidates(const std::vector<CandidateRequest>& requests) {
+  // Fewer than this are left to Candidate(): a parallel loop costs more than it saves there.
+  constexpr std::size_t kMinParallel = 8;
+  std::vector<CandidateRequest> todo;
+  todo.reserve(requests.size());
+  for (const CandidateRequest& r : requests) {
+    if (stamp_[r.finger][r.grid_index] == epoch_ || Lost(r.grid_index)) continue;  // lost: no IK, Candidate's own path
+    bool again = false;
+    for (const CandidateRequest& t : todo) again = again || (t.finger == r.finger && t.grid_index == r.grid_index);
+    if (!again) todo.push_back(r);
+  }
+  if (todo.size() < kMinParallel) return;
+  // What the contact criteria read lazily, ready before the threads read it: each point's normal
+  // (distinct points write distinct cache entries) and the palm's inside test.
+  EnsureEstimator();
+  std::vector<int> points;
+  for (const CandidateRequest& r : todo)
+    if (!normal_known_[r.grid_index] && std::find(points.begin(), points.end(), r.grid_index) == points.end())
+      points.push_back(r.grid_index);
+  tbb::parallel_for(std::size_t{0}, points.size(), [&](std::size_t k) { Normal(points[k]); });
+  if (links_checked_) PalmInsideSurface();
+  std::vector<CandidateEval> evaluated(todo.size());
+  tbb::parallel_for(std::size_t{0}, todo.size(), [&](std::size_t k) {
+    const CandidateRequest& r = todo[k];
+    evaluated[k] = EvaluateContact(r.finger, r.grid_index, surface_->positions[r.grid_index],
+                                   normal_cache_[r.grid_index], *r.seed);
+  });
+  // Cached as Candidate() caches them.
+  for (std::size_t k = 0; k < todo.size(); ++k) {
+    const CandidateRequest& r = todo[k];
+    stamp_[r.finger][r.grid_index] = epoch_;
+    if (pool_used_ == pool_.size()) pool_.emplace_back();
+    CandidateEval& slot = pool_[pool_used_++];
+    slot_[r.finger][r.grid_index] = &slot;
+    slot = std::move(evaluated[k]);
+    ++ik_solves_;
+  }
+}
+
 double NeighbourSearch::Deviation(const GraspGeometry& g) const { return ForceDeviation(g, options_); }
 
 double NeighbourSearch::Score(const GraspGeometry& g, double deviation) const {
@@ -444,6 +484,12 @@ NeighbourSearch::ScanResult NeighbourSearch::Scan(const Grasp& centre, const Ran
   const std::vector<std::vector<int>> indices = NeighbourhoodOf(centre);
   std::vector<std::vector<const CandidateEval*>> lists(n);
   std::vector<std::vector<char>> seen(n);
+  {
+    std::vector<CandidateRequest> requests;
+    for (int f = 0; f < n; ++f)
+      for (int gi : indices[f]) requests.push_back({f, gi, &centre.contacts[f].joints});
+    PrefetchCandidates(requests);
+  }
   for (int f = 0; f < n; ++f) {
     const Eigen::VectorXd& seed = centre.contacts[f].joints;
     for (int gi : indices[f]) {
@@ -503,12 +549,11 @@ NeighbourSearch::ScanResult NeighbourSearch::WideScan(const Grasp& centre, const
   const int n = hand_.finger_count();
   std::vector<Eigen::VectorXd> seeds;
   for (const auto& c : centre.contacts) seeds.push_back(c.joints);
-  std::vector<const CandidateEval*> base(n);
-  for (int f = 0; f < n; ++f) base[f] = &Candidate(f, current[f], seeds[f]);
-  ScanResult result;
-  ComboEval e;
+  // Per finger, the points within restore_rings rings of its contact (breadth first).
+  std::vector<std::vector<int>> regions(n);
   for (int f = 0; f < n; ++f) {
-    std::vector<int> region = {current[f]};
+    std::vector<int>& region = regions[f];
+    region = {current[f]};
     std::size_t begin = 0;
     for (int r = 0; r < options_.restore_rings; ++r) {
       const std::size_t end = region.size();
@@ -517,7 +562,20 @@ NeighbourSearch::ScanResult NeighbourSearch::WideScan(const Grasp& centre, const
           if (nb >= 0 && std::find(region.begin(), region.end(), nb) == region.end()) region.push_back(nb);
       begin = end;
     }
-    for (int gi : region) {
+  }
+  {
+    std::vector<CandidateRequest> requests;
+    for (int f = 0; f < n; ++f) requests.push_back({f, current[f], &seeds[f]});
+    for (int f = 0; f < n; ++f)
+      for (int gi : regions[f]) requests.push_back({f, gi, &seeds[f]});
+    PrefetchCandidates(requests);
+  }
+  std::vector<const CandidateEval*> base(n);
+  for (int f = 0; f < n; ++f) base[f] = &Candidate(f, current[f], seeds[f]);
+  ScanResult result;
+  ComboEval e;
+  for (int f = 0; f < n; ++f) {
+    for (int gi : regions[f]) {
       std::vector<const CandidateEval*> trial = base;
       trial[f] = &Candidate(f, gi, seeds[f]);
       std::optional<DiscardReason> local;

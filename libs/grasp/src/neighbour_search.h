@@ -124,6 +124,17 @@ class NeighbourSearch {
   CandidateEval EvaluateContact(int finger, int grid_index, const Eigen::Vector3d& position,
                                 const Eigen::Vector3d& normal, const Eigen::VectorXd& seed);
   const CandidateEval& Candidate(int finger, int grid_index, const Eigen::VectorXd& seed);
+  // Candidate() for many (finger, grid point, seed) at once: those not yet evaluated on this
+  // surface (the first request of a pair wins, as in Candidate) are evaluated in parallel and
+  // cached, so that the Candidate() calls that follow, in any order, find exactly what they would
+  // have computed one by one (each evaluation depends only on its point, normal and seed; the
+  // normals and the palm's inside test are made ready first).
+  struct CandidateRequest {
+    int finger;
+    int grid_index;
+    const Eigen::VectorXd* seed;
+  };
+  void PrefetchCandidates(const std::vector<CandidateRequest>& requests);
   // Combination criteria for contacts that passed theirs. Returns out->passed.
   bool EvaluateCombination(const CandidateEval* const* contacts, ComboEval* out);
   // The full record of a combination (every criterion's value, rejection, geometry with vertices).
