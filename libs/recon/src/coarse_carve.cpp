@@ -575,8 +575,10 @@ bool SegmentInsideHullByViews(const VisualHullTest& hull, const Eigen::Vector3d&
       if (next >= length) return true;
       t = next;
       ++reads;
-      // Inside (certified or tested): a class other than kInside is rounding; tested on from here.
-      if (impl.ClassifyInImage(v, e.ax + t * ux, e.ay + t * uy, &phi) != ViewTest::kInside) phi = 0.0;
+      // The point is inside (certified or tested); only its phi decides the next step: below
+      // -margin_in a certified one, else the next stretch tested exactly (where ClassifyInImage
+      // could only say what StretchInside checks anyway).
+      phi = impl.PhiInImage(v, e.ax + t * ux, e.ay + t * uy);
     }
     return true;  // a march that never ends is taken as inside (nothing disproved it)
   };

@@ -159,6 +159,20 @@ struct VisualHullTest::Impl {
       return ViewTest::kOutsideImage;
     return ClassifyInImage(view, u, v, phi);
   }
+  // kSubpixel: the bilinear phi (pixels) at an image point (u, v) in the image, as
+  // ClassifyInImage reports it, without classifying.
+  [[gnu::always_inline]] double PhiInImage(const HullView& view, double u, double v) const {
+    const double x = u + 1.0, y = v + 1.0;  // padded field coordinates
+    const int x0 = static_cast<int>(x);     // x >= 0.5 so truncation is floor
+    const int y0 = static_cast<int>(y);
+    const double fx = x - x0;
+    const double fy = y - y0;
+    const std::int16_t* row0 = view.phi_data + (static_cast<std::ptrdiff_t>(y0) * view.phi_stride + x0);
+    const std::int16_t* row1 = row0 + view.phi_stride;
+    const double a = row0[0] + fx * (row0[1] - row0[0]);
+    const double b = row1[0] + fx * (row1[1] - row1[0]);
+    return (a + fy * (b - a)) * (1.0 / 16.0);
+  }
   // Classify for an image point (u, v) of the (undistorted) view that lies in the image:
   // -0.5 <= u < width - 0.5, -0.5 <= v < height - 0.5.
   [[gnu::always_inline]] ViewTest ClassifyInImage(const HullView& view, double u, double v, double* phi) const {
