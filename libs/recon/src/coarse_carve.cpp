@@ -445,7 +445,10 @@ bool StretchInside(const HullAccess::Impl& impl, const HullView& view, double u,
   const int step_x = ux > 0 ? 1 : -1, step_y = uy > 0 ? 1 : -1;
   const double out_q = 16.0 * view.margin_out, in_q = -16.0 * view.margin_in;  // in phi_q units
   double s = s0;
-  for (int cells = 0; cells < 64; ++cells) {
+  // A stretch of length L crosses at most 2 L + 2 cells; the bound only guards against a cell
+  // walk that rounding keeps from advancing (the rest is then sampled, below).
+  const int max_cells = 2 * static_cast<int>(std::ceil(s1 - s0)) + 8;
+  for (int cells = 0; cells < max_cells; ++cells) {
     // Where the line leaves the cell.
     const double next_x = ux != 0.0 ? ((step_x > 0 ? cx + 1 : cx) - x) / ux : kInf;
     const double next_y = uy != 0.0 ? ((step_y > 0 ? cy + 1 : cy) - y) / uy : kInf;
@@ -481,7 +484,12 @@ bool StretchInside(const HullAccess::Impl& impl, const HullView& view, double u,
     else cy = std::clamp(cy + step_y, 0, max_cy);
     s = end;
   }
-  return true;  // a stretch of at most a few pixels crosses fewer cells: not reached
+  for (int k = 0; k <= 32; ++k) {
+    const double t = s + (s1 - s) * k / 32.0;
+    ++*reads;
+    if (impl.ClassifyInImage(view, u + t * ux, v + t * uy, nullptr) != ViewTest::kInside) return false;
+  }
+  return true;
 }
 
 }  // namespace
@@ -550,8 +558,8 @@ bool SegmentInsideHullByViews(const VisualHullTest& hull, const Eigen::Vector3d&
   }
   if (march_in_3d || !some_view_sees_both)
     return InsideRun(hull, from, to, probe_px, projections) == std::numeric_limits<double>::infinity();
-  // Each view's image segment from a to b: steps its field certifies inside, else a probe of
-  // probe_px pixels that must be inside.
+  // Each view's image segment from a to b: steps its field certifies inside, else the next
+  // probe_px pixels tested exactly (StretchInside).
   std::uint64_t reads = 0;
   auto view_inside = [&](std::size_t k) {
     const HullView& v = impl.views[k];

@@ -122,15 +122,17 @@ inline bool SegmentInsideHull(const VisualHullTest& hull, const Eigen::Vector3d&
 // SegmentInsideHull view by view: a segment in front of a camera projects to a straight image
 // segment, and the segment is inside the hull when both ends are within the bounds (convex) and
 // its image is inside every silhouette. Each view marches its own image segment: steps its own
-// field certifies inside, and probes of `probe_px` pixels (each must be inside) where it
-// certifies none, so a view far from its outline takes a few long steps, where the 3D march
-// steps every view by the shortest step of any. Gaps thinner than a probe step can be stepped
-// over, as in InsideRun. Under kIgnoreView a view marches the stretch of its image segment that
-// lies in its image (it does not veto points outside it), as long as some view sees both ends
-// (so that some view sees every point). Other segments that leave an image, and those that
-// reach behind a camera, are marched by InsideRun. The views are tried
-// from *first_view on (when given; set to the view that rejects the segment): the answer does
-// not depend on the order, the work does. `projections` counts the field reads.
+// field certifies inside, and where it certifies less than `probe_px` pixels, the next
+// `probe_px` pixels tested exactly (every point of them, cell by cell of the bilinear fields),
+// so a view far from its outline takes a few long steps (the 3D march steps every view by the
+// shortest step of any), and no outside stretch is stepped over, however thin (the 3D march
+// probes points). With kSubpixel classes only (kPixel: InsideRun). Under kIgnoreView a view
+// marches the stretch of its image segment that lies in its image (it does not veto points
+// outside it), as long as some view sees both ends (so that some view sees every point). Other
+// segments that leave an image, and those that reach behind a camera, are marched by InsideRun.
+// The views are tried from *first_view on (when given; set to the view that rejects the
+// segment): the answer does not depend on the order, the work does. `projections` counts the
+// field reads (points and cells).
 bool SegmentInsideHullByViews(const VisualHullTest& hull, const Eigen::Vector3d& from, const Eigen::Vector3d& to,
                               double probe_px = 1.0, std::uint64_t* projections = nullptr, int* first_view = nullptr);
 
