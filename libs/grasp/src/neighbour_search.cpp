@@ -359,13 +359,16 @@ void NeighbourSearch::PrefetchCandidates(const std::vector<CandidateRequest>& re
   }
   if (todo.size() < kMinParallel) return;
   // What the contact criteria read lazily, ready before the threads read it: each point's normal
-  // (distinct points write distinct cache entries) and the palm's inside test.
-  EnsureEstimator();
+  // (distinct points write distinct cache entries; the estimator built first, only when a normal
+  // is missing, as Normal() would) and the palm's inside test.
   std::vector<int> points;
   for (const CandidateRequest& r : todo)
     if (!normal_known_[r.grid_index] && std::find(points.begin(), points.end(), r.grid_index) == points.end())
       points.push_back(r.grid_index);
-  tbb::parallel_for(std::size_t{0}, points.size(), [&](std::size_t k) { Normal(points[k]); });
+  if (!points.empty()) {
+    EnsureEstimator();
+    tbb::parallel_for(std::size_t{0}, points.size(), [&](std::size_t k) { Normal(points[k]); });
+  }
   if (links_checked_) PalmInsideSurface();
   std::vector<CandidateEval> evaluated(todo.size());
   tbb::parallel_for(std::size_t{0}, todo.size(), [&](std::size_t k) {
