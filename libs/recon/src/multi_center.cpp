@@ -38,8 +38,8 @@ struct MultiCenterCompression::Impl {
   struct Grid {
     std::unique_ptr<SphereCompression> compression;
     // The compression's topology (it owns it), read without copying its shared_ptr: the
-    // classification's parallel loops look it up per point, and the copies' reference counts
-    // were one cache line written by both threads.
+    // classification's parallel loops look it up per point, and a copy per point would have both
+    // threads writing its reference count.
     const SurfaceTopology* grid_topology = nullptr;
     Eigen::Vector3d center = Eigen::Vector3d::Zero();
     double radius = 0.0;
