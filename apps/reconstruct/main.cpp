@@ -218,11 +218,9 @@ void Reconstruct(const Args& a, const fvg::Dataset& dataset, fvg::Json& summary)
   summary.update(r.details);  // the method's own summary
   summary["time_ms"] = time_ms;
   summary["setup_time_ms"] = setup.time_ms;
-  // What a robot waits for once the masks are in memory (no file reading or writing, figures):
-  // the set-up from the masks' centroids and contours on.
-  const double setup_latency_ms = setup.times.masks + setup.time_ms;
-  summary["latency_ms"] = setup_latency_ms + r.time_ms;
-  summary["latency"] = {{"setup_ms", setup_latency_ms},
+  // What a robot waits for once the masks are in memory (no file reading or writing, figures).
+  summary["latency_ms"] = setup.LatencyMs() + r.time_ms;
+  summary["latency"] = {{"setup_ms", setup.LatencyMs()},
                         {"reconstruction_ms", r.time_ms},
                         {"path", "masks in memory -> hull test, centre, bounding sphere -> " + a.method + " -> surface"}};
   // setup_time_ms part by part, and what comes before it (reading, per-view masks) and beside it

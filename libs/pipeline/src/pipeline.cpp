@@ -471,7 +471,7 @@ PipelineResult RunPipeline(const PipelineOptions& options) {
     std::vector<std::string> names;
     for (const auto& v : result.dataset.views) names.push_back(v.name);
     const SphereSetup setup = PrepareSphereSetup(result.cameras, masks, names, so);
-    result.latency.setup_ms = setup.times.masks + setup.time_ms;  // from the masks' centroids and contours on
+    result.latency.setup_ms = setup.LatencyMs();
     result.center = setup.center;
     result.center_rms_ray_distance = setup.center_rms_ray_distance;
     result.center_method = setup.center_method;

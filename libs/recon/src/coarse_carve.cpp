@@ -444,6 +444,15 @@ bool StretchInside(const HullAccess::Impl& impl, const HullView& view, double u,
   int cy = std::clamp(static_cast<int>(std::floor(y + s0 * uy)), 0, max_cy);
   const int step_x = ux > 0 ? 1 : -1, step_y = uy > 0 ? 1 : -1;
   const double out_q = 16.0 * view.margin_out, in_q = -16.0 * view.margin_in;  // in phi_q units
+  // Whether 33 evenly spaced points of [a, b] are all inside (where the cell rules decide nothing).
+  auto sampled_inside = [&](double a, double b) {
+    for (int k = 0; k <= 32; ++k) {
+      const double t = a + (b - a) * k / 32.0;
+      ++*reads;
+      if (impl.ClassifyInImage(view, u + t * ux, v + t * uy, nullptr) != ViewTest::kInside) return false;
+    }
+    return true;
+  };
   double s = s0;
   // A stretch of length L crosses at most 2 L + 2 cells; the bound only guards against a cell
   // walk that rounding keeps from advancing (the rest is then sampled, below).
@@ -470,12 +479,7 @@ bool StretchInside(const HullAccess::Impl& impl, const HullView& view, double u,
         if (blurred.min < 0.5) {
           const double gx = fx + blurred.argmin * ux, gy = fy + blurred.argmin * uy;
           const double a0 = p0[0] + gx * (p0[1] - p0[0]), a1 = p1[0] + gx * (p1[1] - p1[0]);
-          if (!(a0 + gy * (a1 - a0) < in_q)) return false;
-          for (int k = 0; k <= 32; ++k) {
-            const double t = s + length * k / 32.0;
-            ++*reads;
-            if (impl.ClassifyInImage(view, u + t * ux, v + t * uy, nullptr) != ViewTest::kInside) return false;
-          }
+          if (!(a0 + gy * (a1 - a0) < in_q) || !sampled_inside(s, end)) return false;
         }
       }
     }
@@ -484,12 +488,7 @@ bool StretchInside(const HullAccess::Impl& impl, const HullView& view, double u,
     else cy = std::clamp(cy + step_y, 0, max_cy);
     s = end;
   }
-  for (int k = 0; k <= 32; ++k) {
-    const double t = s + (s1 - s) * k / 32.0;
-    ++*reads;
-    if (impl.ClassifyInImage(view, u + t * ux, v + t * uy, nullptr) != ViewTest::kInside) return false;
-  }
-  return true;
+  return sampled_inside(s, s1);
 }
 
 }  // namespace
@@ -525,8 +524,7 @@ bool SegmentInsideHullByViews(const VisualHullTest& hull, const Eigen::Vector3d&
     }
     Ends& e = ends[k];
     e = Ends{ha.x() / ha.z(), ha.y() / ha.z(), hb.x() / hb.z(), hb.y() / hb.z(), false};
-    auto in_image = [&](double u, double w) { return u >= -0.5 && u < v.width - 0.5 && w >= -0.5 && w < v.height - 0.5; };
-    if (in_image(e.ax, e.ay) && in_image(e.bx, e.by)) {
+    if (Impl::InImage(v, e.ax, e.ay) && Impl::InImage(v, e.bx, e.by)) {
       some_view_sees_both = true;
       continue;
     }

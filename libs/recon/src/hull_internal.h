@@ -155,40 +155,47 @@ struct VisualHullTest::Impl {
     const double inv = 1.0 / h.z();
     const double u = h.x() * inv;
     const double v = h.y() * inv;
-    if (!(u >= -0.5 && u < view.width - 0.5 && v >= -0.5 && v < view.height - 0.5))
-      return ViewTest::kOutsideImage;
+    if (!InImage(view, u, v)) return ViewTest::kOutsideImage;
     return ClassifyInImage(view, u, v, phi);
+  }
+  // Whether image point (u, v) lies in the view's image (pixel centres at integers).
+  static bool InImage(const HullView& view, double u, double v) {
+    return u >= -0.5 && u < view.width - 0.5 && v >= -0.5 && v < view.height - 0.5;
+  }
+  // The bilinear cell of the padded fields that holds an image point in the image, and the
+  // point's offsets in it.
+  struct FieldCell {
+    int x0, y0;
+    double fx, fy;
+  };
+  static FieldCell CellOf(double u, double v) {
+    const double x = u + 1.0;  // padded field coordinates
+    const double y = v + 1.0;
+    const int x0 = static_cast<int>(x);  // x >= 0.5 so truncation is floor
+    const int y0 = static_cast<int>(y);
+    return FieldCell{x0, y0, x - x0, y - y0};
+  }
+  // kSubpixel: the bilinear phi (pixels) in a cell.
+  static double PhiAt(const HullView& view, const FieldCell& c) {
+    const std::int16_t* row0 = view.phi_data + (static_cast<std::ptrdiff_t>(c.y0) * view.phi_stride + c.x0);
+    const std::int16_t* row1 = row0 + view.phi_stride;
+    const double a = row0[0] + c.fx * (row0[1] - row0[0]);
+    const double b = row1[0] + c.fx * (row1[1] - row1[0]);
+    return (a + c.fy * (b - a)) * (1.0 / 16.0);
   }
   // kSubpixel: the bilinear phi (pixels) at an image point (u, v) in the image, as
   // ClassifyInImage reports it, without classifying.
   [[gnu::always_inline]] double PhiInImage(const HullView& view, double u, double v) const {
-    const double x = u + 1.0, y = v + 1.0;  // padded field coordinates
-    const int x0 = static_cast<int>(x);     // x >= 0.5 so truncation is floor
-    const int y0 = static_cast<int>(y);
-    const double fx = x - x0;
-    const double fy = y - y0;
-    const std::int16_t* row0 = view.phi_data + (static_cast<std::ptrdiff_t>(y0) * view.phi_stride + x0);
-    const std::int16_t* row1 = row0 + view.phi_stride;
-    const double a = row0[0] + fx * (row0[1] - row0[0]);
-    const double b = row1[0] + fx * (row1[1] - row1[0]);
-    return (a + fy * (b - a)) * (1.0 / 16.0);
+    return PhiAt(view, CellOf(u, v));
   }
-  // Classify for an image point (u, v) of the (undistorted) view that lies in the image:
-  // -0.5 <= u < width - 0.5, -0.5 <= v < height - 0.5.
+  // Classify for an image point (u, v) of the (undistorted) view that lies in the image
+  // (InImage).
   [[gnu::always_inline]] ViewTest ClassifyInImage(const HullView& view, double u, double v, double* phi) const {
-    const double x = u + 1.0;  // padded field coordinates
-    const double y = v + 1.0;
     if (subpixel) {
-      const int x0 = static_cast<int>(x);  // x >= 0.5 so truncation is floor
-      const int y0 = static_cast<int>(y);
-      const double fx = x - x0;
-      const double fy = y - y0;
-      const std::ptrdiff_t offset = static_cast<std::ptrdiff_t>(y0) * view.phi_stride + x0;
-      const std::int16_t* row0 = view.phi_data + offset;
-      const std::int16_t* row1 = row0 + view.phi_stride;
-      const double a = row0[0] + fx * (row0[1] - row0[0]);
-      const double b = row1[0] + fx * (row1[1] - row1[0]);
-      const double value = (a + fy * (b - a)) * (1.0 / 16.0);
+      const FieldCell c = CellOf(u, v);
+      const int x0 = c.x0, y0 = c.y0;
+      const double fx = c.fx, fy = c.fy;
+      const double value = PhiAt(view, c);
       if (phi) *phi = value;
       if (value > view.margin_out) return ViewTest::kOutside;
       if (value < -view.margin_in) return ViewTest::kInside;
@@ -202,8 +209,8 @@ struct VisualHullTest::Impl {
       const double bb = b1[0] + fx * (b1[1] - b1[0]);
       return ba + fy * (bb - ba) >= 0.5 ? ViewTest::kInside : ViewTest::kOutside;
     }
-    const int xi = static_cast<int>(x + 0.5);
-    const int yi = static_cast<int>(y + 0.5);
+    const int xi = static_cast<int>(u + 1.0 + 0.5);  // the nearest padded pixel
+    const int yi = static_cast<int>(v + 1.0 + 0.5);
     const double value = view.phi_data[static_cast<std::ptrdiff_t>(yi) * view.phi_stride + xi] * (1.0 / 16.0);
     if (phi) *phi = value;
     return value <= 0.0 ? ViewTest::kInside : ViewTest::kOutside;
@@ -250,16 +257,20 @@ struct VisualHullTest::Impl {
   // outside: bilinear phi is sqrt(2)-Lipschitz and phi > margin_out means outside (kSubpixel);
   // with nearest-pixel tests both ends may round by up to sqrt(2)/2 each, while the exact
   // distance field itself is 1-Lipschitz.
-  static double SafeImageDistance(const HullView& view, bool subpixel, double phi) {
+  // `beyond`: how far phi lies past the level that decides the class (phi for an outside point,
+  // -phi for an inside one); `margin`: that class's margin (kSubpixel).
+  static double SafeDistanceBeyond(bool subpixel, double beyond, double margin) {
     constexpr double kInvSqrt2 = 0.70710678118654752;
     // Fixed-point samples differ by at most 1 + 1/16 per pixel.
-    return subpixel ? (phi - view.margin_out) * kInvSqrt2 * (16.0 / 17.0) * (1.0 - 1e-9) : phi - 0.9143 - 1.0 / 16.0;
+    return subpixel ? (beyond - margin) * kInvSqrt2 * (16.0 / 17.0) * (1.0 - 1e-9) : beyond - 0.9143 - 1.0 / 16.0;
+  }
+  static double SafeImageDistance(const HullView& view, bool subpixel, double phi) {
+    return SafeDistanceBeyond(subpixel, phi, view.margin_out);
   }
   double SafeImageDistance(const HullView& view, double phi) const { return SafeImageDistance(view, subpixel, phi); }
   // The same for an inside point (phi < 0): how far its projection may move and stay inside.
   double SafeInsideImageDistance(const HullView& view, double phi) const {
-    constexpr double kInvSqrt2 = 0.70710678118654752;
-    return subpixel ? (-phi - view.margin_in) * kInvSqrt2 * (16.0 / 17.0) * (1.0 - 1e-9) : -phi - 0.9143 - 1.0 / 16.0;
+    return SafeDistanceBeyond(subpixel, -phi, view.margin_in);
   }
 
   // Safe distance along a homogeneous segment h0 + s h1 (s >= 0) for a projection allowed to

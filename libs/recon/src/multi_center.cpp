@@ -77,8 +77,8 @@ struct MultiCenterCompression::Impl {
     g.compression = std::make_unique<SphereCompression>(hull, center, radius, options);
     g.grid_topology = g.compression->Topology().get();
     if (grids.empty()) {
-      n = g.compression->Topology()->grid_resolution;
-      per_grid = g.compression->Topology()->size();
+      n = g.grid_topology->grid_resolution;
+      per_grid = g.grid_topology->size();
     }
     g.cls.assign(per_grid, kPending);
     grids.push_back(std::move(g));

@@ -107,8 +107,7 @@ struct SphereSetup {
   bool region_bounds_hull = false;                   // true: hull->options().bounding_ball is `region`
   double time_ms = 0.0;  // hull test + centre + sphere (no file reading)
   // Where the set-up's time goes (wall, ms): `time_ms` is hull_test + centroid_rays + first_sphere +
-  // deepest_point + center_sphere; masks (per-view centroid and contours) and reading come before it
-  // (the latency that fvg-run and fvg-reconstruct report counts masks + time_ms).
+  // deepest_point + center_sphere; masks (per-view centroid and contours) and reading come before it.
   struct Times {
     double read_masks = 0.0;     // PrepareSphereSetup(Dataset): decoding the mask files
     double masks = 0.0;          // per-view centroid, contours, border and full checks
@@ -119,6 +118,9 @@ struct SphereSetup {
     double center_sphere = 0.0;  // the sphere around the chosen centre
     Json ToJson() const;         // the fields by name (summary.json `setup_ms`)
   } times;
+  // The set-up's part of the latency from masks in memory (what fvg-run and fvg-reconstruct
+  // report as `latency.setup_ms`): the masks' centroids and contours, then `time_ms`.
+  double LatencyMs() const { return times.masks + time_ms; }
 };
 
 // Reads every view's mask (fvg::Error naming the view when one has none: run fvg-silhouettes
