@@ -155,47 +155,41 @@ struct VisualHullTest::Impl {
     const double inv = 1.0 / h.z();
     const double u = h.x() * inv;
     const double v = h.y() * inv;
-    if (!InImage(view, u, v)) return ViewTest::kOutsideImage;
+    // InImage, written out: through the helper GCC allocates the callers' hot loops' registers
+    // worse (callgrind: ContainsFrom and the carve's Evaluate 3 % more instructions).
+    if (!(u >= -0.5 && u < view.width - 0.5 && v >= -0.5 && v < view.height - 0.5)) return ViewTest::kOutsideImage;
     return ClassifyInImage(view, u, v, phi);
   }
   // Whether image point (u, v) lies in the view's image (pixel centres at integers).
-  static bool InImage(const HullView& view, double u, double v) {
+  [[gnu::always_inline]] static bool InImage(const HullView& view, double u, double v) {
     return u >= -0.5 && u < view.width - 0.5 && v >= -0.5 && v < view.height - 0.5;
   }
-  // The bilinear cell of the padded fields that holds an image point in the image, and the
-  // point's offsets in it.
-  struct FieldCell {
-    int x0, y0;
-    double fx, fy;
-  };
-  static FieldCell CellOf(double u, double v) {
-    const double x = u + 1.0;  // padded field coordinates
-    const double y = v + 1.0;
-    const int x0 = static_cast<int>(x);  // x >= 0.5 so truncation is floor
-    const int y0 = static_cast<int>(y);
-    return FieldCell{x0, y0, x - x0, y - y0};
-  }
-  // kSubpixel: the bilinear phi (pixels) in a cell.
-  static double PhiAt(const HullView& view, const FieldCell& c) {
-    const std::int16_t* row0 = view.phi_data + (static_cast<std::ptrdiff_t>(c.y0) * view.phi_stride + c.x0);
+  // kSubpixel: the bilinear phi (pixels) in padded cell (x0, y0) at offsets (fx, fy).
+  [[gnu::always_inline]] static double PhiAt(const HullView& view, int x0, int y0, double fx, double fy) {
+    const std::int16_t* row0 = view.phi_data + (static_cast<std::ptrdiff_t>(y0) * view.phi_stride + x0);
     const std::int16_t* row1 = row0 + view.phi_stride;
-    const double a = row0[0] + c.fx * (row0[1] - row0[0]);
-    const double b = row1[0] + c.fx * (row1[1] - row1[0]);
-    return (a + c.fy * (b - a)) * (1.0 / 16.0);
+    const double a = row0[0] + fx * (row0[1] - row0[0]);
+    const double b = row1[0] + fx * (row1[1] - row1[0]);
+    return (a + fy * (b - a)) * (1.0 / 16.0);
   }
   // kSubpixel: the bilinear phi (pixels) at an image point (u, v) in the image, as
   // ClassifyInImage reports it, without classifying.
   [[gnu::always_inline]] double PhiInImage(const HullView& view, double u, double v) const {
-    return PhiAt(view, CellOf(u, v));
+    const double x = u + 1.0, y = v + 1.0;  // padded field coordinates
+    const int x0 = static_cast<int>(x), y0 = static_cast<int>(y);  // x, y >= 0.5: truncation is floor
+    return PhiAt(view, x0, y0, x - x0, y - y0);
   }
   // Classify for an image point (u, v) of the (undistorted) view that lies in the image
   // (InImage).
   [[gnu::always_inline]] ViewTest ClassifyInImage(const HullView& view, double u, double v, double* phi) const {
+    const double x = u + 1.0;  // padded field coordinates
+    const double y = v + 1.0;
     if (subpixel) {
-      const FieldCell c = CellOf(u, v);
-      const int x0 = c.x0, y0 = c.y0;
-      const double fx = c.fx, fy = c.fy;
-      const double value = PhiAt(view, c);
+      const int x0 = static_cast<int>(x);  // x >= 0.5 so truncation is floor
+      const int y0 = static_cast<int>(y);
+      const double fx = x - x0;
+      const double fy = y - y0;
+      const double value = PhiAt(view, x0, y0, fx, fy);
       if (phi) *phi = value;
       if (value > view.margin_out) return ViewTest::kOutside;
       if (value < -view.margin_in) return ViewTest::kInside;
@@ -209,8 +203,8 @@ struct VisualHullTest::Impl {
       const double bb = b1[0] + fx * (b1[1] - b1[0]);
       return ba + fy * (bb - ba) >= 0.5 ? ViewTest::kInside : ViewTest::kOutside;
     }
-    const int xi = static_cast<int>(u + 1.0 + 0.5);  // the nearest padded pixel
-    const int yi = static_cast<int>(v + 1.0 + 0.5);
+    const int xi = static_cast<int>(x + 0.5);
+    const int yi = static_cast<int>(y + 0.5);
     const double value = view.phi_data[static_cast<std::ptrdiff_t>(yi) * view.phi_stride + xi] * (1.0 / 16.0);
     if (phi) *phi = value;
     return value <= 0.0 ? ViewTest::kInside : ViewTest::kOutside;
