@@ -535,6 +535,47 @@ TEST(MultiCenter, SegmentsTestedViewByViewAreInsideExactlyWhenEveryPointIs) {
   EXPECT_GE(compared, 50);
 }
 
+// The view-by-view segment test with a star certificate around the segments' end (as the
+// classification marches them, from surface points to a centre): the same answers as without it,
+// and every segment taken as inside has 4001 evenly spaced points inside; the certified stretches
+// are left out, so it reads fewer cells.
+TEST(MultiCenter, StarCertificatesSpareTheViewByViewTestItsCertifiedStretches) {
+  for (const NonStarScene& t : NonStarScenes()) {
+    SCOPED_TRACE(t.name);
+    const VisualHullTest& hull = *t.scene.hull;
+    const recon_detail::StarCertificate certificate = recon_detail::MakeStarCertificate(hull, t.center);
+    ASSERT_GE(certificate.ValidViews(), 1u);
+    std::mt19937 rng(13);
+    std::uniform_real_distribution<double> unit(-1.0, 1.0);
+    int inside = 0, rejected = 0, tested = 0;
+    std::uint64_t reads_plain = 0, reads_certified = 0;
+    int view_plain = 0, view_certified = 0;
+    for (int trial = 0; trial < 100000 && tested < 600; ++trial) {
+      const Eigen::Vector3d x = t.scene.sphere.center + t.scene.sphere.radius * Eigen::Vector3d(unit(rng), unit(rng), unit(rng));
+      if (!hull.Contains(x)) continue;
+      ++tested;
+      const bool plain = recon_detail::SegmentInsideHullByViews(hull, x, t.center, 1.0, &reads_plain, &view_plain);
+      const bool certified =
+          recon_detail::SegmentInsideHullByViews(hull, x, t.center, 1.0, &reads_certified, &view_certified, &certificate);
+      EXPECT_EQ(plain, certified) << "from " << x.transpose();
+      if (certified) {
+        ++inside;
+        bool all_inside = true;
+        for (int k = 0; k <= 4000 && all_inside; ++k) all_inside = hull.Contains(x + (k / 4000.0) * (t.center - x));
+        EXPECT_TRUE(all_inside) << "from " << x.transpose();
+      } else {
+        ++rejected;
+      }
+    }
+    std::cout << t.name << ": " << inside << " segments inside, " << rejected << " leave the hull; field reads "
+              << reads_plain << " -> " << reads_certified << " with the certificate\n";
+    EXPECT_EQ(tested, 600);
+    EXPECT_GE(inside, 50);
+    EXPECT_GE(rejected, 50);
+    EXPECT_LT(reads_certified, reads_plain * 3 / 4);
+  }
+}
+
 // The multi-centre classification with the star certificates is the full march's: the same
 // centres, the same seen / hidden / lost / duplicate points, the same merged surface.
 TEST(MultiCenter, StarCertificatesLeaveTheClassificationUnchanged) {

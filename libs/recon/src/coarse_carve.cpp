@@ -494,7 +494,8 @@ bool StretchInside(const HullAccess::Impl& impl, const HullView& view, double u,
 }  // namespace
 
 bool SegmentInsideHullByViews(const VisualHullTest& hull, const Eigen::Vector3d& from, const Eigen::Vector3d& to,
-                              double probe_px, std::uint64_t* projections, int* first_view) {
+                              double probe_px, std::uint64_t* projections, int* first_view,
+                              const StarCertificate* certificate) {
   const Impl& impl = HullAccess::Get(hull);
   // Nearest-pixel classes (kPixel) are marched in 3D.
   if (!impl.subpixel) return InsideRun(hull, from, to, probe_px, projections) == std::numeric_limits<double>::infinity();
@@ -556,6 +557,10 @@ bool SegmentInsideHullByViews(const VisualHullTest& hull, const Eigen::Vector3d&
   }
   if (march_in_3d || !some_view_sees_both)
     return InsideRun(hull, from, to, probe_px, projections) == std::numeric_limits<double>::infinity();
+  // A certificate around `to` spares each view the stretch it certifies: the image segment runs
+  // straight toward the target's image, so all of its points lie in one direction from there,
+  // and those nearer than that direction's certified radius are inside in that view.
+  const bool use_certificate = certificate && certificate->target == to && certificate->views.size() == nv;
   // Each view's image segment from a to b: steps its field certifies inside, else the next
   // probe_px pixels tested exactly (StretchInside).
   std::uint64_t reads = 0;
@@ -565,6 +570,18 @@ bool SegmentInsideHullByViews(const VisualHullTest& hull, const Eigen::Vector3d&
     if (e.skip) return true;
     const double dx = e.bx - e.ax, dy = e.by - e.ay;
     const double length = std::sqrt(dx * dx + dy * dy);
+    double march = length;  // the part of it to march: all but what the certificate certifies
+    if (use_certificate && certificate->views[k].valid) {
+      // a (also where clipped) lies on the line from the target's image in the direction of
+      // a; a point of the segment at t from a is d - t from the target's image. The certified
+      // points (nearer than r) are left out; 1e-6 px more is marched for the rounding of d.
+      const StarCertificate::View& cv = certificate->views[k];
+      const double ox = e.ax - cv.cx, oy = e.ay - cv.cy;
+      const double d2 = ox * ox + oy * oy;
+      const double r2 = std::max(cv.disc2, static_cast<double>(cv.bin_r2[PolarBin(ox, oy)]));
+      if (d2 < r2) return true;  // a itself is certified: so is every point of the segment
+      march = std::min(length, std::sqrt(d2) - std::sqrt(r2) + 1e-6);
+    }
     double phi = 0.0;
     ++reads;
     if (impl.ClassifyInImage(v, e.ax, e.ay, &phi) != ViewTest::kInside) return false;
@@ -576,9 +593,9 @@ bool SegmentInsideHullByViews(const VisualHullTest& hull, const Eigen::Vector3d&
     for (int steps = 0; steps < 100000; ++steps) {
       const double safe = impl.SafeInsideImageDistance(v, phi);
       const bool certified = safe >= probe_px;
-      const double next = std::min(length, t + (certified ? safe : probe_px));
+      const double next = std::min(march, t + (certified ? safe : probe_px));
       if (!certified && !StretchInside(impl, v, e.ax, e.ay, ux, uy, t, next, &reads)) return false;
-      if (next >= length) return true;
+      if (next >= march) return true;
       t = next;
       ++reads;
       // The point is inside (certified or tested); only its phi decides the next step: below

@@ -132,8 +132,11 @@ inline bool SegmentInsideHull(const VisualHullTest& hull, const Eigen::Vector3d&
 // segments that leave an image, and those that reach behind a camera, are marched by InsideRun.
 // The views are tried from *first_view on (when given; set to the view that rejects the
 // segment): the answer does not depend on the order, the work does. `projections` counts the
-// field reads (points and cells).
+// field reads (points and cells). `certificate` (around `to`; ignored for another target): each
+// view leaves out the part of its image segment that it certifies (StarCertificate); the answer
+// is the same as without it.
 bool SegmentInsideHullByViews(const VisualHullTest& hull, const Eigen::Vector3d& from, const Eigen::Vector3d& to,
-                              double probe_px = 1.0, std::uint64_t* projections = nullptr, int* first_view = nullptr);
+                              double probe_px = 1.0, std::uint64_t* projections = nullptr, int* first_view = nullptr,
+                              const StarCertificate* certificate = nullptr);
 
 }  // namespace fvg::recon_detail

@@ -153,6 +153,7 @@ struct MultiCenterCompression::Impl {
     const std::uint64_t reads = tbb::parallel_reduce(
         tbb::blocked_range<std::size_t>(0, per_grid), std::uint64_t{0},
         [&](const tbb::blocked_range<std::size_t>& r, std::uint64_t reads) {
+          int rejecting_view = 0;
           for (std::size_t i = r.begin(); i < r.end(); ++i) {
             if (!march[i]) continue;
             const Eigen::Vector3d& p = positions[i];
@@ -169,8 +170,15 @@ struct MultiCenterCompression::Impl {
               start = p + std::min(length, k * probe) * u;
               start_inside = hull->Contains(start, &reads);
             }
-            const double run =
-                recon_detail::InsideRun(*hull, start, g.center, coverage.probe_px, &reads, star, start_inside);
+            // Seen from the centre when the march to it finds no probe outside. Where every point
+            // of the segment is inside (tested view by view and exactly, which is cheaper: the
+            // views that certify its end leave out what they certify) the march would find none;
+            // the others are marched. Neighbouring points mostly leave through the same view.
+            const bool inside = start_inside && recon_detail::SegmentInsideHullByViews(
+                                                    *hull, start, g.center, coverage.probe_px, &reads, &rejecting_view, star);
+            const double run = inside ? std::numeric_limits<double>::infinity()
+                                      : recon_detail::InsideRun(*hull, start, g.center, coverage.probe_px, &reads,
+                                                                star, start_inside);
             if (run == std::numeric_limits<double>::infinity()) {
               g.cls[i] = kSurface;
             } else {
