@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "analytic_scene.h"
 #include "fvg/core/error.h"
 #include "scene_fixture.h"
@@ -46,6 +48,53 @@ TEST(BoundingSphere, ContainsTheObjectAndIsVerified) {
   // Not absurdly large either (margin 15% plus cone slack).
   EXPECT_LT(scene.sphere.radius, 0.1);
   EXPECT_EQ(CountSpherePointsInsideHull(*scene.hull, scene.sphere.center, scene.sphere.radius, 20), 0);
+}
+
+// A sphere that has to grow: three views from nearly the same direction above a ball on a table,
+// whose hull reaches down to the table, beyond the silhouettes' extent at the centre. The
+// verified radius is the first of r0, 1.15 r0, 1.15^2 r0, ... (r0 the extent, no margin) whose
+// sphere has no point inside the hull, counted on the same grid; with no growth allowed the error
+// says how many points are inside.
+TEST(BoundingSphere, GrowsToTheFirstRadiusWithNoPointInside) {
+  const auto ball = testing::MakeSphere(Eigen::Vector3d(0, 0, 0.05), 0.03);
+  std::vector<Camera> cams;
+  for (const Eigen::Vector3d& eye : {Eigen::Vector3d(0.05, 0, 0.55), Eigen::Vector3d(-0.03, 0.04, 0.55),
+                                     Eigen::Vector3d(-0.03, -0.04, 0.55)}) {
+    Camera c;
+    c.intrinsics = testing::PaperStations(Eigen::Vector3d(0, 0, 0.05), 0.5, 320, 240, 400).front().intrinsics;
+    c.cam_from_world = LookAt(eye, Eigen::Vector3d(0, 0, 0.05));
+    cams.push_back(c);
+  }
+  std::vector<cv::Mat> masks;
+  std::vector<std::vector<Eigen::Vector2d>> contours;
+  for (const auto& c : cams) {
+    masks.push_back(testing::RasteriseMask(c, ball.AsHit()));
+    contours.push_back(testing::MaskContour(masks.back()));
+  }
+  VisualHullTestOptions table;
+  table.support_plane = Eigen::Vector4d(0, 0, 1, 0);  // z >= 0
+  const VisualHullTest hull(cams, masks, table);
+  const Eigen::Vector3d center = ball.center;
+  ASSERT_TRUE(hull.Contains(center));
+  BoundingSphereOptions o;
+  o.margin = 0.0;
+  o.verify_resolution = 16;
+  const BoundingSphere s = EstimateBoundingSphere(hull, center, contours, o);
+  ASSERT_GE(s.grow_steps, 2) << s.message;
+  EXPECT_NEAR(s.radius, s.extent_radius * std::pow(o.grow_factor, s.grow_steps), 1e-12 * s.radius);
+  EXPECT_EQ(CountSpherePointsInsideHull(hull, center, s.radius, o.verify_resolution), 0);
+  for (int k = 0; k < s.grow_steps; ++k)
+    EXPECT_GT(CountSpherePointsInsideHull(hull, center, s.extent_radius * std::pow(o.grow_factor, k), o.verify_resolution), 0)
+        << "radius " << k;
+  const int inside_first = CountSpherePointsInsideHull(hull, center, s.extent_radius, o.verify_resolution);
+  o.max_grow_steps = 0;
+  try {
+    EstimateBoundingSphere(hull, center, contours, o);
+    FAIL() << "expected fvg::Error";
+  } catch (const Error& error) {
+    EXPECT_NE(std::string(error.what()).find(std::to_string(inside_first) + " points of the sphere"), std::string::npos)
+        << error.what();
+  }
 }
 
 TEST(BoundingSphere, CameraInsideTheSphereIsAnError) {

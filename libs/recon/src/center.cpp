@@ -2,8 +2,10 @@
 
 #include <Eigen/Dense>
 #include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
 
+#include <atomic>
 #include <functional>
 #include <cmath>
 #include <sstream>
@@ -107,6 +109,34 @@ int CountInside(const VisualHullTest& hull, const Eigen::Vector3d& center, doubl
       std::plus<int>());
 }
 
+// Whether any of the points is inside: the first found ends the search (the verification only
+// needs to know whether its sphere has a point inside; a sphere that grows after such a point
+// has its next radius tested the same way). `hint`: a direction tested first, serially (set to
+// the one found inside, if any), since a point inside one sphere often has its ray inside the
+// next, larger one too.
+bool AnyInside(const VisualHullTest& hull, const Eigen::Vector3d& center, double radius,
+               const std::vector<Eigen::Vector3d>& directions, std::size_t* hint) {
+  const HullAccess::Impl& impl = HullAccess::Get(hull);
+  std::size_t first = 0;
+  if (*hint < directions.size() && impl.ContainsFrom(center + radius * directions[*hint], &first, nullptr))
+    return true;
+  std::atomic<std::size_t> found{directions.size()};
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, directions.size(), 256),
+                    [&](const tbb::blocked_range<std::size_t>& r) {
+                      std::size_t view = 0;
+                      for (std::size_t i = r.begin(); i < r.end(); ++i) {
+                        if ((i & 15) == 0 && found.load(std::memory_order_relaxed) != directions.size()) return;
+                        if (impl.ContainsFrom(center + radius * directions[i], &view, nullptr)) {
+                          found.store(i, std::memory_order_relaxed);
+                          return;
+                        }
+                      }
+                    });
+  if (found.load() == directions.size()) return false;
+  *hint = found.load();
+  return true;
+}
+
 }  // namespace
 
 int CountSpherePointsInsideHull(const VisualHullTest& hull, const Eigen::Vector3d& center, double radius,
@@ -136,13 +166,20 @@ BoundingSphere EstimateBoundingSphere(const VisualHullTest& hull, const Eigen::V
       nearest_view = i;
     }
     Require(cam.Depth(center) > 0.0, "bounding sphere: the centre is behind camera " + std::to_string(i));
-    // Distance from the centre to the viewing rays through the silhouette's boundary pixels:
-    // the silhouette cone's cross-section at the centre.
-    for (const Eigen::Vector2d& p : silhouette_contours[i]) {
-      const Ray ray = cam.ViewingRay(p);
-      s.extent_radius = std::max(s.extent_radius, (center - ray.origin).cross(ray.direction).norm());
-    }
   }
+  // Distance from the centre to the viewing rays through the silhouettes' boundary pixels: the
+  // silhouette cones' cross-section at the centre (views in parallel; the largest of all).
+  s.extent_radius = tbb::parallel_reduce(
+      tbb::blocked_range<std::size_t>(0, hull.NumViews(), 1), 0.0,
+      [&](const tbb::blocked_range<std::size_t>& r, double extent) {
+        for (std::size_t i = r.begin(); i < r.end(); ++i)
+          for (const Eigen::Vector2d& p : silhouette_contours[i]) {
+            const Ray ray = hull.camera(i).ViewingRay(p);
+            extent = std::max(extent, (center - ray.origin).cross(ray.direction).norm());
+          }
+        return extent;
+      },
+      [](double a, double b) { return std::max(a, b); });
   Require(s.extent_radius > 0.0, "bounding sphere: no silhouette extent (every silhouette is empty)");
   double radius = (1.0 + options.margin) * s.extent_radius;
   // Silhouettes cut by the image border: the object is not fully in view there, so (with the
@@ -180,13 +217,15 @@ BoundingSphere EstimateBoundingSphere(const VisualHullTest& hull, const Eigen::V
   // Built once per resolution and shared (every set-up verifies two spheres on the same grid).
   const std::shared_ptr<const SurfaceTopology> verify_grid = MakeSharedCubeSphereTopology(options.verify_resolution);
   const std::vector<Eigen::Vector3d>& verify_directions = verify_grid->directions;
+  std::size_t inside_hint = verify_directions.size();
   for (;;) {
-    const int inside = CountInside(hull, center, radius, verify_directions);
-    if (inside == 0) break;
-    Require(s.grow_steps < options.max_grow_steps,
-            "bounding sphere: " + std::to_string(inside) + " points of the sphere (radius " + std::to_string(radius) +
-                " m) are still inside the visual hull after " + std::to_string(s.grow_steps) +
-                " enlargements (silhouettes covering whole images?)");
+    if (!AnyInside(hull, center, radius, verify_directions, &inside_hint)) break;
+    if (s.grow_steps >= options.max_grow_steps) {
+      const int inside = CountInside(hull, center, radius, verify_directions);  // for the message
+      throw Error("bounding sphere: " + std::to_string(inside) + " points of the sphere (radius " +
+                  std::to_string(radius) + " m) are still inside the visual hull after " +
+                  std::to_string(s.grow_steps) + " enlargements (silhouettes covering whole images?)");
+    }
     radius *= options.grow_factor;
     ++s.grow_steps;
     check_cameras(radius);
