@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/LU>
+#include <array>
+#include <iostream>
 #include <cmath>
 #include <numbers>
 #include <limits>
@@ -233,6 +235,9 @@ TEST(WrenchQualityTest, NormalMarginNarrowsTheFrictionCones) {
       EXPECT_EQ(both.epsilon_l1, q.epsilon_l1);
       EXPECT_EQ(both.hull_facets, q.hull_facets);
       EXPECT_EQ(both.message, q.message);
+      // From one hull: the same answer.
+      EXPECT_EQ(RobustForceClosure(p, n, c, options), beta_deg < alpha_deg - margin_deg)
+          << "beta " << beta_deg << " margin " << margin_deg;
       EXPECT_EQ(q.normal_margin_deg, margin_deg);
       // The margin changes only the robust test: epsilon is that of the given cones.
       WrenchQualityOptions plain = options;
@@ -243,6 +248,43 @@ TEST(WrenchQualityTest, NormalMarginNarrowsTheFrictionCones) {
   WrenchQualityOptions bad;
   bad.normal_margin_deg = 90.0;
   EXPECT_FALSE(bad.Check());
+}
+
+// Robust force closure from the narrowed cones' hull alone is the two-hull test's answer: on
+// 400 random three- and four-contact grasps on a sphere (normals tilted by up to 40 deg, so that
+// both answers occur), with margins of 0, 5, 10 and 45 deg (45 closes the cones at mu 0.5).
+TEST(WrenchQualityTest, RobustForceClosureFromOneHullIsTheTwoHullTest) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  auto random_unit = [&] {
+    Eigen::Vector3d v;
+    do v = Eigen::Vector3d(unit(rng), unit(rng), unit(rng)); while (!(v.norm() > 0.1 && v.norm() <= 1.0));
+    return v.normalized();
+  };
+  const Eigen::Vector3d c(0.0, 0.0, 0.1);
+  int closed = 0, open = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    const int contacts = 3 + trial % 2;
+    std::vector<Eigen::Vector3d> p, n;
+    for (int k = 0; k < contacts; ++k) {
+      const Eigen::Vector3d r = random_unit();
+      p.push_back(c + 0.05 * r);
+      const Eigen::Vector3d tilt = (random_unit() - random_unit().dot(r) * r);
+      const double angle = 40.0 * M_PI / 180.0 * (0.5 + 0.5 * unit(rng));
+      n.push_back(tilt.norm() > 1e-6 ? (std::cos(angle) * r + std::sin(angle) * tilt.normalized()).normalized() : r);
+    }
+    WrenchQualityOptions options;
+    options.friction = 0.5;
+    options.torque_scale = 0.05;
+    options.normal_margin_deg = std::array<double, 4>{0.0, 5.0, 10.0, 45.0}[trial % 4];
+    const bool two_hulls = EvaluateWrenchQuality(p, n, c, options).robust_force_closure;
+    EXPECT_EQ(RobustForceClosure(p, n, c, options), two_hulls) << "trial " << trial;
+    closed += two_hulls;
+    open += !two_hulls;
+  }
+  std::cout << closed << " of 400 robust force closure\n";
+  EXPECT_GE(closed, 40);
+  EXPECT_GE(open, 40);
 }
 
 // epsilon is defined only with a torque scale: without one it is an error, not a per-grasp guess.

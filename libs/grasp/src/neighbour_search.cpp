@@ -754,7 +754,7 @@ bool NeighbourSearch::ForceClosure(const std::vector<GraspContact>& contacts) co
   }
   WrenchQualityOptions wrench = options_.wrench;
   if (!(wrench.torque_scale > 0.0)) wrench.torque_scale = scale_;
-  const bool closure = EvaluateWrenchQuality(p, n, surface_->center, wrench).robust_force_closure;
+  const bool closure = RobustForceClosure(p, n, surface_->center, wrench);
   if (on_grid) force_closure_.emplace(std::move(key), closure);
   return closure;
 }

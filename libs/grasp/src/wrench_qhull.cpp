@@ -102,16 +102,45 @@ WrenchQuality HullQuality(const Eigen::MatrixXd& wrenches) {
 
 }  // namespace
 
+namespace {
+
+// The narrowed cones' friction coefficient mu' = tan(atan(mu) - margin) (0 when the margin
+// closes them), and whether robust force closure is their hull's (a margin that leaves them
+// open).
+struct NarrowedCones {
+  WrenchQualityOptions options;
+  bool robust_test = false;
+};
+NarrowedCones Narrowed(const WrenchQualityOptions& options) {
+  NarrowedCones n{options, false};
+  const double half_angle = std::atan(options.friction) - options.normal_margin_deg * M_PI / 180.0;
+  n.options.friction = half_angle > 0.0 ? std::tan(half_angle) : 0.0;
+  n.robust_test = options.normal_margin_deg > 0.0 && n.options.friction > 0.0;
+  return n;
+}
+
+}  // namespace
+
+bool RobustForceClosure(const std::vector<Eigen::Vector3d>& positions, const std::vector<Eigen::Vector3d>& normals,
+                        const Eigen::Vector3d& torque_origin, const WrenchQualityOptions& options) {
+  std::string why;
+  Require(options.Check(&why), "wrench quality: ", why);
+  const NarrowedCones narrowed = Narrowed(options);
+  // A margin that closes the cones (mu' = 0) leaves no robust closure (as EvaluateWrenchQuality).
+  if (options.normal_margin_deg > 0.0 && !narrowed.robust_test) return false;
+  const WrenchQualityOptions& cones = narrowed.robust_test ? narrowed.options : options;
+  return HullQuality(PrimitiveWrenches(positions, normals, torque_origin, cones)).force_closure;
+}
+
 WrenchQuality EvaluateWrenchQuality(const std::vector<Eigen::Vector3d>& positions,
                                     const std::vector<Eigen::Vector3d>& normals,
                                     const Eigen::Vector3d& torque_origin, const WrenchQualityOptions& options,
                                     bool concurrent_hulls) {
   std::string why;
   Require(options.Check(&why), "wrench quality: ", why);
-  WrenchQualityOptions narrowed = options;
-  const double half_angle = std::atan(options.friction) - options.normal_margin_deg * M_PI / 180.0;
-  narrowed.friction = half_angle > 0.0 ? std::tan(half_angle) : 0.0;
-  const bool robust_test = options.normal_margin_deg > 0.0 && narrowed.friction > 0.0;
+  const NarrowedCones cones = Narrowed(options);
+  const WrenchQualityOptions& narrowed = cones.options;
+  const bool robust_test = cones.robust_test;
   WrenchQuality quality;
   bool narrowed_closure = false;
   if (concurrent_hulls && robust_test) {

@@ -102,6 +102,14 @@ WrenchQuality EvaluateWrenchQuality(const std::vector<Eigen::Vector3d>& position
                                     const Eigen::Vector3d& torque_origin,
                                     const WrenchQualityOptions& options = {}, bool concurrent_hulls = false);
 
+// EvaluateWrenchQuality(...).robust_force_closure alone, from one hull: with a normal margin the
+// narrowed cones' primitive wrenches are convex combinations of the full cones' (each narrowed
+// edge lies between a full edge and the normal, which is the mean of the full edges), so their
+// hull lies inside the full one and force closure with the narrowed cones implies it with the
+// full cones; only the narrowed hull is built. Without a margin, the full cones' hull.
+bool RobustForceClosure(const std::vector<Eigen::Vector3d>& positions, const std::vector<Eigen::Vector3d>& normals,
+                        const Eigen::Vector3d& torque_origin, const WrenchQualityOptions& options = {});
+
 // The primitive wrenches (6 x (n * cone_edges)), exposed for tests and figures.
 Eigen::MatrixXd PrimitiveWrenches(const std::vector<Eigen::Vector3d>& positions,
                                   const std::vector<Eigen::Vector3d>& normals,
