@@ -463,20 +463,24 @@ TEST(MultiCenter, StarCertificatesCertifyOnlySegmentsInsideTheHull) {
 // reads fewer cells than the march projects. Also with views that see only part of the
 // segments (a close-up torus whose images clip it) and, for nearest-pixel classes, where it is
 // the 3D march.
+// A torus seen close up: every one of the 13 images cuts it off (no verified sphere: the torus's
+// own box), the centre in its tube.
+NonStarScene CloseUpTorusScene() {
+  const testing::Torus torus{Eigen::Vector3d(0, 0, 0.05), 0.04, 0.015};
+  AnalyticScene close;
+  close.cameras = testing::PaperStations(Eigen::Vector3d(0, 0, 0.05), 0.5, 200, 150, 900);
+  for (const Camera& c : close.cameras) close.masks.push_back(testing::RasteriseCoverage(c, torus.AsHit()));
+  VisualHullTestOptions o;
+  o.mask_is_coverage = true;
+  close.hull = std::make_shared<VisualHullTest>(close.cameras, close.masks, o);
+  close.sphere.center = Eigen::Vector3d(0, 0, 0.05);
+  close.sphere.radius = 0.06;
+  return {"close-up torus", std::move(close), Eigen::Vector3d(0.04, 0, 0.05)};
+}
+
 TEST(MultiCenter, SegmentsTestedViewByViewAreInsideExactlyWhenEveryPointIs) {
   std::vector<NonStarScene> scenes = MakeNonStarScenes();
-  const testing::Torus torus{Eigen::Vector3d(0, 0, 0.05), 0.04, 0.015};
-  {  // close up: every image cuts the torus off (no verified sphere: the torus's own box)
-    AnalyticScene close;
-    close.cameras = testing::PaperStations(Eigen::Vector3d(0, 0, 0.05), 0.5, 200, 150, 900);
-    for (const Camera& c : close.cameras) close.masks.push_back(testing::RasteriseCoverage(c, torus.AsHit()));
-    VisualHullTestOptions o;
-    o.mask_is_coverage = true;
-    close.hull = std::make_shared<VisualHullTest>(close.cameras, close.masks, o);
-    close.sphere.center = Eigen::Vector3d(0, 0, 0.05);
-    close.sphere.radius = 0.06;
-    scenes.push_back({"close-up torus", std::move(close), Eigen::Vector3d(0.04, 0, 0.05)});
-  }
+  scenes.push_back(CloseUpTorusScene());
   for (const NonStarScene& t : scenes) {
     SCOPED_TRACE(t.name);
     const VisualHullTest& hull = *t.scene.hull;
@@ -538,9 +542,12 @@ TEST(MultiCenter, SegmentsTestedViewByViewAreInsideExactlyWhenEveryPointIs) {
 // The view-by-view segment test with a star certificate around the segments' end (as the
 // classification marches them, from surface points to a centre): the same answers as without it,
 // and every segment taken as inside has 4001 evenly spaced points inside; the certified stretches
-// are left out, so it reads fewer cells.
+// are left out, so it reads fewer cells. Also where the images cut the segments off (the close-up
+// torus: a view marches only the part of a segment in its image).
 TEST(MultiCenter, StarCertificatesSpareTheViewByViewTestItsCertifiedStretches) {
-  for (const NonStarScene& t : NonStarScenes()) {
+  std::vector<NonStarScene> scenes = MakeNonStarScenes();
+  scenes.push_back(CloseUpTorusScene());
+  for (const NonStarScene& t : scenes) {
     SCOPED_TRACE(t.name);
     const VisualHullTest& hull = *t.scene.hull;
     const recon_detail::StarCertificate certificate = recon_detail::MakeStarCertificate(hull, t.center);
