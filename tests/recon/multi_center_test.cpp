@@ -478,10 +478,18 @@ NonStarScene CloseUpTorusScene() {
   return {"close-up torus", std::move(close), Eigen::Vector3d(0.04, 0, 0.05)};
 }
 
+// The non-star scenes and the close-up torus, built once for the tests that use them all.
+const std::vector<NonStarScene>& NonStarScenesAndCloseUpTorus() {
+  static const std::vector<NonStarScene> scenes = [] {
+    std::vector<NonStarScene> all = MakeNonStarScenes();
+    all.push_back(CloseUpTorusScene());
+    return all;
+  }();
+  return scenes;
+}
+
 TEST(MultiCenter, SegmentsTestedViewByViewAreInsideExactlyWhenEveryPointIs) {
-  std::vector<NonStarScene> scenes = MakeNonStarScenes();
-  scenes.push_back(CloseUpTorusScene());
-  for (const NonStarScene& t : scenes) {
+  for (const NonStarScene& t : NonStarScenesAndCloseUpTorus()) {
     SCOPED_TRACE(t.name);
     const VisualHullTest& hull = *t.scene.hull;
     std::mt19937 rng(11);
@@ -545,9 +553,7 @@ TEST(MultiCenter, SegmentsTestedViewByViewAreInsideExactlyWhenEveryPointIs) {
 // are left out, so it reads fewer cells. Also where the images cut the segments off (the close-up
 // torus: a view marches only the part of a segment in its image).
 TEST(MultiCenter, StarCertificatesSpareTheViewByViewTestItsCertifiedStretches) {
-  std::vector<NonStarScene> scenes = MakeNonStarScenes();
-  scenes.push_back(CloseUpTorusScene());
-  for (const NonStarScene& t : scenes) {
+  for (const NonStarScene& t : NonStarScenesAndCloseUpTorus()) {
     SCOPED_TRACE(t.name);
     const VisualHullTest& hull = *t.scene.hull;
     const recon_detail::StarCertificate certificate = recon_detail::MakeStarCertificate(hull, t.center);

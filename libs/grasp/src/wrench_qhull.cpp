@@ -100,10 +100,6 @@ WrenchQuality HullQuality(const Eigen::MatrixXd& wrenches) {
   return quality;
 }
 
-}  // namespace
-
-namespace {
-
 // The narrowed cones' friction coefficient mu' = tan(atan(mu) - margin) (0 when the margin
 // closes them), and whether robust force closure is their hull's (a margin that leaves them
 // open).
